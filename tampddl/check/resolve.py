@@ -1,0 +1,387 @@
+"""Name resolution and typing of formulas, terms and effects: AST in, Task expressions out.
+
+One `Resolver` serves a domain (scope: constants) or a problem (constants and objects).
+Every problem is reported and resolution carries on, so one run shows every finding;
+an unresolvable node becomes None and its parents skip their own checks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from tampddl.check import task as t
+from tampddl.check.requirements import FeatureLog
+from tampddl.check.types import TypeHierarchy, describe
+from tampddl.diagnostics import DiagnosticSink, Span
+from tampddl.syntax import ast
+
+Scope = dict[str, t.Var]
+
+
+@dataclass
+class Resolver:
+    file: str
+    sink: DiagnosticSink
+    hierarchy: TypeHierarchy
+    predicates: dict[str, t.Predicate]
+    functions: dict[str, t.Function]
+    objects: dict[str, t.ObjectDecl]
+    features: FeatureLog
+    path_is_motion: bool = False
+    context: str = "domain"  # shown in "undefined object" messages
+    unknown_reported: set = field(default_factory=set)
+
+    def error(self, span: Span | None, code: str, message: str) -> None:
+        self.sink.add(self.file, span, code, message)
+
+    # ------------------------------------------------------------ types and variables
+
+    def type_expr(self, ref: ast.TypeRef | None) -> t.TypeExpr:
+        """Resolve a declared type; undeclared names are reported and kept as `object`."""
+        if ref is None:
+            return (t.OBJECT,)
+        if ref.either:
+            self.features.use("either", ref.span)
+        if ref.names:
+            self.features.use("typing", ref.span)
+        names: list[str] = []
+        for name in ref.names:
+            if name.key in self.hierarchy:
+                names.append(name.key)
+            else:
+                self.error(name.span, "N004", f"undeclared type `{name.text}`")
+                names.append(t.OBJECT)
+        return tuple(dict.fromkeys(names))
+
+    def variables(self, typed: tuple[ast.Typed, ...], what: str) -> tuple[t.Var, ...]:
+        result: list[t.Var] = []
+        seen: dict[str, Span] = {}
+        for item in typed:
+            key = item.name.key
+            if key in seen:
+                self.error(item.name.span, "N005",
+                           f"{what} `{item.name.text}` is declared twice in this list")
+            seen[key] = item.name.span
+            result.append(t.Var(key, self.type_expr(item.type), item.name.span))
+        return tuple(result)
+
+    def extend(self, scope: Scope, variables: tuple[t.Var, ...]) -> Scope:
+        return {**scope, **{v.name: v for v in variables}}
+
+    # ------------------------------------------------------------ terms
+
+    def term(self, node, scope: Scope) -> t.Term | None:
+        """A term denoting an object: variable, constant, or object fluent application."""
+        if isinstance(node, ast.Variable):
+            var = scope.get(node.name.key)
+            if var is None:
+                self.error(node.span, "N006", f"variable `{node.name.text}` is not bound here")
+            return var
+        if isinstance(node, ast.Constant):
+            return self.constant(node.name)
+        if isinstance(node, ast.FunctionTerm):
+            fluent = self.fluent(node, scope)
+            if fluent is not None and fluent.function.is_numeric:
+                self.error(node.span, "T001",
+                           f"`{node.name.text}` is a numeric function; an object was expected")
+                return None
+            return fluent
+        self.error(node.span, "T001", "an object was expected, not a number")
+        return None
+
+    def constant(self, name: ast.Name) -> t.Obj | None:
+        decl = self.objects.get(name.key)
+        if decl is None:
+            hint = (" (problem objects cannot be used in a domain; declare it in "
+                    "`:constants`)" if self.context == "domain" else "")
+            self.error(name.span, "N003", f"undefined object `{name.text}`{hint}")
+            return None
+        return t.Obj(decl.name, decl.type, name.span)
+
+    def fluent(self, node: ast.FunctionTerm, scope: Scope) -> t.FluentTerm | None:
+        function = self.functions.get(node.name.key)
+        if function is None:
+            hint = " (it is a predicate)" if node.name.key in self.predicates else ""
+            self.error(node.name.span, "N002", f"unknown function `{node.name.text}`{hint}")
+            return None
+        self.features.use("object-fluents" if not function.is_numeric else "numeric-fluents",
+                          node.span, function.name)
+        args = self.arguments(node.name, function.parameters, node.args, node.span, scope)
+        return None if args is None else t.FluentTerm(function, args, node.span)
+
+    def arguments(self, head: ast.Name, parameters: tuple[t.Parameter, ...], nodes: tuple,
+                  span: Span, scope: Scope) -> tuple[t.Term, ...] | None:
+        if len(nodes) != len(parameters):
+            self.error(span, "A001", f"`{head.text}` takes {len(parameters)} argument"
+                       f"{'' if len(parameters) == 1 else 's'}, given {len(nodes)}")
+            for node in nodes:  # still report what is wrong inside
+                self.term(node, scope)
+            return None
+        args: list[t.Term] = []
+        ok = True
+        for parameter, node in zip(parameters, nodes):
+            arg = self.term(node, scope)
+            if arg is None:
+                ok = False
+                continue
+            if not self.hierarchy.fits(term_type(arg), parameter.type):
+                self.error(node.span, "T001",
+                           f"argument {parameter.name} of `{head.text}` must be "
+                           f"{describe(parameter.type)}; `{source_text(node)}` is "
+                           f"{describe(term_type(arg))}")
+                ok = False
+            args.append(arg)
+        return tuple(args) if ok else None
+
+    # ------------------------------------------------------------ numeric expressions
+
+    def value(self, node, scope: Scope):
+        """A term or a numeric expression, whichever `node` is."""
+        if isinstance(node, (ast.Number, ast.Arithmetic)):
+            return self.numeric(node, scope)
+        if isinstance(node, ast.FunctionTerm):
+            return self.fluent(node, scope)
+        return self.term(node, scope)
+
+    def numeric(self, node, scope: Scope) -> t.NumExpr | None:
+        if isinstance(node, ast.Number):
+            return t.Num(node.value, node.text, node.span)
+        if isinstance(node, ast.Arithmetic):
+            self.features.use("numeric-fluents", node.span)
+            args = [self.numeric(a, scope) for a in node.args]
+            if node.op != "-" and len(args) < 2 or len(args) == 0:
+                self.error(node.span, "A001", f"`{node.op}` needs at least two operands")
+                return None
+            return None if None in args else t.Arith(node.op, tuple(args), node.span)
+        if isinstance(node, ast.FunctionTerm):
+            fluent = self.fluent(node, scope)
+            if fluent is not None and not fluent.function.is_numeric:
+                self.error(node.span, "T002", f"`{node.name.text}` has object values; a "
+                           "numeric expression was expected")
+                return None
+            return fluent
+        if isinstance(node, ast.Constant) and self.is_bare_function(node.name):
+            # `(- 20 recharges)`: a 0-ary function without brackets, as planners accept
+            return self.numeric(ast.FunctionTerm(node.name, (), node.span, False), scope)
+        self.error(node.span, "T002",
+                   f"`{source_text(node)}` is an object; a numeric expression was expected")
+        return None
+
+    def is_bare_function(self, name: ast.Name) -> bool:
+        function = self.functions.get(name.key)
+        return (function is not None and not function.parameters
+                and name.key not in self.objects)
+
+    # ------------------------------------------------------------ formulas
+
+    def formula(self, node, scope: Scope) -> t.Formula | None:
+        if isinstance(node, ast.Atom):
+            return self.atom(node, scope)
+        if isinstance(node, ast.PathAtom):
+            return self.misplaced_path(node, scope)
+        if isinstance(node, ast.And):
+            parts = [self.formula(p, scope) for p in node.parts]
+            return None if None in parts else t.AndF(tuple(parts), node.span)
+        if isinstance(node, ast.Or):
+            self.features.use("disjunctive-preconditions", node.span)
+            parts = [self.formula(p, scope) for p in node.parts]
+            return None if None in parts else t.OrF(tuple(parts), node.span)
+        if isinstance(node, ast.Not):
+            self.features.use("negative-preconditions", node.span)
+            part = self.formula(node.part, scope)
+            return None if part is None else t.NotF(part, node.span)
+        if isinstance(node, ast.Imply):
+            self.features.use("disjunctive-preconditions", node.span)
+            left, right = self.formula(node.left, scope), self.formula(node.right, scope)
+            return None if left is None or right is None else t.ImplyF(left, right, node.span)
+        if isinstance(node, ast.Quantified):
+            feature = ("universal-preconditions" if node.kind == "forall"
+                       else "existential-preconditions")
+            self.features.use(feature, node.span)
+            variables = self.variables(node.variables, "variable")
+            body = self.formula(node.body, self.extend(scope, variables))
+            return None if body is None else t.QuantF(node.kind, variables, body, node.span)
+        if isinstance(node, ast.Comparison):
+            return self.comparison(node, scope)
+        raise TypeError(f"unexpected node {node!r}")
+
+    def atom(self, node: ast.Atom, scope: Scope) -> t.Formula | None:
+        if self.path_is_motion and node.predicate.key == "path":
+            return self.misplaced_path(node, scope)
+        predicate = self.predicates.get(node.predicate.key)
+        if predicate is None:
+            if node.predicate.key in self.functions:
+                hint = f" (`{node.predicate.text}` is a function: compare it with `=`)"
+            else:
+                hint = ""
+            self.error(node.predicate.span, "N001",
+                       f"unknown predicate `{node.predicate.text}`{hint}")
+            for arg in node.args:
+                self.term(arg, scope)
+            return None
+        args = self.arguments(node.predicate, predicate.parameters, node.args, node.span, scope)
+        return None if args is None else t.PredAtom(predicate, args, node.span)
+
+    def comparison(self, node: ast.Comparison, scope: Scope) -> t.Formula | None:
+        left, right = self.value(node.left, scope), self.value(node.right, scope)
+        if left is None or right is None:
+            return None
+        numeric = is_numeric(left), is_numeric(right)
+        if node.op == "=" and not any(numeric):
+            self.features.use("equality" if not has_fluent(left, right) else "object-fluents",
+                              node.span)
+            if not self.hierarchy.overlaps(term_type(left), term_type(right)):
+                self.error(node.span, "T001",
+                           f"`=` compares {describe(term_type(left))} with "
+                           f"{describe(term_type(right))}: it can never hold")
+            return t.Equals(left, right, node.span)
+        if not all(numeric):
+            which = node.left if not numeric[0] else node.right
+            self.error(which.span, "T002", f"`{node.op}` compares numbers; "
+                       f"`{source_text(which)}` is an object")
+            return None
+        self.features.use("numeric-fluents", node.span)
+        return t.Compare(node.op, left, right, node.span)
+
+    def misplaced_path(self, node, scope: Scope) -> None:
+        head = node.head if isinstance(node, ast.PathAtom) else node.predicate
+        if head.key != "path":
+            self.error(node.avoid_span, "P008", "`:avoid` belongs to a `path` constraint only")
+        else:
+            self.error(node.span, "P001", "a `path` constraint may appear only as a "
+                       "top-level conjunct of an action's precondition")
+        return None
+
+    # ------------------------------------------------------------ motion constraints
+
+    def motion(self, node, scope: Scope) -> t.MotionConstraint | None:
+        self.features.use("motion-constraints", node.span)
+        args = node.args
+        obstacles = node.obstacles if isinstance(node, ast.PathAtom) else ()
+        if len(args) < 3:
+            self.error(node.span, "P007", "`path` needs a movable, a start and at least one "
+                       "waypoint: `(path MOVABLE START WAYPOINT+ [:avoid ...])`")
+            return None
+        movable = self.term(args[0], scope)
+        if movable is not None and not self.hierarchy.is_movable(term_type(movable)):
+            self.error(args[0].span, "P002", f"the first argument of `path` must be a movable; "
+                       f"`{source_text(args[0])}` is {describe(term_type(movable))}")
+            movable = None
+        confs = [self.configuration(arg, scope) for arg in args[1:]]
+        specs = [self.obstacle(o, scope) for o in obstacles]
+        if movable is None or None in confs or None in specs:
+            return None
+        return t.MotionConstraint(movable, confs[0], tuple(confs[1:]), tuple(specs), node.span)
+
+    def configuration(self, node, scope: Scope) -> t.Term | None:
+        term = self.term(node, scope)
+        if term is not None and not self.hierarchy.is_configuration(term_type(term)):
+            self.error(node.span, "P003", f"`{source_text(node)}` is "
+                       f"{describe(term_type(term))}, not a configuration")
+            return None
+        return term
+
+    def obstacle(self, node: ast.Obstacle, scope: Scope) -> t.ObstacleSpec | None:
+        variables = self.variables(node.variables, "variable")
+        inner = self.extend(scope, variables)
+        movable, conf = self.term(node.movable, inner), self.term(node.configuration, inner)
+        if movable is None or conf is None:
+            return None
+        if not self.hierarchy.is_movable(term_type(movable)):
+            self.error(node.movable.span, "P005", f"an obstacle must be a movable; "
+                       f"`{source_text(node.movable)}` is {describe(term_type(movable))}")
+            return None
+        if not self.hierarchy.is_configuration(term_type(conf)):
+            self.error(node.configuration.span, "P005", "an obstacle's pose must be a "
+                       f"configuration; `{source_text(node.configuration)}` is "
+                       f"{describe(term_type(conf))}")
+            return None
+        return t.ObstacleSpec(movable, conf, variables, node.span)
+
+    # ------------------------------------------------------------ effects
+
+    def effect(self, node, scope: Scope) -> t.Effect | None:
+        if isinstance(node, ast.AddEffect):
+            atom = self.effect_atom(node.atom, scope)
+            return None if atom is None else t.AddEff(atom)
+        if isinstance(node, ast.DeleteEffect):
+            atom = self.effect_atom(node.atom, scope)
+            return None if atom is None else t.DelEff(atom)
+        if isinstance(node, ast.AndEffect):
+            parts = [self.effect(p, scope) for p in node.parts]
+            return None if None in parts else t.AndEff(tuple(parts))
+        if isinstance(node, ast.ForallEffect):
+            self.features.use("conditional-effects", node.span)
+            variables = self.variables(node.variables, "variable")
+            body = self.effect(node.body, self.extend(scope, variables))
+            return None if body is None else t.ForallEff(variables, body)
+        if isinstance(node, ast.WhenEffect):
+            self.features.use("conditional-effects", node.span)
+            condition = self.formula(node.condition, scope)
+            body = self.effect(node.body, scope)
+            return None if condition is None or body is None else t.WhenEff(condition, body)
+        if isinstance(node, ast.NumericEffect):
+            return self.assignment(node, scope)
+        raise TypeError(f"unexpected effect {node!r}")
+
+    def effect_atom(self, node: ast.Atom, scope: Scope) -> t.PredAtom | None:
+        if self.path_is_motion and node.predicate.key == "path":
+            self.error(node.span, "P001", "a `path` constraint cannot be an effect")
+            return None
+        return self.atom(node, scope)
+
+    def assignment(self, node: ast.NumericEffect, scope: Scope) -> t.AssignEff | None:
+        fluent = self.fluent(node.head, scope)
+        if fluent is None:
+            self.value(node.value, scope)
+            return None
+        if fluent.function.is_numeric:
+            if fluent.function.name == "total-cost" and node.op == "increase":
+                self.features.use("action-costs", node.span)
+            value = self.numeric(node.value, scope)
+        elif node.op != "assign":
+            self.error(node.span, "T004", f"`{node.op}` needs a numeric fluent; "
+                       f"`{fluent.function.name}` has object values (use `assign`)")
+            return None
+        else:
+            value = self.term(node.value, scope)
+            if value is not None and not self.hierarchy.fits(term_type(value),
+                                                             fluent.function.type):
+                self.error(node.value.span, "T001", f"`{fluent.function.name}` holds "
+                           f"{describe(fluent.function.type)}; `{source_text(node.value)}` "
+                           f"is {describe(term_type(value))}")
+                return None
+        return None if value is None else t.AssignEff(node.op, fluent, value, node.span)
+
+
+# ------------------------------------------------------------------ helpers
+
+
+def term_type(term) -> t.TypeExpr:
+    if isinstance(term, t.FluentTerm):
+        return term.function.type
+    if isinstance(term, (t.Num, t.Arith)):
+        return (t.NUMBER,)
+    return term.type
+
+
+def is_numeric(value) -> bool:
+    return term_type(value) == (t.NUMBER,)
+
+
+def has_fluent(*terms) -> bool:
+    return any(isinstance(term, t.FluentTerm) for term in terms)
+
+
+def source_text(node) -> str:
+    """A short rendering of a term for messages."""
+    if isinstance(node, (ast.Variable, ast.Constant)):
+        return node.name.text
+    if isinstance(node, ast.Number):
+        return node.text
+    if isinstance(node, ast.FunctionTerm):
+        inner = " ".join([node.name.text, *(source_text(a) for a in node.args)])
+        return f"({inner})" if node.parenthesized else inner
+    if isinstance(node, ast.Arithmetic):
+        return "(" + " ".join([node.op, *(source_text(a) for a in node.args)]) + ")"
+    return "..."

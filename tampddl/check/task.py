@@ -1,0 +1,301 @@
+"""The checked model ("Task"): names resolved, types known, motion constraints explicit.
+
+Every later stage (lowering, solving, validation) reads this, never the AST. Expressions
+are small immutable trees; each node keeps the span of its source for later diagnostics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+from tampddl.diagnostics import Span
+
+OBJECT = "object"
+MOVABLE = "movable"
+CONFIGURATION = "configuration"
+NUMBER = "number"
+BUILTIN_TYPES = (OBJECT, MOVABLE, CONFIGURATION)
+
+# A type expression: one type, or the members of an `either`.
+TypeExpr = tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class TypeDecl:
+    name: str
+    parent: str | None  # None only for `object`
+    span: Span | None
+    either_parents: TypeExpr = ()  # `a - (either b c)`: a is a subtype of each member
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str  # with its `?`
+    type: TypeExpr
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Predicate:
+    name: str
+    parameters: tuple[Parameter, ...]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Function:
+    name: str
+    parameters: tuple[Parameter, ...]
+    type: TypeExpr  # ("number",) for numeric fluents, an object type for object fluents
+    span: Span | None = None
+
+    @property
+    def is_numeric(self) -> bool:
+        return self.type == (NUMBER,)
+
+
+@dataclass(frozen=True)
+class ObjectDecl:
+    name: str
+    type: TypeExpr
+    span: Span | None
+    constant: bool  # declared in the domain's :constants
+
+
+# ------------------------------------------------------------------ expressions
+
+
+@dataclass(frozen=True)
+class Var:
+    name: str
+    type: TypeExpr
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Obj:
+    name: str
+    type: TypeExpr
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class FluentTerm:
+    function: Function
+    args: tuple["Term", ...]
+    span: Span | None = None
+
+
+Term = Union[Var, Obj, FluentTerm]
+
+
+@dataclass(frozen=True)
+class Num:
+    value: float
+    text: str
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Arith:
+    op: str  # + - * /  (unary minus has one argument)
+    args: tuple["NumExpr", ...]
+    span: Span | None = None
+
+
+NumExpr = Union[Num, Arith, FluentTerm]
+
+
+@dataclass(frozen=True)
+class PredAtom:
+    predicate: Predicate
+    args: tuple[Term, ...]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Equals:
+    """Equality of objects: variables, constants or object fluents."""
+
+    left: Term
+    right: Term
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Compare:
+    """A numeric comparison; `=` between numbers lands here too."""
+
+    op: str
+    left: NumExpr
+    right: NumExpr
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class AndF:
+    parts: tuple["Formula", ...]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class OrF:
+    parts: tuple["Formula", ...]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class NotF:
+    part: "Formula"
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class ImplyF:
+    left: "Formula"
+    right: "Formula"
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class QuantF:
+    kind: str  # forall | exists
+    variables: tuple[Var, ...]
+    body: "Formula"
+    span: Span | None = None
+
+
+Formula = Union[PredAtom, Equals, Compare, AndF, OrF, NotF, ImplyF, QuantF]
+
+
+# ------------------------------------------------------------------ effects
+
+
+@dataclass(frozen=True)
+class AddEff:
+    atom: PredAtom
+
+
+@dataclass(frozen=True)
+class DelEff:
+    atom: PredAtom
+
+
+@dataclass(frozen=True)
+class AssignEff:
+    op: str  # assign increase decrease scale-up scale-down
+    fluent: FluentTerm
+    value: Union[NumExpr, Term]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class AndEff:
+    parts: tuple["Effect", ...]
+
+
+@dataclass(frozen=True)
+class ForallEff:
+    variables: tuple[Var, ...]
+    body: "Effect"
+
+
+@dataclass(frozen=True)
+class WhenEff:
+    condition: Formula
+    body: "Effect"
+
+
+Effect = Union[AddEff, DelEff, AssignEff, AndEff, ForallEff, WhenEff]
+
+
+# ------------------------------------------------------------------ motion
+
+
+@dataclass(frozen=True)
+class ObstacleSpec:
+    """`(MOVABLE CONF)`, or a `forall` over `variables` of such pairs."""
+
+    movable: Term
+    configuration: Term
+    variables: tuple[Var, ...] = ()
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class MotionConstraint:
+    movable: Term
+    start: Term
+    waypoints: tuple[Term, ...]
+    obstacles: tuple[ObstacleSpec, ...]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Action:
+    name: str
+    parameters: tuple[Var, ...]
+    precondition: Formula | None  # without the motion constraints
+    motion: tuple[MotionConstraint, ...]
+    effect: Effect | None
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class DerivedPredicate:
+    predicate: Predicate
+    variables: tuple[Var, ...]
+    body: Formula
+    span: Span | None = None
+
+
+# ------------------------------------------------------------------ task
+
+
+@dataclass(frozen=True)
+class InitValue:
+    """A true atom, or a fluent's initial value (number or object)."""
+
+    target: Union[PredAtom, FluentTerm]
+    value: Union[bool, Num, Obj]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class MetricSpec:
+    direction: str  # minimize | maximize
+    expression: NumExpr
+    span: Span | None = None
+
+
+@dataclass
+class Task:
+    """A checked domain, and when a problem was given, the problem bound to it."""
+
+    domain_name: str
+    domain_file: str
+    requirements: frozenset[str]
+    types: dict[str, TypeDecl]
+    predicates: dict[str, Predicate]
+    functions: dict[str, Function]
+    constants: dict[str, ObjectDecl]
+    actions: dict[str, Action]
+    derived: dict[str, DerivedPredicate] = field(default_factory=dict)
+    problem_name: str | None = None
+    problem_file: str | None = None
+    objects: dict[str, ObjectDecl] = field(default_factory=dict)
+    init: list[InitValue] = field(default_factory=list)
+    goal: Formula | None = None
+    metric: MetricSpec | None = None
+    map_file: str | None = None  # absolute path of the manifest, when the problem has one
+    manifest: object | None = None  # tampddl.manifest.Manifest once bound
+
+    @property
+    def all_objects(self) -> dict[str, ObjectDecl]:
+        """Constants first, then problem objects, in declaration order."""
+        return {**self.constants, **self.objects}
+
+    @property
+    def has_motion(self) -> bool:
+        return any(action.motion for action in self.actions.values())

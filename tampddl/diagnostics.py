@@ -1,0 +1,92 @@
+"""One diagnostic type for every stage: syntax, checking, manifest, geometry, lowering."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+class Severity(str, enum.Enum):
+    ERROR = "error"
+    WARNING = "warning"
+    NOTE = "note"
+
+
+@dataclass(frozen=True, order=True)
+class Span:
+    """A region of a source file: 1-based lines and columns, end exclusive."""
+
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+
+    @staticmethod
+    def point(line: int, column: int) -> "Span":
+        return Span(line, column, line, column + 1)
+
+
+@dataclass(frozen=True)
+class Note:
+    message: str
+    file: str | None = None
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    file: str
+    span: Span | None
+    code: str
+    severity: Severity
+    message: str
+    notes: tuple[Note, ...] = ()
+
+    @property
+    def is_error(self) -> bool:
+        return self.severity is Severity.ERROR
+
+    def sort_key(self) -> tuple:
+        span = self.span or Span(0, 0, 0, 0)
+        return (self.file, span.line, span.column, self.code)
+
+
+@dataclass
+class DiagnosticSink:
+    """Collects diagnostics from one run; stages append, reporters read."""
+
+    items: list[Diagnostic] = field(default_factory=list)
+
+    def add(
+        self,
+        file: str | Path,
+        span: Span | None,
+        code: str,
+        message: str,
+        severity: Severity | None = None,
+        notes: tuple[Note, ...] = (),
+    ) -> Diagnostic:
+        diagnostic = Diagnostic(
+            str(file), span, code, severity or default_severity(code), message, notes
+        )
+        self.items.append(diagnostic)
+        return diagnostic
+
+    def extend(self, diagnostics: list[Diagnostic]) -> None:
+        self.items.extend(diagnostics)
+
+    @property
+    def has_errors(self) -> bool:
+        return any(d.is_error for d in self.items)
+
+    def sorted(self) -> list[Diagnostic]:
+        return sorted(self.items, key=Diagnostic.sort_key)
+
+
+def default_severity(code: str) -> Severity:
+    """Codes are registered in tampddl.codes; unknown codes are errors."""
+    from tampddl.codes import CODES
+
+    info = CODES.get(code)
+    return info.severity if info else Severity.ERROR

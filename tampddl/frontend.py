@@ -1,0 +1,74 @@
+"""The front end as one call: read files, parse, check, bind the map manifest.
+
+A file may hold a domain, a problem, or both (as DESIGN.md's example does); problems found
+in the domain file are checked when no other problem file is given.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tampddl.check.checker import check_domain, check_problem
+from tampddl.check.task import Task
+from tampddl.diagnostics import Diagnostic, DiagnosticSink
+from tampddl.syntax import ast
+from tampddl.syntax.parser import parse_file
+
+
+@dataclass
+class FrontEndResult:
+    tasks: list[Task] = field(default_factory=list)
+    domain: Task | None = None
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+
+    @property
+    def has_errors(self) -> bool:
+        return any(d.is_error for d in self.diagnostics)
+
+
+def load(domain_path: Path, problem_paths: list[Path] = (), bind_maps: bool = True
+         ) -> FrontEndResult:
+    sink = DiagnosticSink()
+    result = FrontEndResult()
+    definitions = parse_file(Path(domain_path), sink)
+    domains = [d for d in definitions if isinstance(d, ast.Domain)]
+    problems = [d for d in definitions if isinstance(d, ast.Problem)]
+    if definitions and not domains:
+        sink.add(str(domain_path), definitions[0].span, "S006",
+                 "expected a domain first: this file holds only a problem")
+    for extra in domains[1:]:
+        sink.add(str(domain_path), extra.name.span, "N005",
+                 "a second domain in one file; give one domain per run")
+    if domains:
+        result.domain = check_domain(domains[0], sink)
+        if problem_paths:
+            problems = parsed_problems(problem_paths, sink)
+        for problem in problems:
+            task = check_problem(result.domain, problem, sink)
+            if bind_maps:
+                bind_map(task, problem, sink)
+            result.tasks.append(task)
+    result.diagnostics = sink.sorted()
+    return result
+
+
+def parsed_problems(paths: list[Path], sink: DiagnosticSink) -> list[ast.Problem]:
+    problems: list[ast.Problem] = []
+    for path in paths:
+        definitions = parse_file(Path(path), sink)
+        found = [d for d in definitions if isinstance(d, ast.Problem)]
+        if definitions and not found:
+            sink.add(str(path), definitions[0].span, "S006",
+                     "expected a problem: this file holds only a domain")
+        problems.extend(found)
+    return problems
+
+
+def bind_map(task: Task, problem: ast.Problem, sink: DiagnosticSink) -> None:
+    """Load the manifest a problem names and bind it to the task's objects."""
+    if task.map_file is None or problem.map is None:
+        return
+    from tampddl.check.binding import bind_manifest
+
+    bind_manifest(task, problem, sink)

@@ -1,0 +1,317 @@
+"""AST of the PDDL dialect. Every node carries the span of the text it came from.
+
+Names are stored lower-cased (PDDL is case-insensitive); `text` keeps what the user wrote
+for messages. The AST is purely syntactic: whether `(f x)` is a predicate, a function or an
+object fluent is decided by the checker.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+from tampddl.diagnostics import Span
+
+
+@dataclass(frozen=True)
+class Name:
+    text: str
+    span: Span
+
+    @property
+    def key(self) -> str:
+        return self.text.lower()
+
+
+@dataclass(frozen=True)
+class TypeRef:
+    """A type in a typed list: one name, or `(either a b ...)`."""
+
+    names: tuple[Name, ...]
+    span: Span
+    either: bool = False
+
+
+@dataclass(frozen=True)
+class Typed:
+    """One entry of a typed list: `?x - t` or `a - t`; `type` is None when omitted."""
+
+    name: Name
+    type: TypeRef | None
+
+
+# ------------------------------------------------------------------ terms and numbers
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: Name
+
+    @property
+    def span(self) -> Span:
+        return self.name.span
+
+
+@dataclass(frozen=True)
+class Constant:
+    name: Name
+
+    @property
+    def span(self) -> Span:
+        return self.name.span
+
+
+@dataclass(frozen=True)
+class FunctionTerm:
+    """`(f t1 ... tn)` or a bare 0-ary `f` in a function head."""
+
+    name: Name
+    args: tuple["Term", ...]
+    span: Span
+    parenthesized: bool = True
+
+
+Term = Union[Variable, Constant, FunctionTerm]
+
+
+@dataclass(frozen=True)
+class Number:
+    value: float
+    text: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Arithmetic:
+    op: str
+    args: tuple["NumericExpr", ...]
+    span: Span
+
+
+NumericExpr = Union[Number, Arithmetic, Variable, Constant, FunctionTerm]
+
+
+# ------------------------------------------------------------------ goal descriptions
+
+
+@dataclass(frozen=True)
+class Atom:
+    predicate: Name
+    args: tuple[Term, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """`(MOVABLE CONF)` or `(forall (VARS) (MOVABLE CONF))` inside `:avoid`."""
+
+    movable: Term
+    configuration: Term
+    variables: tuple[Typed, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class PathAtom:
+    """`(path MOVABLE START WAYPOINT+ :avoid OBSTACLE*)` as written.
+
+    Also produced for any atom carrying `:avoid`; the checker rejects those that are not
+    `path`, and reads `path` without `:avoid` as an ordinary atom where the domain
+    declares a `path` predicate of its own.
+    """
+
+    head: Name
+    args: tuple[Term, ...]
+    obstacles: tuple[Obstacle, ...]
+    avoid_span: Span | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class And:
+    parts: tuple["Formula", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Or:
+    parts: tuple["Formula", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Not:
+    part: "Formula"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Imply:
+    left: "Formula"
+    right: "Formula"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Quantified:
+    kind: str  # "forall" | "exists"
+    variables: tuple[Typed, ...]
+    body: "Formula"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Comparison:
+    op: str  # = < <= > >=
+    left: NumericExpr
+    right: NumericExpr
+    span: Span
+
+
+Formula = Union[Atom, PathAtom, And, Or, Not, Imply, Quantified, Comparison]
+
+
+# ------------------------------------------------------------------ effects
+
+
+@dataclass(frozen=True)
+class AddEffect:
+    atom: Atom
+
+
+@dataclass(frozen=True)
+class DeleteEffect:
+    atom: Atom
+    span: Span
+
+
+@dataclass(frozen=True)
+class NumericEffect:
+    op: str  # assign increase decrease scale-up scale-down
+    head: FunctionTerm
+    value: NumericExpr
+    span: Span
+
+
+@dataclass(frozen=True)
+class AndEffect:
+    parts: tuple["Effect", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class ForallEffect:
+    variables: tuple[Typed, ...]
+    body: "Effect"
+    span: Span
+
+
+@dataclass(frozen=True)
+class WhenEffect:
+    condition: Formula
+    body: "Effect"
+    span: Span
+
+
+Effect = Union[AddEffect, DeleteEffect, NumericEffect, AndEffect, ForallEffect, WhenEffect]
+
+
+# ------------------------------------------------------------------ definitions
+
+
+@dataclass(frozen=True)
+class Requirement:
+    text: str
+    span: Span
+
+    @property
+    def key(self) -> str:
+        return self.text.lower()
+
+
+@dataclass(frozen=True)
+class Signature:
+    """A predicate or function declaration; `type` is the function's value type."""
+
+    name: Name
+    parameters: tuple[Typed, ...]
+    span: Span
+    type: TypeRef | None = None
+
+
+@dataclass(frozen=True)
+class Action:
+    name: Name
+    parameters: tuple[Typed, ...]
+    precondition: Formula | None
+    effect: Effect | None
+    span: Span
+    # sections as written, to report duplicates and omissions at their keyword
+    sections: tuple[Name, ...] = ()
+
+
+@dataclass(frozen=True)
+class Derived:
+    head: Signature
+    body: Formula
+    span: Span
+
+
+@dataclass(frozen=True)
+class Domain:
+    name: Name
+    file: str
+    span: Span
+    requirements: tuple[Requirement, ...] = ()
+    types: tuple[Typed, ...] = ()
+    constants: tuple[Typed, ...] = ()
+    predicates: tuple[Signature, ...] = ()
+    functions: tuple[Signature, ...] = ()
+    actions: tuple[Action, ...] = ()
+    derived: tuple[Derived, ...] = ()
+    # section keywords in order of appearance, for duplicate-section diagnostics
+    sections: tuple[Name, ...] = field(default=())
+
+
+@dataclass(frozen=True)
+class InitAssign:
+    head: FunctionTerm
+    value: NumericExpr
+    span: Span
+
+
+@dataclass(frozen=True)
+class InitNot:
+    atom: Atom
+    span: Span
+
+
+InitElement = Union[Atom, InitAssign, InitNot]
+
+
+@dataclass(frozen=True)
+class Metric:
+    direction: str  # minimize | maximize
+    expression: NumericExpr
+    span: Span
+
+
+@dataclass(frozen=True)
+class MapRef:
+    path: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Problem:
+    name: Name
+    file: str
+    span: Span
+    domain_name: Name | None = None
+    requirements: tuple[Requirement, ...] = ()
+    objects: tuple[Typed, ...] = ()
+    init: tuple[InitElement, ...] = ()
+    goal: Formula | None = None
+    metric: Metric | None = None
+    map: MapRef | None = None
+    sections: tuple[Name, ...] = field(default=())
