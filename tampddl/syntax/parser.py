@@ -72,6 +72,12 @@ def check_parentheses(text: str, file: str, sink: DiagnosticSink) -> bool:
     stack: list[OpenParen] = []
     for offset, line, column, char in scan_code(text):
         if char == "(":
+            if is_section_start(text, offset):
+                unclosed = open_section(text, stack)
+                if unclosed is not None:
+                    report_unclosed(text, file, sink, unclosed,
+                                    f" before `{form_head(text, offset)}` at line {line}")
+                    return False
             stack.append(OpenParen(offset, line, column))
         elif char == ")":
             if not stack:
@@ -84,10 +90,27 @@ def check_parentheses(text: str, file: str, sink: DiagnosticSink) -> bool:
                      "unterminated string: expected a closing `\"` on the same line")
             return False
     for paren in stack[-1:]:  # the innermost is where the closing bracket is missing
-        head = form_head(text, paren.offset)
-        sink.add(file, Span(paren.line, paren.column, paren.line, paren.column + len(head)),
-                 "S002", f"missing `)` to close `{head}`")
+        report_unclosed(text, file, sink, paren, "")
     return not stack
+
+
+def is_section_start(text: str, offset: int) -> bool:
+    """`(:action`, `(:init`, ...: forms that never nest inside one another."""
+    return text[offset + 1: offset + 2] == ":"
+
+
+def open_section(text: str, stack: list[OpenParen]) -> OpenParen | None:
+    for paren in stack:
+        if is_section_start(text, paren.offset):
+            return paren
+    return None
+
+
+def report_unclosed(text: str, file: str, sink: DiagnosticSink, paren: OpenParen,
+                    where: str) -> None:
+    head = form_head(text, paren.offset)
+    sink.add(file, Span(paren.line, paren.column, paren.line, paren.column + len(head)),
+             "S002", f"missing `)` to close `{head}`{where}")
 
 
 def scan_code(text: str):

@@ -1,0 +1,16 @@
+# doors-1.yaml: map manifest of doors-1.pddl; metres and radians
+version: 1
+workspace:
+  map: doors-1.map.yaml
+types:
+  door: {footprint: [[-0.5, -3], [0.5, -3], [0.5, 3], [-0.5, 3]]}   # 1 x 6 m
+objects:
+  r1:
+    footprint: [[-1, -0.5], [1, -0.5], [1, 0.5], [-1, 0.5]]         # 2 x 1 m
+    motion: {model: reeds-shepp, turning_radius: 2.0}
+configurations:                     # (x, y, yaw)
+  s:  [3, 26, -1.5708]
+  g:  [26, 26, 1.5708]
+  b0: [12.2, 15, -1.5708]            # button of d0
+  c0: [16.3, 15, 0]                  # d0 closed
+  o0: [16.3, 21, 0]                  # d0 open

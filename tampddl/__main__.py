@@ -1,0 +1,5 @@
+import sys
+
+from tampddl.cli import main
+
+sys.exit(main())

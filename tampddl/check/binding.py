@@ -1,0 +1,186 @@
+"""Bind a problem to its map manifest: every movable has geometry, every configuration has
+coordinates of the right size, no manifest entry names an unknown object, and a warning
+for each configuration whose footprint overlaps fixed obstacles or leaves the map."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from tampddl.check import task as t
+from tampddl.check.types import TypeHierarchy
+from tampddl.diagnostics import DiagnosticSink, Note, Span
+from tampddl.manifest import Manifest, load_manifest
+from tampddl.manifest.model import MapWorkspace, MeshWorkspace
+from tampddl.syntax import ast
+
+SE2_SIZE, SE3_SIZE = 3, 7
+
+
+def bind_manifest(task: t.Task, problem: ast.Problem, sink: DiagnosticSink) -> None:
+    manifest = load_manifest(Path(task.map_file), sink,
+                             referenced_from=(problem.file, problem.map.span))
+    if manifest is None:
+        return
+    task.manifest = manifest
+    Binder(task, manifest, sink).run()
+
+
+class Binder:
+    def __init__(self, task: t.Task, manifest: Manifest, sink: DiagnosticSink):
+        self.task = task
+        self.manifest = manifest
+        self.sink = sink
+        self.hierarchy = TypeHierarchy(task.types)
+        self.objects = task.all_objects
+
+    def at_object(self, decl: t.ObjectDecl, code: str, message: str) -> None:
+        file = self.task.problem_file if not decl.constant else self.task.domain_file
+        note = Note(f"map manifest: {self.manifest.file}")
+        self.sink.add(file, decl.span, code, message, notes=(note,))
+
+    def at_manifest(self, path: tuple, code: str, message: str, key: bool = True) -> None:
+        span = self.manifest.key_span_of(*path) if key else self.manifest.span_of(*path)
+        self.sink.add(str(self.manifest.file), span, code, message)
+
+    def run(self) -> None:
+        self.unknown_entries()
+        moving = self.moving_types()
+        for decl in self.objects.values():
+            if self.hierarchy.is_movable(decl.type):
+                self.movable(decl, moving)
+            elif self.hierarchy.is_configuration(decl.type):
+                self.configuration(decl)
+        if isinstance(self.manifest.workspace, MapWorkspace):
+            self.geometry_warnings()
+
+    # ------------------------------------------------------------ names
+
+    def unknown_entries(self) -> None:
+        for name in self.manifest.types:
+            if name not in self.task.types:
+                self.at_manifest(("types", name), "M005", f"`{name}` is not a type of the "
+                                 "domain")
+        for name in self.manifest.objects:
+            decl = self.objects.get(name)
+            if decl is None:
+                self.at_manifest(("objects", name), "M005", f"`{name}` is not an object of "
+                                 "the problem")
+            elif not self.hierarchy.is_movable(decl.type):
+                self.at_manifest(("objects", name), "M005", f"`{name}` is not a movable, "
+                                 "so it has no geometry")
+        for name in self.manifest.configurations:
+            decl = self.objects.get(name)
+            if decl is None:
+                self.at_manifest(("configurations", name), "M005",
+                                 f"`{name}` is not an object of the problem")
+            elif not self.hierarchy.is_configuration(decl.type):
+                self.at_manifest(("configurations", name), "M005",
+                                 f"`{name}` is not a configuration object")
+
+    # ------------------------------------------------------------ movables
+
+    def moving_types(self) -> list[t.TypeExpr]:
+        """Types of the first argument of every path: their objects need a motion model."""
+        types = []
+        for action in self.task.actions.values():
+            for constraint in action.motion:
+                types.append(term_type(constraint.movable))
+        return types
+
+    def movable(self, decl: t.ObjectDecl, moving: list[t.TypeExpr]) -> None:
+        geometry = self.manifest.geometry_for(decl.name, self.type_chain(decl))
+        if geometry is None or not geometry.has_shape:
+            self.at_object(decl, "M006", f"movable `{decl.name}` has no footprint or mesh in "
+                           "the map manifest (under `objects` or `types`)")
+            return
+        if geometry.motion is None and any(self.hierarchy.fits(decl.type, m) for m in moving):
+            self.at_object(decl, "M006", f"movable `{decl.name}` moves along paths but has "
+                           "no `motion` model in the map manifest")
+
+    def type_chain(self, decl: t.ObjectDecl) -> list[str]:
+        return self.hierarchy.most_specific_first(decl.type[0])
+
+    # ------------------------------------------------------------ configurations
+
+    def expected_size(self) -> int | None:
+        workspace = self.manifest.workspace
+        if isinstance(workspace, MapWorkspace):
+            return SE2_SIZE
+        if isinstance(workspace, MeshWorkspace):
+            return SE3_SIZE
+        return None
+
+    def configuration(self, decl: t.ObjectDecl) -> None:
+        values = self.manifest.configurations.get(decl.name)
+        if values is None:
+            self.at_object(decl, "M007", f"configuration `{decl.name}` has no coordinates in "
+                           "the map manifest's `configurations`")
+            return
+        size = self.expected_size()
+        if size is not None and len(values) != size and len(values) in (SE2_SIZE, SE3_SIZE):
+            kind = "(x, y, yaw) for a 2D map" if size == SE2_SIZE else \
+                "(x, y, z, qx, qy, qz, qw) for a 3D mesh"
+            self.at_manifest(("configurations", decl.name), "M008",
+                             f"`{decl.name}` has {len(values)} coordinates; expected {size}, "
+                             f"{kind}", key=False)
+
+    # ------------------------------------------------------------ geometry
+
+    def geometry_warnings(self) -> None:
+        grid = self.manifest.workspace.grid
+        if grid is None:
+            return
+        for conf_name, movable in self.placements():
+            values = self.manifest.configurations.get(conf_name)
+            geometry = self.manifest.geometry_for(movable.name, self.type_chain(movable))
+            if values is None or len(values) != SE2_SIZE or geometry is None \
+                    or geometry.footprint is None:
+                continue
+            polygon = place(geometry.footprint, values)
+            if not all(grid.contains(x, y) for x, y in polygon):
+                self.at_manifest(("configurations", conf_name), "G002",
+                                 f"`{movable.name}` at `{conf_name}` reaches outside the map")
+            elif not grid.is_free_polygon(polygon):
+                self.at_manifest(("configurations", conf_name), "G001",
+                                 f"`{movable.name}` at `{conf_name}` overlaps fixed obstacles")
+
+    def placements(self) -> list[tuple[str, t.ObjectDecl]]:
+        """(configuration, movable) pairs that can occur: a path or an obstacle places
+        movables of that type at configurations of that type. Each configuration is checked for one movable
+        of each such type, which is enough when movables of a type share a footprint."""
+        pairs: dict[tuple[str, str], None] = {}
+        kinds = self.conf_movable_types()
+        for conf in self.objects.values():
+            if not self.hierarchy.is_configuration(conf.type):
+                continue
+            for conf_type, movable_type in kinds:
+                if not self.hierarchy.fits(conf.type, conf_type):
+                    continue
+                for movable in self.objects.values():
+                    if self.hierarchy.fits(movable.type, movable_type):
+                        pairs[(conf.name, movable.name)] = None
+        return [(c, self.objects[m]) for c, m in pairs]
+
+    def conf_movable_types(self) -> set[tuple[t.TypeExpr, t.TypeExpr]]:
+        """(configuration type, movable type) pairs that paths and their obstacles use."""
+        kinds: set[tuple[t.TypeExpr, t.TypeExpr]] = set()
+        for action in self.task.actions.values():
+            for constraint in action.motion:
+                kinds.add((term_type(constraint.start), term_type(constraint.movable)))
+                for spec in constraint.obstacles:
+                    kinds.add((term_type(spec.configuration), term_type(spec.movable)))
+        return kinds
+
+
+def place(footprint, pose: tuple[float, ...]) -> list[tuple[float, float]]:
+    """The footprint polygon in world coordinates at pose (x, y, yaw)."""
+    x, y, yaw = pose[:3]
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(x + c * px - s * py, y + s * px + c * py) for px, py in footprint]
+
+
+def term_type(term) -> t.TypeExpr:
+    from tampddl.check.resolve import term_type as resolve_term_type
+
+    return resolve_term_type(term)

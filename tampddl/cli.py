@@ -1,0 +1,111 @@
+"""The `tampddl` command line: one subcommand per user task, Fast Downward-style exit codes."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from tampddl import __version__
+from tampddl.diagnostics import Diagnostic, Severity
+from tampddl.report.formatters import FORMATTERS, SourceCache, format_text, summary
+
+EXIT_CLEAN = 0
+EXIT_FINDINGS = 1
+EXIT_INPUT_ERROR = 2
+EXIT_INTERNAL_ERROR = 3  # a bug in tampddl, never the user's input
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="tampddl", description="Task-and-motion planning problems in PDDL with path "
+        "constraints: lint, convert, (soon) solve.")
+    parser.add_argument("--version", action="version", version=f"tampddl {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    lint = commands.add_parser("lint", help="report every diagnostic, like a compiler")
+    lint.add_argument("domain", type=Path, help="domain file (may also hold problems)")
+    lint.add_argument("problems", type=Path, nargs="*", help="problem files")
+    lint.add_argument("--format", choices=sorted(FORMATTERS), default="text")
+    lint.add_argument("--fail-on", choices=["error", "warning"], default="warning",
+                      help="lowest severity that makes the exit status 1 (default: warning)")
+    lint.add_argument("--no-maps", action="store_true",
+                      help="skip loading map manifests (names and types only)")
+    lint.set_defaults(run=run_lint)
+
+    convert = commands.add_parser("convert", help="lower a problem to another formalism")
+    convert.add_argument("domain", type=Path)
+    convert.add_argument("problem", type=Path, nargs="?")
+    convert.add_argument("--to", choices=["up", "pddl", "pddlstream"], required=True)
+    convert.add_argument("-o", "--output", type=Path,
+                         help="output folder (default: print to standard output)")
+    convert.set_defaults(run=run_convert)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except KeyboardInterrupt:
+        return 130
+    except Exception as error:  # a bug: say so plainly instead of a traceback
+        print(f"tampddl: internal error ({type(error).__name__}: {error}); "
+              "please report it with the input files", file=sys.stderr)
+        return EXIT_INTERNAL_ERROR
+
+
+def run_lint(args: argparse.Namespace) -> int:
+    from tampddl.frontend import load
+
+    result = load(args.domain, args.problems, bind_maps=not args.no_maps)
+    diagnostics = result.diagnostics
+    sys.stdout.write(FORMATTERS[args.format](diagnostics, SourceCache()))
+    if args.format == "text":
+        print(summary(diagnostics) if diagnostics else "no findings")
+    if any(d.code.startswith("X") for d in diagnostics):
+        return EXIT_INPUT_ERROR
+    threshold = {Severity.ERROR} if args.fail_on == "error" else {Severity.ERROR,
+                                                                  Severity.WARNING}
+    return EXIT_FINDINGS if any(d.severity in threshold for d in diagnostics) else EXIT_CLEAN
+
+
+def run_convert(args: argparse.Namespace) -> int:
+    from tampddl.frontend import load
+
+    problems = [args.problem] if args.problem else []
+    result = load(args.domain, problems)
+    report_to_stderr(result.diagnostics)
+    if result.has_errors or not result.tasks:
+        if not result.has_errors:
+            print("tampddl: no problem given (pass a problem file)", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    if args.to != "up":
+        print(f"tampddl: convert --to {args.to} is not implemented yet", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    from tampddl.lower.up import lower_to_up
+
+    lowered = lower_to_up(result.tasks[0])
+    text = str(lowered.problem)
+    if args.output is None:
+        sys.stdout.write(text + "\n")
+    else:
+        target = write_output(args.output, f"{result.tasks[0].problem_name}.up.txt", text)
+        print(f"wrote {target}")
+    return EXIT_CLEAN
+
+
+def write_output(folder: Path, name: str, text: str) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    target = folder / name
+    target.write_text(text + "\n", encoding="utf-8")
+    return target
+
+
+def report_to_stderr(diagnostics: list[Diagnostic]) -> None:
+    if diagnostics:
+        sys.stderr.write(format_text(diagnostics))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

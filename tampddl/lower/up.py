@@ -1,0 +1,432 @@
+"""Lower a checked Task to a unified-planning Problem (UP 1.3, with its `model.tamp` classes).
+
+This is the only module that builds UP models; the conventions follow UP's own PDDLReader
+(lower-case names, parameters without `?`, `total-cost` turned into MinimizeActionCosts) so
+that a classical file gives the same Problem either way. TAMP parts become MovableType /
+ConfigurationType, MovableObject / ConfigurationObject, and InstantaneousMotionAction with
+Waypoints whose obstacles are grounded over the problem's objects.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import unified_planning.model as upm
+from unified_planning.environment import Environment, get_environment
+from unified_planning.model import tamp
+
+from tampddl.check import task as t
+from tampddl.check.types import TypeHierarchy
+from tampddl.diagnostics import DiagnosticSink
+
+MOTION_MODELS = {
+    "reeds-shepp": tamp.MotionModels.REEDSSHEPP,
+    "dubins": tamp.MotionModels.REEDSSHEPP,  # UP has no Dubins model; `parameters` tells
+    "se2": tamp.MotionModels.SE2,
+    "se3": tamp.MotionModels.SE3,
+}
+
+
+class LoweringError(Exception):
+    """The task uses something the target cannot express; carries the diagnostics."""
+
+    def __init__(self, sink: DiagnosticSink):
+        super().__init__("; ".join(d.message for d in sink.items))
+        self.sink = sink
+
+
+@dataclass
+class UpLowering:
+    """The Problem and the name maps from the Task to it (for plans mapped back)."""
+
+    problem: upm.Problem
+    types: dict[str, upm.Type] = field(default_factory=dict)
+    objects: dict[str, upm.Object] = field(default_factory=dict)
+    fluents: dict[str, upm.Fluent] = field(default_factory=dict)
+    actions: dict[str, upm.InstantaneousAction] = field(default_factory=dict)
+
+
+def lower_to_up(task: t.Task, environment: Environment | None = None) -> UpLowering:
+    """Raises LoweringError (with L001 diagnostics) for constructs UP cannot hold."""
+    return UpLowerer(task, get_environment(environment)).run()
+
+
+class UpLowerer:
+    def __init__(self, task: t.Task, env: Environment):
+        self.task = task
+        self.env = env
+        self.em = env.expression_manager
+        self.tm = env.type_manager
+        self.hierarchy = TypeHierarchy(task.types)
+        self.sink = DiagnosticSink()
+        name = task.problem_name or task.domain_name
+        self.out = UpLowering(upm.Problem(name, env))
+
+    def unsupported(self, span, message: str) -> None:
+        self.sink.add(self.task.problem_file or self.task.domain_file, span, "L001", message)
+
+    def run(self) -> UpLowering:
+        if self.task.derived:
+            first = next(iter(self.task.derived.values()))
+            self.unsupported(first.span, "UP 1.3 has no derived predicates (axioms)")
+        self.declare_types()
+        self.declare_fluents()
+        self.declare_objects()
+        for action in self.task.actions.values():
+            self.declare_action(action)
+        self.set_initial_values()
+        if self.task.goal is not None:
+            self.out.problem.add_goal(self.formula(self.task.goal, {}))
+        self.set_metric()
+        if self.sink.items:
+            raise LoweringError(self.sink)
+        return self.out
+
+    # ------------------------------------------------------------ types
+
+    def declare_types(self) -> None:
+        for name in self.type_order():
+            self.out.types[name] = self.make_type(name)
+
+    def type_order(self) -> list[str]:
+        """Parents before children; `object` and the built-ins are implicit in UP."""
+        implicit = set(t.BUILTIN_TYPES)
+        order: list[str] = []
+
+        def visit(name: str) -> None:
+            if name in implicit or name in order:
+                return
+            for parent in self.hierarchy.parents(name):
+                visit(parent)
+            order.append(name)
+
+        for name in self.task.types:
+            visit(name)
+        return order
+
+    def make_type(self, name: str) -> upm.Type:
+        decl = self.task.types[name]
+        if decl.either_parents:
+            self.unsupported(decl.span, f"type `{name}` has several parents; UP types have one")
+        parent = decl.parent if decl.parent not in t.BUILTIN_TYPES else None
+        father = self.out.types.get(parent) if parent else None
+        if self.is_tamp_type(name, t.MOVABLE):
+            return self.tm.MovableType(name, father)
+        if self.is_tamp_type(name, t.CONFIGURATION):
+            if father is not None:
+                self.unsupported(decl.span, f"configuration type `{name}` derives from "
+                                 f"`{parent}`; UP configuration types have no parent")
+            return self.tm.ConfigurationType(name, self.occupancy_map(), self.dimension())
+        return self.tm.UserType(name, father)
+
+    def is_tamp_type(self, name: str, builtin: str) -> bool:
+        return builtin in self.task.types and builtin in self.hierarchy.ancestors(name)
+
+    def occupancy_map(self) -> tamp.OccupancyMap:
+        manifest = self.task.manifest
+        source = getattr(getattr(manifest, "workspace", None), "source_file", None)
+        return tamp.OccupancyMap(str(source or self.task.map_file or ""), (0, 0))
+
+    def dimension(self) -> int:
+        sizes = {len(v) for v in getattr(self.task.manifest, "configurations", {}).values()}
+        return sizes.pop() if len(sizes) == 1 else 3
+
+    def type_of(self, expr: t.TypeExpr, span=None) -> upm.Type:
+        if len(expr) > 1:
+            self.unsupported(span, "UP has no union types: `(either ...)` cannot be lowered")
+        name = expr[0]
+        if name == t.NUMBER:
+            return self.tm.RealType()
+        if name in t.BUILTIN_TYPES:
+            return self.object_type()
+        return self.out.types[name]
+
+    def object_type(self) -> upm.Type:
+        """Untyped objects and `object` itself: UP's reader names this type `object`."""
+        if "object" not in self.out.types:
+            self.out.types["object"] = self.tm.UserType("object")
+        return self.out.types["object"]
+
+    # ------------------------------------------------------------ fluents and objects
+
+    def declare_fluents(self) -> None:
+        for predicate in self.task.predicates.values():
+            fluent = upm.Fluent(predicate.name, self.tm.BoolType(),
+                                self.signature(predicate.parameters), self.env)
+            self.out.fluents[predicate.name] = fluent
+            self.out.problem.add_fluent(fluent, default_initial_value=False)
+        for function in self.task.functions.values():
+            if function.name == "total-cost" and self.metric_is_action_costs():
+                continue
+            fluent = upm.Fluent(function.name, self.type_of(function.type, function.span),
+                                self.signature(function.parameters), self.env)
+            self.out.fluents[function.name] = fluent
+            default = self.em.Int(0) if function.is_numeric else None
+            if default is None:
+                self.out.problem.add_fluent(fluent)
+            else:
+                self.out.problem.add_fluent(fluent, default_initial_value=default)
+
+    def signature(self, parameters: tuple[t.Parameter, ...]) -> OrderedDict:
+        return OrderedDict((p.name.lstrip("?"), self.type_of(p.type, p.span))
+                           for p in parameters)
+
+    def declare_objects(self) -> None:
+        for decl in self.task.all_objects.values():
+            obj = self.make_object(decl)
+            self.out.objects[decl.name] = obj
+            self.out.problem.add_object(obj)
+
+    def make_object(self, decl: t.ObjectDecl) -> upm.Object:
+        type_ = self.type_of(decl.type, decl.span)
+        if type_.is_movable_type():
+            return self.movable_object(decl, type_)
+        if type_.is_configuration_type():
+            values = self.task.manifest.configurations.get(decl.name) if self.task.manifest else None
+            if values is None:
+                self.unsupported(decl.span, f"configuration `{decl.name}` has no coordinates")
+                values = (0.0,) * type_.size
+            return tamp.ConfigurationObject(decl.name, type_, tuple(values), self.env)
+        return upm.Object(decl.name, type_, self.env)
+
+    def movable_object(self, decl: t.ObjectDecl, type_: upm.Type) -> upm.Object:
+        geometry = self.geometry(decl)
+        motion = getattr(geometry, "motion", None)
+        model_name = getattr(motion, "model", None) or "se2"
+        parameters = {"motion_model": model_name}
+        if getattr(motion, "turning_radius", None) is not None:
+            parameters["turning_radius"] = motion.turning_radius
+        footprint = getattr(geometry, "footprint", None)
+        mesh = getattr(geometry, "mesh", None)
+        if footprint is None and mesh is None:
+            self.unsupported(decl.span, f"movable `{decl.name}` has no footprint or mesh")
+            footprint = ((0.0, 0.0),)
+        return tamp.MovableObject(
+            decl.name, type_, footprint=[tuple(p) for p in footprint] if footprint else None,
+            model=str(mesh) if mesh else None, motion_model=MOTION_MODELS[model_name],
+            parameters=parameters, env=self.env)
+
+    def geometry(self, decl: t.ObjectDecl):
+        manifest = self.task.manifest
+        if manifest is None:
+            return None
+        return manifest.geometry_for(decl.name, self.hierarchy.most_specific_first(decl.type[0]))
+
+    # ------------------------------------------------------------ expressions
+
+    def term(self, term, env: dict):
+        if isinstance(term, t.Var):
+            return env[term.name]
+        if isinstance(term, t.Obj):
+            return self.em.ObjectExp(self.out.objects[term.name])
+        if isinstance(term, t.FluentTerm):
+            args = [self.term(a, env) for a in term.args]
+            return self.em.FluentExp(self.out.fluents[term.function.name], args)
+        if isinstance(term, t.Num):
+            return self.number(term)
+        if isinstance(term, t.Arith):
+            return self.arith(term, env)
+        raise TypeError(f"unexpected term {term!r}")
+
+    def number(self, num: t.Num):
+        value = Fraction(num.text) if any(c in num.text for c in ".eE") else int(num.text)
+        if isinstance(value, Fraction):
+            return self.em.Real(value)
+        return self.em.Int(value)
+
+    def arith(self, node: t.Arith, env: dict):
+        args = [self.term(a, env) for a in node.args]
+        if node.op == "-" and len(args) == 1:
+            return self.em.Minus(self.em.Int(0), args[0])
+        build = {"+": self.em.Plus, "-": self.em.Minus, "*": self.em.Times, "/": self.em.Div}
+        result = args[0]
+        for arg in args[1:]:
+            result = build[node.op](result, arg)
+        return result
+
+    def formula(self, node: t.Formula, env: dict):
+        em = self.em
+        if isinstance(node, t.PredAtom):
+            return em.FluentExp(self.out.fluents[node.predicate.name],
+                                [self.term(a, env) for a in node.args])
+        if isinstance(node, t.Equals):
+            return em.Equals(self.term(node.left, env), self.term(node.right, env))
+        if isinstance(node, t.Compare):
+            left, right = self.term(node.left, env), self.term(node.right, env)
+            build = {"=": em.Equals, "<": em.LT, "<=": em.LE, ">": em.GT, ">=": em.GE}
+            return build[node.op](left, right)
+        if isinstance(node, t.AndF):
+            return em.And(*[self.formula(p, env) for p in node.parts])
+        if isinstance(node, t.OrF):
+            return em.Or(*[self.formula(p, env) for p in node.parts])
+        if isinstance(node, t.NotF):
+            return em.Not(self.formula(node.part, env))
+        if isinstance(node, t.ImplyF):
+            return em.Implies(self.formula(node.left, env), self.formula(node.right, env))
+        if isinstance(node, t.QuantF):
+            variables = self.variables(node.variables)
+            body = self.formula(node.body, {**env, **variables})
+            build = em.Forall if node.kind == "forall" else em.Exists
+            return build(body, *variables.values())
+        raise TypeError(f"unexpected formula {node!r}")
+
+    def variables(self, variables: tuple[t.Var, ...]) -> dict:
+        return {v.name: upm.Variable(v.name.lstrip("?"), self.type_of(v.type, v.span), self.env)
+                for v in variables}
+
+    # ------------------------------------------------------------ actions
+
+    def declare_action(self, action: t.Action) -> None:
+        parameters = OrderedDict((v.name.lstrip("?"), self.type_of(v.type, v.span))
+                                 for v in action.parameters)
+        kind = tamp.InstantaneousMotionAction if action.motion else upm.InstantaneousAction
+        up_action = kind(action.name, parameters, self.env)
+        env = {v.name: up_action.parameter(v.name.lstrip("?")) for v in action.parameters}
+        if action.precondition is not None:
+            for part in conjuncts(action.precondition):
+                up_action.add_precondition(self.formula(part, env))
+        if action.effect is not None:
+            self.effect(up_action, action.effect, env, self.em.TRUE(), ())
+        for constraint in action.motion:
+            up_action.add_motion_constraint(self.waypoints(constraint, env))
+        self.out.actions[action.name] = up_action
+        self.out.problem.add_action(up_action)
+
+    def effect(self, action, node: t.Effect, env: dict, condition, forall: tuple) -> None:
+        if isinstance(node, t.AndEff):
+            for part in node.parts:
+                self.effect(action, part, env, condition, forall)
+        elif isinstance(node, t.ForallEff):
+            variables = self.variables(node.variables)
+            self.effect(action, node.body, {**env, **variables}, condition,
+                        forall + tuple(variables.values()))
+        elif isinstance(node, t.WhenEff):
+            inner = self.formula(node.condition, env)
+            combined = inner if condition.is_true() else self.em.And(condition, inner)
+            self.effect(action, node.body, env, combined, forall)
+        elif isinstance(node, (t.AddEff, t.DelEff)):
+            fluent = self.formula(node.atom, env)
+            action.add_effect(fluent, isinstance(node, t.AddEff), condition, forall)
+        else:
+            self.assignment(action, node, env, condition, forall)
+
+    def assignment(self, action, node: t.AssignEff, env: dict, condition, forall) -> None:
+        if node.fluent.function.name == "total-cost" and self.metric_is_action_costs():
+            return  # becomes the action's cost in the metric
+        fluent, value = self.term(node.fluent, env), self.term(node.value, env)
+        if node.op == "assign":
+            action.add_effect(fluent, value, condition, forall)
+        elif node.op == "increase":
+            action.add_increase_effect(fluent, value, condition, forall)
+        elif node.op == "decrease":
+            action.add_decrease_effect(fluent, value, condition, forall)
+        else:
+            scaled = (self.em.Times if node.op == "scale-up" else self.em.Div)(fluent, value)
+            action.add_effect(fluent, scaled, condition, forall)
+
+    def waypoints(self, constraint: t.MotionConstraint, env: dict) -> tamp.Waypoints:
+        movable = self.term(constraint.movable, env)
+        start = self.term(constraint.start, env)
+        targets = [self.term(w, env) for w in constraint.waypoints]
+        obstacles = self.obstacles(constraint, env)
+        return tamp.Waypoints(movable, start, targets, obstacles, self.env)
+
+    def obstacles(self, constraint: t.MotionConstraint, env: dict) -> dict:
+        """Ground every obstacle entry: UP keys obstacles by MovableObject."""
+        result: dict = {}
+        for spec in constraint.obstacles:
+            for binding in self.groundings(spec.variables):
+                movable = substitute(spec.movable, binding)
+                if not isinstance(movable, t.Obj):
+                    self.unsupported(spec.span, "an obstacle's movable must be an object or "
+                                     "a `forall` variable to be expressed in UP (Waypoints "
+                                     "keys obstacles by object)")
+                    return result
+                if constraint.movable == movable or movable.name == getattr(
+                        constraint.movable, "name", None):
+                    continue  # a movable is never an obstacle to itself
+                conf = self.term(substitute(spec.configuration, binding), env)
+                result[self.out.objects[movable.name]] = conf
+        return result
+
+    def groundings(self, variables: tuple[t.Var, ...]):
+        if not variables:
+            yield {}
+            return
+        first, rest = variables[0], variables[1:]
+        for decl in self.task.all_objects.values():
+            if self.hierarchy.fits(decl.type, first.type):
+                for binding in self.groundings(rest):
+                    yield {first.name: t.Obj(decl.name, decl.type), **binding}
+
+    # ------------------------------------------------------------ initial state and metric
+
+    def set_initial_values(self) -> None:
+        for value in self.task.init:
+            if isinstance(value.target, t.PredAtom):
+                target = self.formula(value.target, {})
+                self.out.problem.set_initial_value(target, self.em.Bool(value.value))
+            elif not (value.target.function.name == "total-cost"
+                      and self.metric_is_action_costs()):
+                target = self.term(value.target, {})
+                self.out.problem.set_initial_value(target, self.term(value.value, {}))
+
+    def metric_is_action_costs(self) -> bool:
+        """`(:metric minimize (total-cost))` with only constant, non-negative increases."""
+        metric = self.task.metric
+        if metric is None or metric.direction != "minimize":
+            return False
+        expression = metric.expression
+        return (isinstance(expression, t.FluentTerm)
+                and expression.function.name == "total-cost")
+
+    def set_metric(self) -> None:
+        metric = self.task.metric
+        if metric is None:
+            return
+        if self.metric_is_action_costs():
+            costs = {self.out.actions[name]: self.action_cost(action)
+                     for name, action in self.task.actions.items()}
+            self.out.problem.add_quality_metric(upm.metrics.MinimizeActionCosts(costs))
+            return
+        expression = self.term(metric.expression, {})
+        build = (upm.metrics.MinimizeExpressionOnFinalState if metric.direction == "minimize"
+                 else upm.metrics.MaximizeExpressionOnFinalState)
+        self.out.problem.add_quality_metric(build(expression))
+
+    def action_cost(self, action: t.Action):
+        """The amount by which the action increases total-cost (0 when it does not)."""
+        env = {v.name: self.out.actions[action.name].parameter(v.name.lstrip("?"))
+               for v in action.parameters}
+        total = None
+        for effect in flat_effects(action.effect):
+            if (isinstance(effect, t.AssignEff) and effect.op == "increase"
+                    and effect.fluent.function.name == "total-cost"):
+                amount = self.term(effect.value, env)
+                total = amount if total is None else self.em.Plus(total, amount)
+        return total if total is not None else self.em.Int(0)
+
+
+def conjuncts(formula: t.Formula) -> list[t.Formula]:
+    return list(formula.parts) if isinstance(formula, t.AndF) else [formula]
+
+
+def flat_effects(effect: t.Effect | None):
+    if effect is None:
+        return
+    if isinstance(effect, t.AndEff):
+        for part in effect.parts:
+            yield from flat_effects(part)
+    else:
+        yield effect
+
+
+def substitute(term: t.Term, binding: dict[str, t.Obj]) -> t.Term:
+    if isinstance(term, t.Var) and term.name in binding:
+        return binding[term.name]
+    if isinstance(term, t.FluentTerm):
+        return t.FluentTerm(term.function, tuple(substitute(a, binding) for a in term.args),
+                            term.span)
+    return term

@@ -1,0 +1,127 @@
+"""How diagnostics are printed: text with the source line and a caret, JSON, SARIF, GitHub.
+
+Kept apart from the checks: a check only produces `Diagnostic`s, a formatter only reads them.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Callable, Iterable
+
+from tampddl import __version__
+from tampddl.codes import CODES
+from tampddl.diagnostics import Diagnostic, Severity
+
+
+class SourceCache:
+    """Lines of the files that diagnostics point into, read once."""
+
+    def __init__(self) -> None:
+        self._lines: dict[str, list[str] | None] = {}
+
+    def line(self, file: str, number: int) -> str | None:
+        if file not in self._lines:
+            try:
+                self._lines[file] = Path(file).read_text(encoding="utf-8").splitlines()
+            except (OSError, UnicodeDecodeError):
+                self._lines[file] = None
+        lines = self._lines[file]
+        if lines is None or not 1 <= number <= len(lines):
+            return None
+        return lines[number - 1]
+
+
+def location(d: Diagnostic) -> str:
+    if d.span is None:
+        return d.file
+    return f"{d.file}:{d.span.line}:{d.span.column}"
+
+
+def format_text(diagnostics: Iterable[Diagnostic], sources: SourceCache | None = None) -> str:
+    sources = sources or SourceCache()
+    blocks = [text_block(d, sources) for d in diagnostics]
+    return "".join(blocks)
+
+
+def text_block(d: Diagnostic, sources: SourceCache) -> str:
+    lines = [f"{location(d)}: {d.code} {d.severity.value}: {d.message}"]
+    if d.span is not None:
+        source = sources.line(d.file, d.span.line)
+        if source is not None:
+            lines.append("  " + source.replace("\t", " "))
+            width = (d.span.end_column - d.span.column if d.span.end_line == d.span.line
+                     else len(source) - d.span.column + 1)
+            lines.append("  " + " " * (d.span.column - 1) + "^" * max(1, width))
+    for note in d.notes:
+        lines.append(f"  note: {note.message}")
+    return "\n".join(lines) + "\n"
+
+
+def as_dict(d: Diagnostic) -> dict:
+    span = d.span
+    return {
+        "file": d.file, "code": d.code, "severity": d.severity.value, "message": d.message,
+        "line": span.line if span else None, "column": span.column if span else None,
+        "end_line": span.end_line if span else None,
+        "end_column": span.end_column if span else None,
+        "notes": [note.message for note in d.notes],
+    }
+
+
+def format_json(diagnostics: Iterable[Diagnostic], sources: SourceCache | None = None) -> str:
+    return json.dumps([as_dict(d) for d in diagnostics], indent=2) + "\n"
+
+
+SARIF_LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.NOTE: "note"}
+
+
+def format_sarif(diagnostics: Iterable[Diagnostic], sources: SourceCache | None = None) -> str:
+    diagnostics = list(diagnostics)
+    used = sorted({d.code for d in diagnostics})
+    rules = [{"id": code, "shortDescription": {"text": CODES[code].title},
+              "helpUri": f"docs/diagnostics.md#{code.lower()}"}
+             for code in used if code in CODES]
+    results = [sarif_result(d) for d in diagnostics]
+    log = {
+        "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
+        "version": "2.1.0",
+        "runs": [{"tool": {"driver": {"name": "tampddl", "version": __version__,
+                                      "rules": rules}},
+                  "results": results}],
+    }
+    return json.dumps(log, indent=2) + "\n"
+
+
+def sarif_result(d: Diagnostic) -> dict:
+    physical: dict = {"artifactLocation": {"uri": Path(d.file).as_posix()}}
+    if d.span is not None:
+        physical["region"] = {"startLine": d.span.line, "startColumn": d.span.column,
+                              "endLine": d.span.end_line, "endColumn": d.span.end_column}
+    return {"ruleId": d.code, "level": SARIF_LEVEL[d.severity],
+            "message": {"text": d.message}, "locations": [{"physicalLocation": physical}]}
+
+
+def format_github(diagnostics: Iterable[Diagnostic], sources: SourceCache | None = None) -> str:
+    """GitHub Actions workflow commands: annotations on the pull request's files."""
+    lines = []
+    for d in diagnostics:
+        kind = {Severity.ERROR: "error", Severity.WARNING: "warning"}.get(d.severity, "notice")
+        where = f"file={d.file}"
+        if d.span is not None:
+            where += (f",line={d.span.line},col={d.span.column},"
+                      f"endLine={d.span.end_line},endColumn={d.span.end_column}")
+        message = d.message.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+        lines.append(f"::{kind} {where},title={d.code}::{message}")
+    return "".join(line + "\n" for line in lines)
+
+
+FORMATTERS: dict[str, Callable[..., str]] = {
+    "text": format_text, "json": format_json, "sarif": format_sarif, "github": format_github,
+}
+
+
+def summary(diagnostics: list[Diagnostic]) -> str:
+    errors = sum(d.severity is Severity.ERROR for d in diagnostics)
+    warnings = sum(d.severity is Severity.WARNING for d in diagnostics)
+    return f"{errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}"
