@@ -271,7 +271,20 @@ class Resolver:
         specs = [self.obstacle(o, scope) for o in obstacles]
         if movable is None or None in confs or None in specs:
             return None
+        if not self.same_configuration_type(confs, args[1:]):
+            return None
         return t.MotionConstraint(movable, confs[0], tuple(confs[1:]), tuple(specs), node.span)
+
+    def same_configuration_type(self, confs: list[t.Term], nodes: tuple) -> bool:
+        """UP's Waypoints needs the start and every waypoint in one configuration type."""
+        first = term_type(confs[0])
+        for conf, node in zip(confs[1:], nodes[1:]):
+            if term_type(conf) != first:
+                self.error(node.span, "P004", f"`{source_text(node)}` is "
+                           f"{describe(term_type(conf))} but the path starts at "
+                           f"{describe(first)}; a path's configurations share one type")
+                return False
+        return True
 
     def configuration(self, node, scope: Scope) -> t.Term | None:
         term = self.term(node, scope)

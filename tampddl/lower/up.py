@@ -61,6 +61,7 @@ class UpLowerer:
         self.tm = env.type_manager
         self.hierarchy = TypeHierarchy(task.types)
         self.sink = DiagnosticSink()
+        self._action_costs: bool | None = None
         name = task.problem_name or task.domain_name
         self.out = UpLowering(upm.Problem(name, env))
 
@@ -87,8 +88,23 @@ class UpLowerer:
     # ------------------------------------------------------------ types
 
     def declare_types(self) -> None:
+        if self.object_type_needed():
+            self.object_type()
         for name in self.type_order():
             self.out.types[name] = self.make_type(name)
+            # declared types belong to the problem even when nothing uses them; UP has no
+            # public call for that, its own reader uses this one
+            self.out.problem._add_user_type(self.out.types[name])
+
+    def object_type_needed(self) -> bool:
+        """As UP's reader decides: a domain signature or constant typed `object` (or
+        untyped) makes `object` a real type, the father of every root type."""
+        task = self.task
+        typed = [p.type for s in (*task.predicates.values(), *task.functions.values())
+                 for p in s.parameters]
+        typed += [c.type for c in task.constants.values()]
+        typed += [v.type for a in task.actions.values() for v in a.parameters]
+        return any(t.OBJECT in expr for expr in typed)
 
     def type_order(self) -> list[str]:
         """Parents before children; `object` and the built-ins are implicit in UP."""
@@ -112,6 +128,8 @@ class UpLowerer:
             self.unsupported(decl.span, f"type `{name}` has several parents; UP types have one")
         parent = decl.parent if decl.parent not in t.BUILTIN_TYPES else None
         father = self.out.types.get(parent) if parent else None
+        if father is None and decl.parent == t.OBJECT:
+            father = self.out.types.get(t.OBJECT)  # present only when needed, as UP does
         if self.is_tamp_type(name, t.MOVABLE):
             return self.tm.MovableType(name, father)
         if self.is_tamp_type(name, t.CONFIGURATION):
@@ -163,11 +181,8 @@ class UpLowerer:
             fluent = upm.Fluent(function.name, self.type_of(function.type, function.span),
                                 self.signature(function.parameters), self.env)
             self.out.fluents[function.name] = fluent
-            default = self.em.Int(0) if function.is_numeric else None
-            if default is None:
-                self.out.problem.add_fluent(fluent)
-            else:
-                self.out.problem.add_fluent(fluent, default_initial_value=default)
+            # no default: a numeric fluent without an initial value stays undefined
+            self.out.problem.add_fluent(fluent)
 
     def signature(self, parameters: tuple[t.Parameter, ...]) -> OrderedDict:
         return OrderedDict((p.name.lstrip("?"), self.type_of(p.type, p.span))
@@ -231,15 +246,16 @@ class UpLowerer:
         raise TypeError(f"unexpected term {term!r}")
 
     def number(self, num: t.Num):
-        value = Fraction(num.text) if any(c in num.text for c in ".eE") else int(num.text)
-        if isinstance(value, Fraction):
-            return self.em.Real(value)
-        return self.em.Int(value)
+        """Integral values are Int (`1.0` too), others exact Reals, as UP's reader does."""
+        value = Fraction(num.text)
+        if value.denominator == 1:
+            return self.em.Int(int(value))
+        return self.em.Real(value)
 
     def arith(self, node: t.Arith, env: dict):
         args = [self.term(a, env) for a in node.args]
         if node.op == "-" and len(args) == 1:
-            return self.em.Minus(self.em.Int(0), args[0])
+            return self.em.Times(self.em.Int(-1), args[0])
         build = {"+": self.em.Plus, "-": self.em.Minus, "*": self.em.Times, "/": self.em.Div}
         result = args[0]
         for arg in args[1:]:
@@ -284,9 +300,8 @@ class UpLowerer:
         kind = tamp.InstantaneousMotionAction if action.motion else upm.InstantaneousAction
         up_action = kind(action.name, parameters, self.env)
         env = {v.name: up_action.parameter(v.name.lstrip("?")) for v in action.parameters}
-        if action.precondition is not None:
-            for part in conjuncts(action.precondition):
-                up_action.add_precondition(self.formula(part, env))
+        if action.precondition is not None:  # one expression, as written
+            up_action.add_precondition(self.formula(action.precondition, env))
         if action.effect is not None:
             self.effect(up_action, action.effect, env, self.em.TRUE(), ())
         for constraint in action.motion:
@@ -304,8 +319,10 @@ class UpLowerer:
                         forall + tuple(variables.values()))
         elif isinstance(node, t.WhenEff):
             inner = self.formula(node.condition, env)
-            combined = inner if condition.is_true() else self.em.And(condition, inner)
-            self.effect(action, node.body, env, combined, forall)
+            combined = (inner if condition.is_true() else self.em.And(condition, inner))
+            combined = combined.simplify()
+            if not combined.is_false():  # an effect that can never happen is dropped
+                self.effect(action, node.body, env, combined, forall)
         elif isinstance(node, (t.AddEff, t.DelEff)):
             fluent = self.formula(node.atom, env)
             action.add_effect(fluent, isinstance(node, t.AddEff), condition, forall)
@@ -374,43 +391,95 @@ class UpLowerer:
                 self.out.problem.set_initial_value(target, self.term(value.value, {}))
 
     def metric_is_action_costs(self) -> bool:
-        """`(:metric minimize (total-cost))` with only constant, non-negative increases."""
+        """`(:metric minimize (total-cost))` where total-cost starts at 0 and is only ever
+        increased unconditionally: then it becomes the actions' costs (UP's reader rule)."""
+        if self._action_costs is None:
+            self._action_costs = self.compute_action_costs()
+        return self._action_costs
+
+    def compute_action_costs(self) -> bool:
         metric = self.task.metric
         if metric is None or metric.direction != "minimize":
             return False
         expression = metric.expression
-        return (isinstance(expression, t.FluentTerm)
-                and expression.function.name == "total-cost")
+        if not (isinstance(expression, t.FluentTerm)
+                and expression.function.name == "total-cost"):
+            return False
+        starts_at_zero = any(
+            isinstance(v.target, t.FluentTerm) and v.target.function.name == "total-cost"
+            and isinstance(v.value, t.Num) and float(v.value.value) == 0
+            for v in self.task.init)
+        return starts_at_zero and not self.total_cost_used_otherwise()
+
+    def total_cost_used_otherwise(self) -> bool:
+        """Read in a condition or goal, or changed other than by a top-level increase."""
+        if self.task.goal is not None and mentions_total_cost(self.task.goal):
+            return True
+        for action in self.task.actions.values():
+            if action.precondition is not None and mentions_total_cost(action.precondition):
+                return True
+            for effect, top_level in all_effects(action.effect):
+                if mentions_total_cost(effect) and not (
+                        top_level and isinstance(effect, t.AssignEff) and effect.op == "increase"
+                        and effect.fluent.function.name == "total-cost"
+                        and not mentions_total_cost(effect.value)):
+                    return True
+        return False
 
     def set_metric(self) -> None:
         metric = self.task.metric
         if metric is None:
             return
         if self.metric_is_action_costs():
-            costs = {self.out.actions[name]: self.action_cost(action)
-                     for name, action in self.task.actions.items()}
-            self.out.problem.add_quality_metric(upm.metrics.MinimizeActionCosts(costs))
+            costs = {self.out.actions[name]: cost for name, action in self.task.actions.items()
+                     if (cost := self.action_cost(action)) is not None}
+            self.out.problem.add_quality_metric(
+                upm.metrics.MinimizeActionCosts(costs, default=self.em.Int(0)))
             return
-        expression = self.term(metric.expression, {})
+        expression = metric.expression
+        if isinstance(expression, t.FluentTerm) and expression.function.name == "total-time" \
+                and not expression.args and metric.direction == "minimize":
+            self.out.problem.add_quality_metric(upm.metrics.MinimizeMakespan())
+            return
         build = (upm.metrics.MinimizeExpressionOnFinalState if metric.direction == "minimize"
                  else upm.metrics.MaximizeExpressionOnFinalState)
-        self.out.problem.add_quality_metric(build(expression))
+        self.out.problem.add_quality_metric(build(self.term(expression, {})))
 
     def action_cost(self, action: t.Action):
-        """The amount by which the action increases total-cost (0 when it does not)."""
+        """The first amount by which the action increases total-cost; None when it does not."""
         env = {v.name: self.out.actions[action.name].parameter(v.name.lstrip("?"))
                for v in action.parameters}
-        total = None
         for effect in flat_effects(action.effect):
             if (isinstance(effect, t.AssignEff) and effect.op == "increase"
                     and effect.fluent.function.name == "total-cost"):
-                amount = self.term(effect.value, env)
-                total = amount if total is None else self.em.Plus(total, amount)
-        return total if total is not None else self.em.Int(0)
+                return self.term(effect.value, env)
+        return None
 
 
-def conjuncts(formula: t.Formula) -> list[t.Formula]:
-    return list(formula.parts) if isinstance(formula, t.AndF) else [formula]
+def mentions_total_cost(node) -> bool:
+    """Whether `total-cost` occurs anywhere inside a formula, term or effect."""
+    if isinstance(node, t.FluentTerm) and node.function.name == "total-cost":
+        return True
+    if isinstance(node, (tuple, list)):
+        return any(mentions_total_cost(n) for n in node)
+    if hasattr(node, "__dataclass_fields__") and not isinstance(node, (t.Function, t.Predicate)):
+        return any(mentions_total_cost(getattr(node, f)) for f in node.__dataclass_fields__)
+    return False
+
+
+def all_effects(effect: t.Effect | None, top_level: bool = True):
+    """Every leaf effect with whether it is unconditional and outside any forall."""
+    if effect is None:
+        return
+    if isinstance(effect, t.AndEff):
+        for part in effect.parts:
+            yield from all_effects(part, top_level)
+    elif isinstance(effect, (t.ForallEff, t.WhenEff)):
+        yield from all_effects(effect.body, False)
+        if isinstance(effect, t.WhenEff):
+            yield effect.condition, False
+    else:
+        yield effect, top_level
 
 
 def flat_effects(effect: t.Effect | None):
