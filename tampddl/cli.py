@@ -83,10 +83,14 @@ def run_convert(args: argparse.Namespace) -> int:
     if args.to != "up":
         print(f"tampddl: convert --to {args.to} is not implemented yet", file=sys.stderr)
         return EXIT_INPUT_ERROR
-    from tampddl.lower.up import lower_to_up
+    from tampddl.lower.up import LoweringError, describe_motion, lower_to_up
 
-    lowered = lower_to_up(result.tasks[0])
-    text = str(lowered.problem)
+    try:
+        lowered = lower_to_up(result.tasks[0])
+    except LoweringError as error:
+        report_to_stderr(error.sink.items)
+        return EXIT_INPUT_ERROR
+    text = "\n".join(filter(None, [str(lowered.problem), describe_motion(lowered.problem)]))
     if args.output is None:
         sys.stdout.write(text + "\n")
     else:

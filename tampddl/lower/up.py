@@ -99,12 +99,28 @@ class UpLowerer:
     def object_type_needed(self) -> bool:
         """As UP's reader decides: a domain signature or constant typed `object` (or
         untyped) makes `object` a real type, the father of every root type."""
+        return any(t.OBJECT in expr for expr in self.declared_types())
+
+    def declared_types(self) -> list[t.TypeExpr]:
         task = self.task
         typed = [p.type for s in (*task.predicates.values(), *task.functions.values())
                  for p in s.parameters]
+        typed += [f.type for f in task.functions.values()]
         typed += [c.type for c in task.constants.values()]
         typed += [v.type for a in task.actions.values() for v in a.parameters]
-        return any(t.OBJECT in expr for expr in typed)
+        typed += [v.type for a in task.actions.values() for m in a.motion
+                  for o in m.obstacles for v in o.variables]
+        return typed
+
+    def movable_root(self) -> upm.Type | None:
+        """`movable` named in a signature becomes a MovableType above every root movable
+        type, so that `?m - movable` accepts them all (UP has no built-in one)."""
+        if t.MOVABLE not in self.task.types:
+            return None
+        if "movable" not in self.out.types and any(
+                t.MOVABLE in expr for expr in self.declared_types()):
+            self.out.types["movable"] = self.tm.MovableType("movable")
+        return self.out.types.get("movable")
 
     def type_order(self) -> list[str]:
         """Parents before children; `object` and the built-ins are implicit in UP."""
@@ -131,7 +147,7 @@ class UpLowerer:
         if father is None and decl.parent == t.OBJECT:
             father = self.out.types.get(t.OBJECT)  # present only when needed, as UP does
         if self.is_tamp_type(name, t.MOVABLE):
-            return self.tm.MovableType(name, father)
+            return self.tm.MovableType(name, father or self.movable_root())
         if self.is_tamp_type(name, t.CONFIGURATION):
             if father is not None:
                 self.unsupported(decl.span, f"configuration type `{name}` derives from "
@@ -143,8 +159,9 @@ class UpLowerer:
         return builtin in self.task.types and builtin in self.hierarchy.ancestors(name)
 
     def occupancy_map(self) -> tamp.OccupancyMap:
-        manifest = self.task.manifest
-        source = getattr(getattr(manifest, "workspace", None), "source_file", None)
+        """The ROS map YAML (or the 3D mesh); the manifest itself when the map is inline."""
+        workspace = getattr(self.task.manifest, "workspace", None)
+        source = getattr(workspace, "map_file", None) or getattr(workspace, "mesh", None)
         return tamp.OccupancyMap(str(source or self.task.map_file or ""), (0, 0))
 
     def dimension(self) -> int:
@@ -157,6 +174,12 @@ class UpLowerer:
         name = expr[0]
         if name == t.NUMBER:
             return self.tm.RealType()
+        if name == t.MOVABLE and self.movable_root() is not None:
+            return self.movable_root()
+        if name == t.CONFIGURATION and t.CONFIGURATION in self.task.types:
+            self.unsupported(span, "UP configuration types have no common parent: name a "
+                             "configuration type, not `configuration` itself")
+            return self.object_type()
         if name in t.BUILTIN_TYPES:
             return self.object_type()
         return self.out.types[name]
@@ -454,6 +477,19 @@ class UpLowerer:
                     and effect.fluent.function.name == "total-cost"):
                 return self.term(effect.value, env)
         return None
+
+
+def describe_motion(problem: upm.Problem) -> str:
+    """The motion constraints with their obstacles, which UP's own printout leaves out."""
+    lines = []
+    for action in problem.actions:
+        for constraint in getattr(action, "motion_constraints", ()):
+            avoid = ", ".join(f"{movable.name} at {pose}"
+                              for movable, pose in (constraint.obstacles or {}).items())
+            waypoints = ", ".join(str(w) for w in constraint.waypoints)
+            lines.append(f"  {action.name}: path of {constraint.movable} from "
+                         f"{constraint.starting} to [{waypoints}] avoiding [{avoid}]")
+    return "motion constraints = [\n" + "\n".join(lines) + "\n]" if lines else ""
 
 
 def mentions_total_cost(node) -> bool:
