@@ -39,6 +39,8 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--to", choices=["up", "pddl", "pddlstream"], required=True)
     convert.add_argument("-o", "--output", type=Path,
                          help="output folder (default: print to standard output)")
+    convert.add_argument("--force", action="store_true",
+                         help="replace output files that already exist")
     convert.set_defaults(run=run_convert)
     return parser
 
@@ -93,17 +95,25 @@ def run_convert(args: argparse.Namespace) -> int:
     text = "\n".join(filter(None, [str(lowered.problem), describe_motion(lowered.problem)]))
     if args.output is None:
         sys.stdout.write(text + "\n")
-    else:
-        target = write_output(args.output, f"{result.tasks[0].problem_name}.up.txt", text)
-        print(f"wrote {target}")
+        return EXIT_CLEAN
+    target = args.output / f"{result.tasks[0].problem_name}.up.txt"
+    problem = output_problem(args.output, target, args.force)
+    if problem:
+        print(f"tampddl: {problem}", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    args.output.mkdir(parents=True, exist_ok=True)
+    target.write_text(text + "\n", encoding="utf-8")
+    print(f"wrote {target}")
     return EXIT_CLEAN
 
 
-def write_output(folder: Path, name: str, text: str) -> Path:
-    folder.mkdir(parents=True, exist_ok=True)
-    target = folder / name
-    target.write_text(text + "\n", encoding="utf-8")
-    return target
+def output_problem(folder: Path, target: Path, force: bool) -> str | None:
+    """Why the output cannot be written, or None; nothing is replaced without --force."""
+    if folder.exists() and not folder.is_dir():
+        return f"{folder} exists and is not a folder"
+    if target.exists() and not force:
+        return f"{target} exists; pass --force to replace it"
+    return None
 
 
 def report_to_stderr(diagnostics: list[Diagnostic]) -> None:

@@ -270,6 +270,7 @@ class ProblemChecker:
 
     def run(self) -> t.Task:
         task, problem = self.task, self.problem
+        self.check_sections()
         self.check_domain_name()
         declared = closure(requirements(problem.requirements, self.file, self.sink))
         allowed = task.requirements | declared
@@ -291,6 +292,19 @@ class ProblemChecker:
                "objects": objects, "init": init, "goal": goal, "metric": metric,
                "map_file": map_file, "requirements": allowed},
         )
+
+    def check_sections(self) -> None:
+        """`:domain` is required; sections that hold one value may not repeat (the first
+        would win silently); `:objects` and `:init` may repeat and are joined."""
+        single = (":domain", ":goal", ":map", ":metric", ":requirements")
+        seen: set[str] = set()
+        for keyword in self.problem.sections:
+            if keyword.key in seen and keyword.key in single:
+                self.error(keyword.span, "N009", f"section `{keyword.text}` appears twice")
+            seen.add(keyword.key)
+        if ":domain" not in seen:
+            self.error(self.problem.name.span, "N009",
+                       "the problem has no `(:domain NAME)` section")
 
     def check_domain_name(self) -> None:
         name = self.problem.domain_name

@@ -49,7 +49,10 @@ class Resolver:
             if name.key in self.hierarchy:
                 names.append(name.key)
             else:
-                self.error(name.span, "N004", f"undeclared type `{name.text}`")
+                # `a b c - robt` shares one reference: report it once, not per name
+                if name.span not in self.unknown_reported:
+                    self.unknown_reported.add(name.span)
+                    self.error(name.span, "N004", f"undeclared type `{name.text}`")
                 names.append(t.OBJECT)
         return tuple(dict.fromkeys(names))
 
@@ -243,10 +246,13 @@ class Resolver:
         self.features.use("numeric-fluents", node.span)
         return t.Compare(node.op, left, right, node.span)
 
-    def misplaced_path(self, node, scope: Scope) -> None:
+    def misplaced_path(self, node, scope: Scope, where: str | None = None) -> None:
         head = node.head if isinstance(node, ast.PathAtom) else node.predicate
         if head.key != "path":
             self.error(node.avoid_span, "P008", "`:avoid` belongs to a `path` constraint only")
+        elif where is not None:
+            self.error(node.span, "P001", f"a `path` constraint cannot be {where}; it may "
+                       "appear only as a top-level conjunct of an action's precondition")
         else:
             self.error(node.span, "P001", "a `path` constraint may appear only as a "
                        "top-level conjunct of an action's precondition")
@@ -314,6 +320,8 @@ class Resolver:
     # ------------------------------------------------------------ effects
 
     def effect(self, node, scope: Scope) -> t.Effect | None:
+        if isinstance(node, ast.PathAtom):
+            return self.misplaced_path(node, scope, where="an effect")
         if isinstance(node, ast.AddEffect):
             atom = self.effect_atom(node.atom, scope)
             return None if atom is None else t.AddEff(atom)
@@ -339,8 +347,7 @@ class Resolver:
 
     def effect_atom(self, node: ast.Atom, scope: Scope) -> t.PredAtom | None:
         if self.path_is_motion and node.predicate.key == "path":
-            self.error(node.span, "P001", "a `path` constraint cannot be an effect")
-            return None
+            return self.misplaced_path(node, scope, where="an effect")
         return self.atom(node, scope)
 
     def assignment(self, node: ast.NumericEffect, scope: Scope) -> t.AssignEff | None:

@@ -65,13 +65,18 @@ class UpLowerer:
         name = task.problem_name or task.domain_name
         self.out = UpLowering(upm.Problem(name, env))
 
-    def unsupported(self, span, message: str) -> None:
-        self.sink.add(self.task.problem_file or self.task.domain_file, span, "L001", message)
+    def unsupported(self, span, message: str, in_problem: bool = False) -> None:
+        file = self.task.problem_file if in_problem and self.task.problem_file else \
+            self.task.domain_file
+        self.sink.add(file, span, "L001", message)
 
     def run(self) -> UpLowering:
         if self.task.derived:
             first = next(iter(self.task.derived.values()))
             self.unsupported(first.span, "UP 1.3 has no derived predicates (axioms)")
+        self.check_names()
+        if self.sink.items:
+            raise LoweringError(self.sink)
         self.declare_types()
         self.declare_fluents()
         self.declare_objects()
@@ -84,6 +89,26 @@ class UpLowerer:
         if self.sink.items:
             raise LoweringError(self.sink)
         return self.out
+
+    def check_names(self) -> None:
+        """PDDL keeps types, predicates, functions, actions and objects apart; UP gives
+        them one namespace, so a name used twice cannot be lowered."""
+        task = self.task
+        kinds = [("type", {n: d.span for n, d in task.types.items()
+                           if n not in t.BUILTIN_TYPES}, False),
+                 ("predicate", {n: p.span for n, p in task.predicates.items()}, False),
+                 ("function", {n: f.span for n, f in task.functions.items()}, False),
+                 ("action", {n: a.span for n, a in task.actions.items()}, False),
+                 ("constant", {n: o.span for n, o in task.constants.items()}, False),
+                 ("object", {n: o.span for n, o in task.objects.items()}, True)]
+        owner: dict[str, str] = {}
+        for kind, names, in_problem in kinds:
+            for name, span in names.items():
+                if name in owner:
+                    self.unsupported(span, f"`{name}` names both a {owner[name]} and a {kind}; "
+                                     "UP needs distinct names", in_problem)
+                else:
+                    owner[name] = kind
 
     # ------------------------------------------------------------ types
 
@@ -168,9 +193,10 @@ class UpLowerer:
         sizes = {len(v) for v in getattr(self.task.manifest, "configurations", {}).values()}
         return sizes.pop() if len(sizes) == 1 else 3
 
-    def type_of(self, expr: t.TypeExpr, span=None) -> upm.Type:
+    def type_of(self, expr: t.TypeExpr, span=None, in_problem: bool = False) -> upm.Type:
         if len(expr) > 1:
-            self.unsupported(span, "UP has no union types: `(either ...)` cannot be lowered")
+            self.unsupported(span, "UP has no union types: `(either ...)` cannot be lowered",
+                             in_problem)
         name = expr[0]
         if name == t.NUMBER:
             return self.tm.RealType()
@@ -218,13 +244,14 @@ class UpLowerer:
             self.out.problem.add_object(obj)
 
     def make_object(self, decl: t.ObjectDecl) -> upm.Object:
-        type_ = self.type_of(decl.type, decl.span)
+        type_ = self.type_of(decl.type, decl.span, in_problem=not decl.constant)
         if type_.is_movable_type():
             return self.movable_object(decl, type_)
         if type_.is_configuration_type():
             values = self.task.manifest.configurations.get(decl.name) if self.task.manifest else None
             if values is None:
-                self.unsupported(decl.span, f"configuration `{decl.name}` has no coordinates")
+                self.unsupported(decl.span, f"configuration `{decl.name}` has no coordinates",
+                                 not decl.constant)
                 values = (0.0,) * type_.size
             return tamp.ConfigurationObject(decl.name, type_, tuple(values), self.env)
         return upm.Object(decl.name, type_, self.env)
@@ -239,7 +266,8 @@ class UpLowerer:
         footprint = getattr(geometry, "footprint", None)
         mesh = getattr(geometry, "mesh", None)
         if footprint is None and mesh is None:
-            self.unsupported(decl.span, f"movable `{decl.name}` has no footprint or mesh")
+            self.unsupported(decl.span, f"movable `{decl.name}` has no footprint or mesh",
+                             not decl.constant)
             footprint = ((0.0, 0.0),)
         return tamp.MovableObject(
             decl.name, type_, footprint=[tuple(p) for p in footprint] if footprint else None,

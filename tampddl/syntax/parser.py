@@ -70,8 +70,16 @@ class OpenParen:
 def check_parentheses(text: str, file: str, sink: DiagnosticSink) -> bool:
     """Report the first unmatched `)` or every unclosed `(`; False when unbalanced."""
     stack: list[OpenParen] = []
+    closed_top: tuple[OpenParen, int, int] | None = None  # last top-level form and its `)`
     for offset, line, column, char in scan_code(text):
         if char == "(":
+            if not stack and closed_top and is_section_start(text, offset):
+                opened, close_line, close_column = closed_top
+                sink.add(file, Span.point(close_line, close_column), "S003",
+                         f"this `)` closes `{form_head(text, opened.offset)}` (line "
+                         f"{opened.line}), but `{form_head(text, offset)}` at line {line} "
+                         "still belongs to it: one `)` too many before here")
+                return False
             if is_section_start(text, offset):
                 unclosed = open_section(text, stack)
                 if unclosed is not None:
@@ -84,7 +92,9 @@ def check_parentheses(text: str, file: str, sink: DiagnosticSink) -> bool:
                 sink.add(file, Span.point(line, column), "S003",
                          "unexpected `)`: nothing is open here")
                 return False
-            stack.pop()
+            opened = stack.pop()
+            if not stack:
+                closed_top = (opened, line, column)
         elif char == '"':
             sink.add(file, Span.point(line, column), "S007",
                      "unterminated string: expected a closing `\"` on the same line")
