@@ -29,6 +29,7 @@ CODES: dict[str, CodeInfo] = {
     "S005": CodeInfo(E, "unexpected end of file"),
     "S006": CodeInfo(E, "file is neither a domain nor a problem"),
     "S007": CodeInfo(E, "unterminated string"),
+    "S008": CodeInfo(E, "forms nested too deeply"),
     # names
     "N001": CodeInfo(E, "unknown predicate"),
     "N002": CodeInfo(E, "unknown function"),

@@ -64,7 +64,7 @@ class DomainChecker:
         seen: set[str] = set()
         for keyword in sections:
             if keyword.key in seen and keyword.key in keys:
-                self.error(keyword.span, "N005", f"section `{keyword.text}` appears twice")
+                self.error(keyword.span, "N009", f"section `{keyword.text}` appears twice")
             seen.add(keyword.key)
 
     # ------------------------------------------------------------ types
@@ -139,9 +139,8 @@ class DomainChecker:
         for item in self.domain.functions:
             key = item.name.key
             if key in result or key in resolver.predicates:
-                self.error(item.name.span, "N005",
-                           f"`{item.name.text}` is already declared as a "
-                           f"{'function' if key in result else 'predicate'}")
+                self.error(item.name.span, "N005", f"`{item.name.text}` is already declared "
+                           f"as a {'function' if key in result else 'predicate'}")
                 continue
             if item.type is None or [n.key for n in item.type.names] == [t.NUMBER]:
                 value_type: t.TypeExpr = (t.NUMBER,)
@@ -171,7 +170,8 @@ class DomainChecker:
         scope: Scope = {v.name: v for v in parameters}
         precondition, motion = self.precondition(node.precondition, scope)
         effect = self.resolver.effect(node.effect, scope) if node.effect is not None else None
-        return t.Action(node.name.key, parameters, precondition, motion, effect, node.span)
+        return t.Action(node.name.key, parameters, precondition, motion, effect, node.span,
+                        node.name.span)
 
     def action_sections(self, node: ast.Action) -> None:
         seen: set[str] = set()
@@ -225,6 +225,10 @@ class DomainChecker:
         return result
 
 
+def with_article(noun: str) -> str:
+    return ("an " if noun[0] in "aeiou" else "a ") + noun
+
+
 def init_value_text(value) -> str:
     return value.text if isinstance(value, t.Num) else str(getattr(value, "name", value))
 
@@ -251,7 +255,7 @@ def declare_objects(items: tuple[ast.Typed, ...], resolver: Resolver,
         if key in result or key in existing:
             what = "constant" if key in existing and existing[key].constant else "object"
             resolver.error(item.name.span, "N005", f"`{item.name.text}` is already declared "
-                           f"as a {what}")
+                           f"as {with_article(what)}")
             continue
         result[key] = t.ObjectDecl(key, resolver.type_expr(item.type), item.name.span, constant)
     return result

@@ -240,6 +240,7 @@ class Action:
     motion: tuple[MotionConstraint, ...]
     effect: Effect | None
     span: Span | None = None
+    name_span: Span | None = None
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from unified_planning.environment import Environment, get_environment
 from unified_planning.model import tamp
 
 from tampddl.check import task as t
+from tampddl.check.checker import with_article
 from tampddl.check.types import TypeHierarchy
 from tampddl.diagnostics import DiagnosticSink
 
@@ -98,15 +99,16 @@ class UpLowerer:
                            if n not in t.BUILTIN_TYPES}, False),
                  ("predicate", {n: p.span for n, p in task.predicates.items()}, False),
                  ("function", {n: f.span for n, f in task.functions.items()}, False),
-                 ("action", {n: a.span for n, a in task.actions.items()}, False),
+                 ("action", {n: a.name_span for n, a in task.actions.items()}, False),
                  ("constant", {n: o.span for n, o in task.constants.items()}, False),
                  ("object", {n: o.span for n, o in task.objects.items()}, True)]
         owner: dict[str, str] = {}
         for kind, names, in_problem in kinds:
             for name, span in names.items():
                 if name in owner:
-                    self.unsupported(span, f"`{name}` names both a {owner[name]} and a {kind}; "
-                                     "UP needs distinct names", in_problem)
+                    self.unsupported(span, f"`{name}` names both {with_article(owner[name])} "
+                                     f"and {with_article(kind)}; UP needs distinct names",
+                                     in_problem)
                 else:
                     owner[name] = kind
 

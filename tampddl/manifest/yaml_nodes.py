@@ -151,7 +151,9 @@ def parse_yaml(text: str, file: str, sink: DiagnosticSink) -> YamlDocument | Non
     except _TooLarge as error:
         sink.add(file, error.span, "M001", "document too large after expanding aliases")
     except RecursionError:
-        sink.add(file, None, "M001", "YAML nesting too deep")
+        # the reader stopped where the nesting got too deep: point there
+        where = Span.point(loader.line + 1, loader.column + 1) if loader is not None else None
+        sink.add(file, where, "M001", "YAML nesting too deep")
     finally:
         if loader is not None:
             loader.dispose()

@@ -49,7 +49,7 @@ def parse_file(path: Path, sink: DiagnosticSink) -> list[Definition]:
 
 def read_source(path: Path, sink: DiagnosticSink) -> str | None:
     try:
-        return path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8-sig")  # editors on Windows write a BOM
     except FileNotFoundError:
         sink.add(path, None, "X001", f"no such file: {path}")
     except (OSError, UnicodeDecodeError) as error:
@@ -58,6 +58,10 @@ def read_source(path: Path, sink: DiagnosticSink) -> str | None:
 
 
 # ------------------------------------------------------------------ parentheses
+
+
+# Deeper nesting than any real domain needs; the stages after parsing recurse per level.
+MAX_DEPTH = 128
 
 
 @dataclass(frozen=True)
@@ -87,6 +91,10 @@ def check_parentheses(text: str, file: str, sink: DiagnosticSink) -> bool:
                                     f" before `{form_head(text, offset)}` at line {line}")
                     return False
             stack.append(OpenParen(offset, line, column))
+            if len(stack) > MAX_DEPTH:
+                sink.add(file, Span.point(line, column), "S008", f"forms nested more than "
+                         f"{MAX_DEPTH} deep; split the expression")
+                return False
         elif char == ")":
             if not stack:
                 sink.add(file, Span.point(line, column), "S003",
@@ -214,8 +222,8 @@ def report_syntax_error(error: lark.exceptions.UnexpectedInput, text: str, file:
         sink.add(file, span, "S004",
                  f"unexpected `{token}`{context}; expected {describe_expected(error.expected)}")
     else:
-        line = text.count("\n") + 1
-        sink.add(file, Span.point(line, len(text) - text.rfind("\n")), "S005",
+        lines = text.rstrip().splitlines() or [""]
+        sink.add(file, Span.point(len(lines), len(lines[-1]) + 1), "S005",
                  "unexpected end of file: a `(define ...)` form is incomplete")
 
 
