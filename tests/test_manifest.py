@@ -62,6 +62,10 @@ mode: {mode}
 
 WHITE, BLACK = 255, 0
 
+# The smallest mesh a mesh loader accepts: one triangle in ASCII STL.
+TRIANGLE_STL = ("solid t\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n"
+                "   vertex 1 0 0\n   vertex 0 1 0\n  endloop\n endfacet\nendsolid t\n")
+
 
 # -- helpers -------------------------------------------------------------------------------
 
@@ -282,7 +286,7 @@ def test_wrong_type_or_shape_is_m002_at_the_value(tmp_path: Path, body: str, spa
 
 def test_footprint_and_mesh_together_is_m002_at_the_object(tmp_path: Path) -> None:
     write_map(tmp_path, [[WHITE]])
-    write(tmp_path / "r.stl", "solid r\nendsolid r\n")
+    write(tmp_path / "r.stl", TRIANGLE_STL)
     body = "objects:\n  r: {mesh: r.stl, footprint: [[0, 0], [1, 0], [0, 1]]}\n  q: [1]\n"
     _, sink = load(manifest_with_map(tmp_path, body))
     assert found(sink) == [("p.yaml", "M002", Span(4, 3, 4, 4)), ("p.yaml", "M002", Span(5, 6, 5, 9))]
@@ -472,7 +476,7 @@ def test_quaternion_not_normalised_is_an_m011_warning(tmp_path: Path) -> None:
         "  ok:  [1, 2, 3, 0, 0, 0.7071068, 0.7071068]\n"
         "  bad: [1, 2, 3, 0, 0, 1, 1]\n"
     )
-    write(tmp_path / "w.stl", "solid w\nendsolid w\n")
+    write(tmp_path / "w.stl", TRIANGLE_STL)
     manifest, sink = load(write(tmp_path / "p.yaml", text))
     assert found(sink) == [("p.yaml", "M011", at(text, "0, 0, 1, 1"))]  # qx..qw
     assert sink.items[0].severity is Severity.WARNING
@@ -485,7 +489,7 @@ def test_quaternion_not_normalised_is_an_m011_warning(tmp_path: Path) -> None:
 
 def test_mesh_workspace(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "trimesh", None)  # as if trimesh were not installed
-    write(tmp_path / "w.stl", "solid w\nendsolid w\n")
+    write(tmp_path / "w.stl", TRIANGLE_STL)
     text = "version: 1\nworkspace: {mesh: w.stl, bounds: [[0, 0, 0], [4, 5, 6]]}\n"
     manifest, sink = load(write(tmp_path / "p.yaml", text))
     assert sink.items == []
@@ -526,7 +530,7 @@ def test_unreadable_mesh_is_m010_when_trimesh_is_available(
 
 def test_inverted_bounds_are_m009(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "trimesh", None)
-    write(tmp_path / "w.stl", "solid w\nendsolid w\n")
+    write(tmp_path / "w.stl", TRIANGLE_STL)
     text = "version: 1\nworkspace: {mesh: w.stl, bounds: [[0, 0, 0], [4, -5, 6]]}\n"
     _, sink = load(write(tmp_path / "p.yaml", text))
     assert found(sink) == [("p.yaml", "M009", at(text, "[[0, 0, 0], [4, -5, 6]]"))]
