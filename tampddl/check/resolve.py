@@ -79,7 +79,8 @@ class Resolver:
             var = scope.get(node.name.key)
             if var is None:
                 self.error(node.span, "N006", f"variable `{node.name.text}` is not bound here")
-            return var
+                return None
+            return t.Var(var.name, var.type, node.span)  # located where it is used
         if isinstance(node, ast.Constant):
             return self.constant(node.name)
         if isinstance(node, ast.FunctionTerm):

@@ -33,14 +33,14 @@ class TypeDecl:
 class Parameter:
     name: str  # with its `?`
     type: TypeExpr
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class Predicate:
     name: str
     parameters: tuple[Parameter, ...]
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,7 @@ class Function:
     name: str
     parameters: tuple[Parameter, ...]
     type: TypeExpr  # ("number",) for numeric fluents, an object type for object fluents
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
     @property
     def is_numeric(self) -> bool:
@@ -70,21 +70,21 @@ class ObjectDecl:
 class Var:
     name: str
     type: TypeExpr
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class Obj:
     name: str
     type: TypeExpr
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class FluentTerm:
     function: Function
     args: tuple["Term", ...]
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 Term = Union[Var, Obj, FluentTerm]
@@ -94,14 +94,14 @@ Term = Union[Var, Obj, FluentTerm]
 class Num:
     value: float
     text: str
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class Arith:
     op: str  # + - * /  (unary minus has one argument)
     args: tuple["NumExpr", ...]
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 NumExpr = Union[Num, Arith, FluentTerm]
@@ -111,7 +111,7 @@ NumExpr = Union[Num, Arith, FluentTerm]
 class PredAtom:
     predicate: Predicate
     args: tuple[Term, ...]
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -120,7 +120,7 @@ class Equals:
 
     left: Term
     right: Term
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -130,32 +130,32 @@ class Compare:
     op: str
     left: NumExpr
     right: NumExpr
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class AndF:
     parts: tuple["Formula", ...]
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class OrF:
     parts: tuple["Formula", ...]
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class NotF:
     part: "Formula"
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class ImplyF:
     left: "Formula"
     right: "Formula"
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -163,7 +163,7 @@ class QuantF:
     kind: str  # forall | exists
     variables: tuple[Var, ...]
     body: "Formula"
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 Formula = Union[PredAtom, Equals, Compare, AndF, OrF, NotF, ImplyF, QuantF]
@@ -187,7 +187,7 @@ class AssignEff:
     op: str  # assign increase decrease scale-up scale-down
     fluent: FluentTerm
     value: Union[NumExpr, Term]
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -220,7 +220,7 @@ class ObstacleSpec:
     movable: Term
     configuration: Term
     variables: tuple[Var, ...] = ()
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -229,7 +229,7 @@ class MotionConstraint:
     start: Term
     waypoints: tuple[Term, ...]
     obstacles: tuple[ObstacleSpec, ...]
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -239,7 +239,7 @@ class Action:
     precondition: Formula | None  # without the motion constraints
     motion: tuple[MotionConstraint, ...]
     effect: Effect | None
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
     name_span: Span | None = None
 
 
@@ -248,7 +248,7 @@ class DerivedPredicate:
     predicate: Predicate
     variables: tuple[Var, ...]
     body: Formula
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 # ------------------------------------------------------------------ task
@@ -260,14 +260,14 @@ class InitValue:
 
     target: Union[PredAtom, FluentTerm]
     value: Union[bool, Num, Obj]
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class MetricSpec:
     direction: str  # minimize | maximize
     expression: NumExpr
-    span: Span | None = None
+    span: Span | None = field(default=None, compare=False)
 
 
 @dataclass
