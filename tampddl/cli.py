@@ -42,6 +42,14 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--force", action="store_true",
                          help="replace output files that already exist")
     convert.set_defaults(run=run_convert)
+
+    render = commands.add_parser("render", help="draw the map, movables and configurations")
+    render.add_argument("domain", type=Path)
+    render.add_argument("problem", type=Path)
+    render.add_argument("plan", type=Path, nargs="?", help="(not supported yet)")
+    render.add_argument("-o", "--output", type=Path, required=True, help="FILE.png")
+    render.add_argument("--force", action="store_true", help="replace FILE if it exists")
+    render.set_defaults(run=run_render)
     return parser
 
 
@@ -104,6 +112,31 @@ def run_convert(args: argparse.Namespace) -> int:
     args.output.mkdir(parents=True, exist_ok=True)
     target.write_text(text + "\n", encoding="utf-8")
     print(f"wrote {target}")
+    return EXIT_CLEAN
+
+
+def run_render(args: argparse.Namespace) -> int:
+    from tampddl.frontend import load
+    from tampddl.render import RenderError, render_problem
+
+    if args.plan is not None:
+        print("tampddl: drawing a plan is not implemented yet", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    if args.output.suffix.lower() != ".png":
+        print("tampddl: render writes PNG files: name the output FILE.png", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    if args.output.exists() and not args.force:
+        print(f"tampddl: {args.output} exists; pass --force to replace it", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    result = load(args.domain, [args.problem])
+    report_to_stderr(result.diagnostics)
+    if result.has_errors or not result.tasks:
+        return EXIT_INPUT_ERROR
+    try:
+        print(f"wrote {render_problem(result.tasks[0], args.output)}")
+    except RenderError as error:
+        print(f"tampddl: {error}", file=sys.stderr)
+        return EXIT_INPUT_ERROR
     return EXIT_CLEAN
 
 

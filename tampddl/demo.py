@@ -1,4 +1,4 @@
-"""`make demo`: lint the shipped Doors example and lower it to unified-planning.
+"""`make demo`: lint the shipped Doors example, lower it to unified-planning, draw it.
 
 Until the solver exists this is what the toolchain does end to end: every file is read,
 checked against its map manifest, and turned into a UP problem with the TAMP classes.
@@ -11,9 +11,11 @@ from pathlib import Path
 
 from tampddl.frontend import load
 from tampddl.lower.up import LoweringError, lower_to_up
+from tampddl.render import render_problem
 from tampddl.report.formatters import format_text, summary
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "doors"
+OUTPUT = Path("out")  # the demo's own folder (git-ignored): rewritten on every run
 
 
 def main() -> int:
@@ -33,6 +35,8 @@ def main() -> int:
         return 1
     print(lowered.problem)
     describe(task, lowered)
+    picture = render_problem(task, OUTPUT / "doors-2.png")
+    print(f"picture of the problem: {relative(picture)}")
     return 0
 
 

@@ -1,0 +1,95 @@
+"""Pictures of a problem: the map, every movable at its initial pose, every configuration
+with its name. World coordinates go in; the flip to image rows happens only here."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+from tampddl.check import task as t
+from tampddl.check.binding import place
+from tampddl.check.types import TypeHierarchy
+from tampddl.manifest.model import MapWorkspace
+from tampddl.poses import initial_poses
+
+TARGET_WIDTH = 900  # pixels: enough to read names on the paper's maps
+MOVABLE_COLOURS = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189),
+                   (255, 127, 14), (23, 190, 207)]
+
+
+class RenderError(Exception):
+    """The problem has nothing to draw (no 2D map bound)."""
+
+
+@dataclass(frozen=True)
+class Frame:
+    """World (metres, y up) to image (pixels, y down)."""
+
+    xmin: float
+    ymax: float
+    scale: float  # pixels per metre
+
+    def point(self, x: float, y: float) -> tuple[float, float]:
+        return ((x - self.xmin) * self.scale, (self.ymax - y) * self.scale)
+
+
+def render_problem(task: t.Task, output: Path) -> Path:
+    workspace = getattr(task.manifest, "workspace", None)
+    if not isinstance(workspace, MapWorkspace) or workspace.grid is None:
+        raise RenderError("only problems with a loaded 2D map can be drawn")
+    grid = workspace.grid
+    (xmin, ymin), (xmax, ymax) = grid.bounds
+    scale = TARGET_WIDTH / (xmax - xmin)
+    frame = Frame(xmin, ymax, scale)
+    image = map_image(grid.occupied, scale * grid.resolution)
+    draw = ImageDraw.Draw(image, "RGBA")
+    draw_movables(draw, frame, task)
+    draw_configurations(draw, frame, task)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    image.save(output)
+    return output
+
+
+def map_image(occupied: np.ndarray, pixels_per_cell: float) -> Image.Image:
+    """Occupied cells dark grey, free white; rows flipped so that north is up."""
+    pixels = np.where(occupied[::-1], 60, 255).astype(np.uint8)
+    image = Image.fromarray(pixels, mode="L").convert("RGB")
+    size = (round(occupied.shape[1] * pixels_per_cell), round(occupied.shape[0] * pixels_per_cell))
+    return image.resize(size, Image.NEAREST)
+
+
+def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task) -> None:
+    hierarchy = TypeHierarchy(task.types)
+    manifest = task.manifest
+    for index, (movable, conf) in enumerate(sorted(initial_poses(task).items())):
+        decl = task.all_objects[movable]
+        geometry = manifest.geometry_for(movable, hierarchy.most_specific_first(decl.type[0]))
+        pose = manifest.configurations.get(conf)
+        if geometry is None or geometry.footprint is None or pose is None or len(pose) != 3:
+            continue
+        colour = MOVABLE_COLOURS[index % len(MOVABLE_COLOURS)]
+        polygon = [frame.point(x, y) for x, y in place(geometry.footprint, pose)]
+        draw.polygon(polygon, fill=colour + (150,), outline=colour + (255,))
+        heading_mark(draw, frame, pose, colour)
+        cx, cy = frame.point(pose[0], pose[1])
+        draw.text((cx + 4, cy - 14), movable, fill=colour + (255,), font=ImageFont.load_default())
+
+
+def heading_mark(draw: ImageDraw.ImageDraw, frame: Frame, pose, colour) -> None:
+    x, y, yaw = pose[:3]
+    start, end = frame.point(x, y), frame.point(x + math.cos(yaw), y + math.sin(yaw))
+    draw.line([start, end], fill=colour + (255,), width=2)
+
+
+def draw_configurations(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task) -> None:
+    font = ImageFont.load_default()
+    for name, pose in sorted(task.manifest.configurations.items()):
+        if len(pose) != 3 or name not in task.all_objects:
+            continue
+        cx, cy = frame.point(pose[0], pose[1])
+        draw.ellipse([cx - 3, cy - 3, cx + 3, cy + 3], fill=(0, 0, 0, 255))
+        draw.text((cx + 4, cy + 2), name, fill=(0, 0, 0, 255), font=font)
