@@ -1,0 +1,85 @@
+"""The task planner's view of a TAMP problem: motion constraints hidden, refinements added.
+
+Motion actions become ordinary instantaneous actions with the same parameters, conditions
+and effects, plus one precondition per learned refinement. The abstract problem shares the
+original's objects, fluents and initial state, so a plan for it names the same actions and
+objects and maps back by name.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Iterable
+
+import unified_planning.model as upm
+from unified_planning.model.effect import EffectKind
+
+from tampddl.solve.refinements import GroundExplanation, refinement
+
+
+@dataclass
+class Refinements:
+    """Learned explanations; `preconditions` turns them into each action's extra conditions."""
+
+    explanations: list[GroundExplanation] = field(default_factory=list)
+
+    def add(self, explanation: GroundExplanation) -> bool:
+        """False when it was known already (then the task planner learns nothing new)."""
+        if explanation in self.explanations:
+            return False
+        self.explanations.append(explanation)
+        return True
+
+    def clear(self) -> None:
+        self.explanations.clear()
+
+    def preconditions(self, action, em) -> list[upm.FNode]:
+        result = []
+        for constraint in motion_constraints(action):
+            for explanation in self.explanations:
+                condition = refinement(constraint, explanation, em)
+                if condition is not None and not condition.is_true():
+                    result.append(condition)
+        return result
+
+
+def motion_constraints(action) -> list:
+    return list(getattr(action, "motion_constraints", ()) or ())
+
+
+def is_motion_problem(problem: upm.Problem) -> bool:
+    return any(motion_constraints(a) for a in problem.actions)
+
+
+def abstract_problem(problem: upm.Problem, refinements: Refinements) -> upm.Problem:
+    """A copy of `problem` whose actions carry no motion constraints, refined."""
+    abstract = problem.clone()
+    abstract.name = f"{problem.name}-abstract"
+    abstract.clear_actions()
+    em = problem.environment.expression_manager
+    for action in problem.actions:
+        abstract.add_action(plain_action(action, refinements.preconditions(action, em)))
+    return abstract
+
+
+def plain_action(action, extra: Iterable[upm.FNode]) -> upm.InstantaneousAction:
+    parameters = OrderedDict((p.name, p.type) for p in action.parameters)
+    plain = upm.InstantaneousAction(action.name, parameters, action.environment)
+    for condition in action.preconditions:
+        plain.add_precondition(condition)
+    for condition in extra:
+        plain.add_precondition(condition)
+    for effect in action.effects:
+        add_effect(plain, effect)
+    return plain
+
+
+def add_effect(action: upm.InstantaneousAction, effect) -> None:
+    arguments = (effect.fluent, effect.value, effect.condition, effect.forall)
+    if effect.kind == EffectKind.INCREASE:
+        action.add_increase_effect(*arguments)
+    elif effect.kind == EffectKind.DECREASE:
+        action.add_decrease_effect(*arguments)
+    else:
+        action.add_effect(*arguments)

@@ -1,0 +1,165 @@
+"""The meta-engine (the paper's Algorithms 1 and 2): interleave any task planner with motion
+planning, learning topological refinements from failed motions.
+
+    loop: plan the abstract problem; check every motion of the plan (through the cache);
+          all realisable → done; else add the explanations as refinements and plan again;
+          no plan → double the motion time limit, drop the refinements, keep the cache.
+
+One wall-clock budget covers every inner call.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import unified_planning.model as upm
+from unified_planning.engines import PlanGenerationResultStatus as Status
+from unified_planning.plans import SequentialPlan
+
+from tampddl.motion.types import Pose
+from tampddl.solve.abstraction import Refinements, abstract_problem
+from tampddl.solve.refinements import GroundExplanation
+from tampddl.solve.simulate import GroundMotion, ground_motions
+from tampddl.solve.task_planner import SOLVED, TaskPlanner
+
+
+class Outcome(enum.Enum):
+    SOLVED = "solved"
+    UNSOLVABLE = "unsolvable"  # proven by the task planner, with no refinement in force
+    TIMEOUT = "time-out"
+    UNSUPPORTED = "unsupported"
+    ERROR = "error"
+
+
+@dataclass
+class MotionOutcome:
+    path: list[Pose] | None
+    explanation: GroundExplanation | None
+    planning_time: float = 0.0
+    cached: bool = False
+
+
+class MotionOracle(Protocol):
+    """Answers ground motion constraints; owns the motion cache and the refinement mode."""
+
+    def check(self, motion: GroundMotion, time_limit: float) -> MotionOutcome: ...
+
+
+@dataclass
+class Statistics:
+    iterations: int = 0
+    task_planner_calls: int = 0
+    refinements_learned: int = 0
+    motion_queries: int = 0
+    cache_hits: int = 0
+    motion_time_limit_doublings: int = 0
+    task_planning_time: float = 0.0
+    motion_planning_time: float = 0.0
+    total_time: float = 0.0
+
+
+@dataclass
+class SolveResult:
+    outcome: Outcome
+    plan: SequentialPlan | None = None
+    paths: dict[int, list[list[Pose]]] = field(default_factory=dict)  # step → paths
+    statistics: Statistics = field(default_factory=Statistics)
+    message: str = ""
+
+
+class Budget:
+    def __init__(self, seconds: float | None):
+        self.deadline = None if seconds is None else time.monotonic() + seconds
+
+    def left(self) -> float | None:
+        return None if self.deadline is None else max(0.0, self.deadline - time.monotonic())
+
+    @property
+    def expired(self) -> bool:
+        left = self.left()
+        return left is not None and left <= 0
+
+
+def meta_solve(problem: upm.Problem, planner: TaskPlanner, motion: MotionOracle,
+               timeout: float | None = None, motion_timeout: float = 1.0) -> SolveResult:
+    started = time.monotonic()
+    solver = MetaSolver(problem, planner, motion, Budget(timeout), motion_timeout)
+    result = solver.run()
+    result.statistics = solver.stats
+    solver.stats.total_time = time.monotonic() - started
+    return result
+
+
+class MetaSolver:
+    def __init__(self, problem, planner, motion, budget: Budget, motion_timeout: float):
+        self.problem, self.planner, self.motion = problem, planner, motion
+        self.budget, self.motion_timeout = budget, motion_timeout
+        self.refinements = Refinements()
+        self.stats = Statistics()
+
+    def run(self) -> SolveResult:
+        while not self.budget.expired:
+            self.stats.iterations += 1
+            abstract = abstract_problem(self.problem, self.refinements)
+            planned = self.planner.solve(abstract, self.budget.left())
+            self.stats.task_planner_calls += 1
+            self.stats.task_planning_time += planned.time
+            if planned.status in SOLVED:
+                done = self.check(abstract, planned.plan)
+                if done is not None:
+                    return done
+            elif planned.status == Status.UNSOLVABLE_PROVEN and not self.refinements.explanations:
+                return SolveResult(Outcome.UNSOLVABLE, message="the task planner proved that "
+                                   "no plan exists, even ignoring motion")
+            elif planned.status == Status.TIMEOUT:
+                break
+            elif planned.status == Status.UNSUPPORTED_PROBLEM:
+                return SolveResult(Outcome.UNSUPPORTED, message=f"{self.planner.name} does not "
+                                   "support this problem")
+            elif planned.status in (Status.INTERNAL_ERROR, Status.MEMOUT):
+                return SolveResult(Outcome.ERROR, message=f"{self.planner.name}: "
+                                   f"{planned.status.name}")
+            else:
+                self.restart()
+        return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
+
+    def restart(self) -> None:
+        """No plan under the refinements: perhaps a motion needed more time (Algorithm 1)."""
+        self.motion_timeout *= 2
+        self.refinements.clear()
+        self.stats.motion_time_limit_doublings += 1
+
+    def check(self, abstract: upm.Problem, plan: SequentialPlan) -> SolveResult | None:
+        """Algorithm 2: check every motion (all of them, to learn from every failure); the
+        result when each one is realisable, else None after refining."""
+        paths: dict[int, list[list[Pose]]] = {}
+        failed = learned = False
+        for motion in ground_motions(self.problem, abstract, plan):
+            if self.budget.expired:
+                return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
+            outcome = self.motion.check(motion, self.motion_limit())
+            self.record(outcome)
+            if outcome.path is not None:
+                paths.setdefault(motion.step, []).append(outcome.path)
+                continue
+            failed = True
+            if outcome.explanation is not None and self.refinements.add(outcome.explanation):
+                learned = True
+                self.stats.refinements_learned += 1
+        if not failed:
+            return SolveResult(Outcome.SOLVED, plan, paths)
+        if not learned:
+            self.restart()  # nothing new to tell the task planner: give motions more time
+        return None
+
+    def motion_limit(self) -> float:
+        left = self.budget.left()
+        return self.motion_timeout if left is None else min(self.motion_timeout, left)
+
+    def record(self, outcome: MotionOutcome) -> None:
+        self.stats.motion_queries += 1
+        self.stats.cache_hits += outcome.cached
+        self.stats.motion_planning_time += outcome.planning_time

@@ -1,0 +1,61 @@
+"""Topological refinements (the paper's section 3) as UP preconditions.
+
+An explanation says: movable `r`, starting at `q_S` (and having passed `reached`), could not
+reach any configuration in σ because of the obstacles ω (pairs of a movable and the
+configuration it stood at). For each motion constraint m = ⟨e_r, e_qS, waypoints, O⟩ of an
+action, the lifted refinement is the precondition
+
+    e_r ≠ r ∨ e_qS ≠ q_S ∨ (a reached waypoint differs) ∨ ⋀_{q ∈ σ} e_next ≠ q
+        ∨ ⋁_{⟨r', c'⟩ ∈ ω} ⋀_{⟨o, e_c⟩ ∈ O} (o ≠ r' ∨ e_c ≠ c')
+
+where e_next is the waypoint that was not reached. UP keys obstacles by object, so the inner
+conjunction keeps only the entry of r' (the others are true), and an ω member that m does
+not list as an obstacle makes the whole refinement true: m's motion is not the one explained.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import unified_planning.model as upm
+
+
+@dataclass(frozen=True)
+class GroundExplanation:
+    """Why one ground motion failed, in terms of the UP problem's objects."""
+
+    movable: upm.Object
+    start: upm.Object
+    reached: tuple[upm.Object, ...]  # waypoints passed before the failing segment
+    sigma: frozenset[upm.Object]  # unreachable configurations, the failing target among them
+    omega: frozenset[tuple[upm.Object, upm.Object]]  # (obstacle, its configuration)
+
+
+def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | None":
+    """The precondition that rules out `constraint`'s groundings that the explanation
+    covers; None when no grounding of this constraint can be covered."""
+    waypoints = list(constraint.waypoints)
+    index = len(explanation.reached)
+    if index >= len(waypoints):
+        return None
+    escape = [em.Not(em.Equals(constraint.movable, em.ObjectExp(explanation.movable))),
+              em.Not(em.Equals(constraint.starting, em.ObjectExp(explanation.start)))]
+    escape += [em.Not(em.Equals(expr, em.ObjectExp(obj)))
+               for expr, obj in zip(waypoints, explanation.reached)]
+    target = waypoints[index]
+    escape.append(em.And(*[em.Not(em.Equals(target, em.ObjectExp(q)))
+                           for q in sorted(explanation.sigma, key=str)]))
+    escape.append(obstacles_moved(constraint, explanation, em))
+    return em.Or(*escape).simplify()
+
+
+def obstacles_moved(constraint, explanation: GroundExplanation, em) -> "upm.FNode":
+    """⋁ over ω: that obstacle is not where it was when the motion failed."""
+    obstacles = constraint.obstacles or {}
+    disjuncts = []
+    for obstacle, configuration in sorted(explanation.omega, key=str):
+        pose = obstacles.get(obstacle)
+        if pose is None:
+            return em.TRUE()  # this constraint does not avoid that obstacle at all
+        disjuncts.append(em.Not(em.Equals(pose, em.ObjectExp(configuration))))
+    return em.Or(*disjuncts)

@@ -1,0 +1,70 @@
+"""Run a task plan through UP's simulator and ground each motion constraint in the state
+where its action starts (the paper's semantics: expressions are evaluated there)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import unified_planning.model as upm
+from unified_planning.model.walkers import StateEvaluator
+from unified_planning.plans import ActionInstance, SequentialPlan
+from unified_planning.shortcuts import SequentialSimulator
+
+from tampddl.solve.abstraction import motion_constraints
+
+
+class PlanInvalid(Exception):
+    """The task plan does not apply to the problem (a planner or mapping bug)."""
+
+
+@dataclass(frozen=True)
+class GroundMotion:
+    """One motion constraint of one plan step, with every expression evaluated."""
+
+    step: int  # 0-based index in the plan
+    action: str
+    index: int  # which of the action's motion constraints
+    movable: upm.Object
+    start: upm.Object
+    waypoints: tuple[upm.Object, ...]
+    obstacles: tuple[tuple[upm.Object, upm.Object], ...]  # (movable, configuration)
+
+
+def ground_motions(problem: upm.Problem, abstract: upm.Problem,
+                   plan: SequentialPlan) -> list[GroundMotion]:
+    """Every motion of `plan` (for `abstract`, whose actions share names with `problem`)."""
+    motions: list[GroundMotion] = []
+    evaluator = StateEvaluator(abstract)
+    with SequentialSimulator(problem=abstract) as simulator:
+        state = simulator.get_initial_state()
+        for step, instance in enumerate(plan.actions):
+            instance = ActionInstance(abstract.action(instance.action.name),
+                                      instance.actual_parameters)
+            if not simulator.is_applicable(state, instance):
+                raise PlanInvalid(f"step {step + 1} ({instance}) is not applicable")
+            original = problem.action(instance.action.name)
+            motions += ground_step(step, original, instance, state, evaluator)
+            state = simulator.apply(state, instance)
+        if not simulator.is_goal(state):
+            raise PlanInvalid("the plan does not reach the goal")
+    return motions
+
+
+def ground_step(step: int, action, instance: ActionInstance, state,
+                evaluator: StateEvaluator) -> list[GroundMotion]:
+    em = action.environment.expression_manager
+    binding = {em.ParameterExp(p): value
+               for p, value in zip(action.parameters, instance.actual_parameters)}
+
+    def value(expression) -> upm.Object:
+        return evaluator.evaluate(expression.substitute(binding), state).object()
+
+    result = []
+    for index, constraint in enumerate(motion_constraints(action)):
+        movable = value(constraint.movable)
+        obstacles = tuple((obstacle, value(pose))
+                          for obstacle, pose in (constraint.obstacles or {}).items()
+                          if obstacle != movable)  # never an obstacle to itself
+        result.append(GroundMotion(step, action.name, index, movable, value(constraint.starting),
+                                   tuple(value(w) for w in constraint.waypoints), obstacles))
+    return result

@@ -1,0 +1,101 @@
+"""Refinements as UP preconditions, the abstract problem, and grounding plan motions,
+with real task planners."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from unified_planning.model.walkers import StateEvaluator
+from unified_planning.plans import ActionInstance
+from unified_planning.shortcuts import SequentialSimulator, get_environment
+
+from tampddl.frontend import load
+from tampddl.lower.up import lower_to_up
+from tampddl.solve.abstraction import Refinements, abstract_problem, is_motion_problem
+from tampddl.solve.refinements import GroundExplanation, refinement
+from tampddl.solve.simulate import PlanInvalid, ground_motions
+from tampddl.solve.task_planner import SOLVED, TaskPlanner
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.fixture(scope="module")
+def doors():
+    get_environment().credits_stream = None
+    task = load(EXAMPLES / "doors" / "domain.pddl", [EXAMPLES / "doors" / "doors-2.pddl"]).tasks[0]
+    return lower_to_up(task)
+
+
+def blocked_by_d0(o, start: str = "s") -> GroundExplanation:
+    """r1 cannot get from `start` to b1 or g while d0 is closed."""
+    return GroundExplanation(o["r1"], o[start], (), frozenset({o["b1"], o["g"]}),
+                             frozenset({(o["d0"], o["c0"])}))
+
+
+def holds(problem, action_name: str, args: tuple[str, ...], objects, condition) -> bool:
+    """Evaluate `condition` of `action_name(args)` in the initial state of `problem`."""
+    action = problem.action(action_name)
+    em = get_environment().expression_manager
+    binding = {em.ParameterExp(p): em.ObjectExp(objects[a]) for p, a in zip(action.parameters, args)}
+    with SequentialSimulator(problem=problem) as simulator:
+        state = simulator.get_initial_state()
+    return StateEvaluator(problem).evaluate(condition.substitute(binding), state).bool_constant_value()
+
+
+def test_refinement_rules_out_exactly_the_explained_groundings(doors) -> None:
+    problem, objects = doors.problem, doors.objects
+    em = get_environment().expression_manager
+    (constraint,) = problem.action("move").motion_constraints
+    condition = refinement(constraint, blocked_by_d0(objects), em)
+    abstract = abstract_problem(problem, Refinements())
+    assert not holds(abstract, "move", ("r1", "s", "g"), objects, condition)
+    assert not holds(abstract, "move", ("r1", "s", "b1"), objects, condition)
+    assert holds(abstract, "move", ("r1", "s", "b0"), objects, condition)  # not in σ
+    assert holds(abstract, "move", ("r1", "b0", "g"), objects, condition)  # another start
+
+
+def test_an_obstacle_the_constraint_does_not_avoid_makes_it_true(doors) -> None:
+    problem, objects = doors.problem, doors.objects
+    em = get_environment().expression_manager
+    (constraint,) = problem.action("move").motion_constraints
+    explanation = GroundExplanation(objects["r1"], objects["s"], (), frozenset({objects["g"]}),
+                                    frozenset({(objects["r1"], objects["s"])}))
+    assert refinement(constraint, explanation, em).is_true()
+
+
+def test_abstract_problem_has_no_motion_and_carries_the_refinements(doors) -> None:
+    refinements = Refinements()
+    assert refinements.add(blocked_by_d0(doors.objects))
+    assert not refinements.add(blocked_by_d0(doors.objects))  # known already
+    abstract = abstract_problem(doors.problem, refinements)
+    assert is_motion_problem(doors.problem) and not is_motion_problem(abstract)
+    assert len(abstract.action("move").preconditions) == 2
+    assert len(abstract.action("open").preconditions) == 1
+    assert set(map(str, abstract.fluents)) == set(map(str, doors.problem.fluents))
+
+
+@pytest.mark.parametrize("planner", ["fast-downward", "enhsp", "tamer"])
+def test_task_planners_respect_refinements(doors, planner: str) -> None:
+    objects = doors.objects
+    refinements = Refinements()
+    for start in ("s", "b0"):
+        refinements.add(blocked_by_d0(objects, start))
+    abstract = abstract_problem(doors.problem, refinements)
+    result = TaskPlanner(planner).solve(abstract, timeout=60)
+    assert result.status in SOLVED
+    steps = [(a.action.name, tuple(str(p) for p in a.actual_parameters)) for a in result.plan.actions]
+    assert ("open", ("r1", "d0")) in steps  # d0 must be opened before r1 can go on
+    motions = ground_motions(doors.problem, abstract, result.plan)
+    assert all(m.movable.name == "r1" for m in motions)
+    assert all(dict((o.name, c.name) for o, c in m.obstacles)["d0"] in ("c0", "o0")
+               for m in motions)
+
+
+def test_an_inapplicable_plan_is_reported(doors) -> None:
+    abstract = abstract_problem(doors.problem, Refinements())
+    from unified_planning.plans import SequentialPlan
+    bad = SequentialPlan([ActionInstance(abstract.action("open"),
+                                         (doors.objects["r1"], doors.objects["d0"]))])
+    with pytest.raises(PlanInvalid):
+        ground_motions(doors.problem, abstract, bad)
