@@ -41,6 +41,8 @@ def build_parser() -> argparse.ArgumentParser:
                          help="output folder (default: print to standard output)")
     convert.add_argument("--force", action="store_true",
                          help="replace output files that already exist")
+    convert.add_argument("--refinements", type=Path,
+                         help="JSON file of learned refinements to inject (--to pddl)")
     convert.set_defaults(run=run_convert)
 
     render = commands.add_parser("render", help="draw the map, movables and configurations")
@@ -90,8 +92,8 @@ def run_convert(args: argparse.Namespace) -> int:
         if not result.has_errors:
             print("tampddl: no problem given (pass a problem file)", file=sys.stderr)
         return EXIT_INPUT_ERROR
-    if args.to != "up":
-        print(f"tampddl: convert --to {args.to} is not implemented yet", file=sys.stderr)
+    if args.to == "pddlstream":
+        print("tampddl: convert --to pddlstream is not implemented yet", file=sys.stderr)
         return EXIT_INPUT_ERROR
     from tampddl.lower.up import LoweringError, describe_motion, lower_to_up
 
@@ -100,6 +102,8 @@ def run_convert(args: argparse.Namespace) -> int:
     except LoweringError as error:
         report_to_stderr(error.sink.items)
         return EXIT_INPUT_ERROR
+    if args.to == "pddl":
+        return convert_to_pddl(args, lowered.problem)
     text = "\n".join(filter(None, [str(lowered.problem), describe_motion(lowered.problem)]))
     if args.output is None:
         sys.stdout.write(text + "\n")
@@ -137,6 +141,37 @@ def run_render(args: argparse.Namespace) -> int:
     except RenderError as error:
         print(f"tampddl: {error}", file=sys.stderr)
         return EXIT_INPUT_ERROR
+    return EXIT_CLEAN
+
+
+def convert_to_pddl(args: argparse.Namespace, problem) -> int:
+    from tampddl.diagnostics import DiagnosticSink
+    from tampddl.lower.pddl import lower_to_pddl
+    from tampddl.solve.abstraction import Refinements
+    from tampddl.solve.refinements import load_refinements
+
+    refinements = Refinements()
+    if args.refinements is not None:
+        sink = DiagnosticSink()
+        explanations = load_refinements(args.refinements, problem, sink)
+        if explanations is None:
+            report_to_stderr(sink.items)
+            return EXIT_INPUT_ERROR
+        for explanation in explanations:
+            refinements.add(explanation)
+    plain = lower_to_pddl(problem, refinements)
+    if args.output is None:
+        sys.stdout.write(plain.domain + "\n" + plain.problem + "\n")
+        return EXIT_CLEAN
+    if args.output.exists() and not args.output.is_dir():
+        print(f"tampddl: {args.output} exists and is not a folder", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    try:
+        written = plain.write(args.output, force=args.force)
+    except FileExistsError as error:
+        print(f"tampddl: {error} exists; pass --force to replace it", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    print("wrote " + ", ".join(str(p) for p in written))
     return EXIT_CLEAN
 
 

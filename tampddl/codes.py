@@ -80,4 +80,5 @@ CODES: dict[str, CodeInfo] = {
     "L001": CodeInfo(E, "construct cannot be expressed in the target"),
     # tool
     "X001": CodeInfo(E, "input file cannot be read"),
+    "X002": CodeInfo(E, "refinements file cannot be used"),
 }

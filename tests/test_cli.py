@@ -217,7 +217,7 @@ def test_convert_to_up_prints_the_problem(capsys, doors):
     assert re.search(r"waypoints\(r, from, \[to\]\)", out)
 
 
-@pytest.mark.parametrize("target", ["pddl", "pddlstream"])
+@pytest.mark.parametrize("target", ["pddlstream"])
 def test_convert_to_unimplemented_targets_exits_2(capsys, doors, tmp_path, target):
     out_dir = tmp_path / "out"
     status, out, err = convert(capsys, doors, "--to", target, "-o", out_dir)

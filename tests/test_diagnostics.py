@@ -20,8 +20,9 @@ from pathlib import Path
 import pytest
 
 from tampddl.codes import CODES
-from tampddl.diagnostics import Diagnostic, Severity
+from tampddl.diagnostics import Diagnostic, DiagnosticSink, Severity
 from tampddl.lower.up import LoweringError, lower_to_up
+from tampddl.solve.refinements import load_refinements
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "diagnostics.md"
 
@@ -101,6 +102,11 @@ def diagnostics_of(case: Case, workspace, monkeypatch) -> list[Diagnostic]:
         change.apply(ws)
     result = ws.load(*(case.files or DEFAULT_FILES[case.example]))
     diagnostics = list(result.diagnostics)
+    if case.stage == "refinements":
+        problem = lower_to_up(result.tasks[0]).problem
+        sink = DiagnosticSink()
+        assert load_refinements(ws.path("refinements.json"), problem, sink) is None
+        diagnostics += sink.items
     if case.stage == "lower":
         assert not result.has_errors, render(diagnostics)
         try:
@@ -381,6 +387,8 @@ BY_CODE: dict[str, Case] = {
     "L001": Case("L001", PROBLEM, 6, 53, EITHER_OBJECT, stage="lower"),
     # tool
     "X001": Case("X001", "missing.pddl", None, None, files=("missing.pddl", PROBLEM)),
+    "X002": Case("X002", "refinements.json", 2, 16, (
+        Write("refinements.json", '[{"movable": "r1",\n "start": "s", ]}]'),), stage="refinements"),
 }
 
 # Codes no input can trigger today, each with the reason. Empty: every code is exercised

@@ -59,3 +59,67 @@ def obstacles_moved(constraint, explanation: GroundExplanation, em) -> "upm.FNod
             return em.TRUE()  # this constraint does not avoid that obstacle at all
         disjuncts.append(em.Not(em.Equals(pose, em.ObjectExp(configuration))))
     return em.Or(*disjuncts)
+
+
+# ------------------------------------------------------------------ files
+# A refinements file is JSON: a list of
+#   {"movable": "r1", "start": "s", "reached": [], "sigma": ["g"], "omega": [["d0", "c0"]]}
+# so that refinements learned in one run can be injected into plain PDDL for another planner.
+
+
+class RefinementFileError(ValueError):
+    pass
+
+
+def load_refinements(path, problem: upm.Problem, sink) -> list[GroundExplanation] | None:
+    """The explanations in a refinements file; None after an X002 diagnostic."""
+    import json
+
+    from tampddl.diagnostics import Span
+
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        return explanations_from_json(data, problem)
+    except OSError as error:
+        sink.add(path, None, "X002", f"cannot read the refinements file: {error.strerror}")
+    except json.JSONDecodeError as error:
+        sink.add(path, Span.point(error.lineno, error.colno), "X002",
+                 f"not JSON: {error.msg}")
+    except RefinementFileError as error:
+        sink.add(path, Span.point(1, 1), "X002", str(error))
+    return None
+
+
+def explanation_to_json(explanation: GroundExplanation) -> dict:
+    return {"movable": explanation.movable.name, "start": explanation.start.name,
+            "reached": [o.name for o in explanation.reached],
+            "sigma": sorted(o.name for o in explanation.sigma),
+            "omega": sorted([o.name, c.name] for o, c in explanation.omega)}
+
+
+def explanations_from_json(data, problem: upm.Problem) -> list[GroundExplanation]:
+    if not isinstance(data, list):
+        raise RefinementFileError("expected a JSON list of refinements")
+    return [explanation_from_json(item, problem, n) for n, item in enumerate(data, 1)]
+
+
+def explanation_from_json(item, problem: upm.Problem, n: int) -> GroundExplanation:
+    keys = {"movable", "start", "reached", "sigma", "omega"}
+    if not isinstance(item, dict) or set(item) != keys:
+        raise RefinementFileError(f"refinement {n}: expected exactly the keys "
+                                  + ", ".join(sorted(keys)))
+
+    def obj(name):
+        if not isinstance(name, str) or not problem.has_object(name):
+            raise RefinementFileError(f"refinement {n}: `{name}` is not an object")
+        return problem.object(name)
+
+    try:
+        omega = frozenset((obj(o), obj(c)) for o, c in item["omega"])
+        return GroundExplanation(obj(item["movable"]), obj(item["start"]),
+                                 tuple(obj(o) for o in item["reached"]),
+                                 frozenset(obj(o) for o in item["sigma"]), omega)
+    except (TypeError, ValueError) as error:
+        if isinstance(error, RefinementFileError):
+            raise
+        raise RefinementFileError(f"refinement {n}: {error}") from None
