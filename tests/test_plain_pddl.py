@@ -89,3 +89,50 @@ def test_a_bad_refinements_file_is_x002(tmp_path: Path, capsys, text: str) -> No
                    str(EXAMPLES / "doors" / "doors-2.pddl"), "--to", "pddl",
                    "--refinements", str(refinements)])
     assert status == 2 and "X002" in capsys.readouterr().err
+
+
+def test_external_planner_command_solves_the_abstract_problem() -> None:
+    from tampddl.solve.abstraction import abstract_problem
+    from tampddl.solve.external import ExternalPlanner
+
+    problem = doors_problem()
+    planner = ExternalPlanner(f"{sys.executable} {FAST_DOWNWARD} --plan-file {{plan}} "
+                              "{domain} {problem} --search 'lazy_greedy([ff()], preferred=[ff()])'")
+    result = planner.solve(abstract_problem(problem, Refinements()), timeout=60)
+    assert result.status.name == "SOLVED_SATISFICING"
+    assert steps(result.plan) == ["move(r1, s, g)"]
+
+
+def test_external_planner_is_killed_with_its_children_at_the_time_out(tmp_path: Path) -> None:
+    import time
+
+    from tampddl.solve.abstraction import abstract_problem
+    from tampddl.solve.external import ExternalPlanner
+
+    marker = tmp_path / "child.pid"
+    script = tmp_path / "slow_planner.sh"  # a planner that forks a child and never finishes
+    script.write_text(f"#!/bin/sh\nsleep 60 &\necho $! > {marker}\nwait\n")
+    script.chmod(0o755)
+    planner = ExternalPlanner(f"{script} {{domain}} {{problem}} {{plan}}")
+    started = time.monotonic()
+    result = planner.solve(abstract_problem(doors_problem(), Refinements()), timeout=1)
+    assert result.status.name == "TIMEOUT" and time.monotonic() - started < 10
+    child = int(marker.read_text())
+    time.sleep(0.2)
+    assert not running(child)
+
+
+def running(pid: int) -> bool:
+    """Alive and not a zombie (an orphan's zombie lingers until PID 1 reaps it)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state != "Z"
+
+
+def test_a_planner_command_without_placeholders_is_rejected() -> None:
+    from tampddl.solve.external import PlannerCommandError, check_command
+
+    with pytest.raises(PlannerCommandError):
+        check_command("planner domain.pddl problem.pddl")

@@ -62,7 +62,11 @@ class PlainPddl:
 
 
 def lower_to_pddl(problem: upm.Problem, refinements: Refinements | None = None) -> PlainPddl:
-    abstract = abstract_problem(problem, refinements or Refinements())
+    return plain_pddl(abstract_problem(problem, refinements or Refinements()))
+
+
+def plain_pddl(abstract: upm.Problem) -> PlainPddl:
+    """PDDL text for a problem without motion constraints (an abstract problem)."""
     compiled, map_back = abstract, None
     if OBJECT_FLUENT_FEATURES & set(abstract.kind.features):
         kind = CompilationKind.USERTYPE_FLUENTS_REMOVING
