@@ -14,6 +14,7 @@ EXIT_CLEAN = 0
 EXIT_FINDINGS = 1
 EXIT_INPUT_ERROR = 2
 EXIT_INTERNAL_ERROR = 3  # a bug in tampddl, never the user's input
+DEFAULT_PLANNER = "fast-downward"  # fastest of the three on the examples: docs/solving.md
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -44,6 +45,30 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--refinements", type=Path,
                          help="JSON file of learned refinements to inject (--to pddl)")
     convert.set_defaults(run=run_convert)
+
+    solve = commands.add_parser("solve", help="find a plan whose every motion is realisable")
+    solve.add_argument("domain", type=Path)
+    solve.add_argument("problem", type=Path)
+    solve.add_argument("--planner", default=DEFAULT_PLANNER,
+                       help="task planner: enhsp, fast-downward, tamer or any tamp[ENGINE] "
+                       f"(default: {DEFAULT_PLANNER})")
+    solve.add_argument("--planner-cmd", help="an IPC planner binary instead: "
+                       "'PLANNER {domain} {problem} {plan}'")
+    solve.add_argument("--motion-planner", default="auto",
+                       help="OMPL planner, e.g. rrtconnect, rrt, rrtstar, prm, kpiece1 "
+                       "(default: auto, RRTConnect or RRT for Dubins cars)")
+    solve.add_argument("--refinements", choices=["all", "reachable", "obstacles", "none"],
+                       default="all")
+    solve.add_argument("--timeout", type=float, default=300.0,
+                       help="wall-clock limit of the whole run in seconds (default: 300)")
+    solve.add_argument("--motion-timeout", type=float, default=1.0,
+                       help="first time limit of one motion query in seconds (default: 1)")
+    solve.add_argument("--seed", type=int, default=0)
+    solve.add_argument("--plan-file", type=Path, help="write the plan (IPC format)")
+    solve.add_argument("--paths-file", type=Path, help="write the motion paths (JSON)")
+    solve.add_argument("--stats-file", type=Path, help="write statistics (JSON)")
+    solve.add_argument("--render", type=Path, help="write a picture of the problem (PNG)")
+    solve.set_defaults(run=run_solve)
 
     render = commands.add_parser("render", help="draw the map, movables and configurations")
     render.add_argument("domain", type=Path)
@@ -117,6 +142,12 @@ def run_convert(args: argparse.Namespace) -> int:
     target.write_text(text + "\n", encoding="utf-8")
     print(f"wrote {target}")
     return EXIT_CLEAN
+
+
+def run_solve(args: argparse.Namespace) -> int:
+    from tampddl.solve.command import solve_command
+
+    return solve_command(args)
 
 
 def run_render(args: argparse.Namespace) -> int:

@@ -37,7 +37,8 @@ class Frame:
         return ((x - self.xmin) * self.scale, (self.ymax - y) * self.scale)
 
 
-def render_problem(task: t.Task, output: Path) -> Path:
+def render_problem(task: t.Task, output: Path, steps=None, paths=None) -> Path:
+    """The problem, and when given the plan's paths (step → list of paths of poses)."""
     workspace = getattr(task.manifest, "workspace", None)
     if not isinstance(workspace, MapWorkspace) or workspace.grid is None:
         raise RenderError("only problems with a loaded 2D map can be drawn")
@@ -49,6 +50,8 @@ def render_problem(task: t.Task, output: Path) -> Path:
     draw = ImageDraw.Draw(image, "RGBA")
     draw_movables(draw, frame, task)
     draw_configurations(draw, frame, task)
+    if paths:
+        draw_paths(draw, frame, paths)
     output.parent.mkdir(parents=True, exist_ok=True)
     image.save(output)
     return output
@@ -93,3 +96,13 @@ def draw_configurations(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task) -
         cx, cy = frame.point(pose[0], pose[1])
         draw.ellipse([cx - 3, cy - 3, cx + 3, cy + 3], fill=(0, 0, 0, 255))
         draw.text((cx + 4, cy + 2), name, fill=(0, 0, 0, 255), font=font)
+
+
+def draw_paths(draw: ImageDraw.ImageDraw, frame: Frame, paths) -> None:
+    """Each step's motion as a line, coloured by step so the order can be followed."""
+    for step, step_paths in sorted(paths.items()):
+        colour = MOVABLE_COLOURS[step % len(MOVABLE_COLOURS)]
+        for path in step_paths:
+            points = [frame.point(p[0], p[1]) for p in path]
+            if len(points) > 1:
+                draw.line(points, fill=colour + (230,), width=2)

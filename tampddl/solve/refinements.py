@@ -36,8 +36,9 @@ def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | N
     covers; None when no grounding of this constraint can be covered."""
     waypoints = list(constraint.waypoints)
     index = len(explanation.reached)
-    if index >= len(waypoints):
-        return None
+    if index >= len(waypoints) or not can_denote(constraint.movable, explanation.movable) \
+            or not can_denote(constraint.starting, explanation.start):
+        return None  # no grounding of this constraint is the motion explained
     escape = [em.Not(em.Equals(constraint.movable, em.ObjectExp(explanation.movable))),
               em.Not(em.Equals(constraint.starting, em.ObjectExp(explanation.start)))]
     escape += [em.Not(em.Equals(expr, em.ObjectExp(obj)))
@@ -47,6 +48,11 @@ def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | N
                            for q in sorted(explanation.sigma, key=str)]))
     escape.append(obstacles_moved(constraint, explanation, em))
     return em.Or(*escape).simplify()
+
+
+def can_denote(expression, obj: upm.Object) -> bool:
+    """Whether `expression` could evaluate to `obj` (its type admits obj's type)."""
+    return obj.type.is_compatible(expression.type)
 
 
 def obstacles_moved(constraint, explanation: GroundExplanation, em) -> "upm.FNode":

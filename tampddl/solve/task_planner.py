@@ -30,6 +30,7 @@ class TaskPlanner:
     """One UP engine by name; `solve` is called once per meta-engine iteration."""
 
     name: str
+    engine: object | None = None  # an engine instance (inside a UP meta-engine), else by name
     calls: int = 0
     compiled: bool = False  # whether object fluents had to be compiled away
 
@@ -37,8 +38,11 @@ class TaskPlanner:
         start = time.perf_counter()
         self.calls += 1
         target, map_back = self.prepare(problem)
-        with OneshotPlanner(name=self.name) as planner:
-            result = planner.solve(target, timeout=timeout)
+        if self.engine is not None:
+            result = self.engine.solve(target, timeout=timeout)
+        else:
+            with OneshotPlanner(name=self.name) as planner:
+                result = planner.solve(target, timeout=timeout)
         plan = result.plan
         if plan is not None and map_back is not None:
             plan = plan.replace_action_instances(map_back)
@@ -48,9 +52,13 @@ class TaskPlanner:
 
     def prepare(self, problem: upm.Problem):
         """The problem as the planner can take it, and the map back for its plans."""
-        with OneshotPlanner(name=self.name) as planner:
-            if planner.supports(problem.kind):
+        if self.engine is not None:
+            if self.engine.supports(problem.kind):
                 return problem, None
+        else:
+            with OneshotPlanner(name=self.name) as planner:
+                if planner.supports(problem.kind):
+                    return problem, None
         kind = CompilationKind.USERTYPE_FLUENTS_REMOVING
         with Compiler(problem_kind=problem.kind, compilation_kind=kind) as compiler:
             compiled = compiler.compile(problem, kind)

@@ -1,0 +1,148 @@
+"""`tampddl solve DOMAIN PROBLEM`: front end, meta-engine in a child process, validation,
+outputs, and a final summary line that Downward Lab's parsers read."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from tampddl.solve import outputs
+from tampddl.solve.meta import Outcome
+from tampddl.solve.run import RunReport, run_in_child
+
+SHORT_NAMES = {"enhsp", "fast-downward", "tamer", "enhsp-any", "enhsp-opt", "fast-downward-opt"}
+
+
+def inner_planner(name: str) -> str:
+    """`tamp[enhsp]` and `enhsp` both name ENHSP as the task planner."""
+    if name.startswith("tamp[") and name.endswith("]"):
+        return name[5:-1]
+    return name
+
+
+def solve_command(args: argparse.Namespace) -> int:
+    from tampddl.frontend import load
+    from tampddl.lower.up import LoweringError, lower_to_up
+    from tampddl.report.formatters import format_text
+
+    clash = existing_outputs(args)
+    if clash:
+        print(f"tampddl: {clash} exists; solve never replaces a file (remove it first)",
+              file=sys.stderr)
+        return outputs.EXIT_INPUT_ERROR
+    result = load(args.domain, [args.problem])
+    if result.diagnostics:
+        sys.stderr.write(format_text(result.diagnostics))
+    if result.has_errors or not result.tasks:
+        return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+    task = result.tasks[0]
+    try:
+        lowered = lower_to_up(task)
+    except LoweringError as error:
+        sys.stderr.write(format_text(error.sink.items))
+        return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+    planner = make_planner(args)
+    if planner is None:
+        return outputs.EXIT_INPUT_ERROR
+    workspace = task.manifest.workspace if task.manifest is not None else None
+    report = run_in_child(lambda: solve_in_child(lowered.problem, planner, workspace, args),
+                          args.timeout)
+    return report_and_write(args, task, lowered.problem, workspace, report)
+
+
+def existing_outputs(args) -> Path | None:
+    for path in (args.plan_file, args.paths_file, args.stats_file, args.render):
+        if path is not None and path.exists():
+            return path
+    return None
+
+
+def make_planner(args):
+    from tampddl.solve.external import ExternalPlanner, PlannerCommandError, check_command
+    from tampddl.solve.task_planner import TaskPlanner
+
+    if args.planner_cmd:
+        try:
+            check_command(args.planner_cmd)
+        except PlannerCommandError as error:
+            print(f"tampddl: {error}", file=sys.stderr)
+            return None
+        return ExternalPlanner(args.planner_cmd)
+    name = inner_planner(args.planner)
+    from unified_planning.environment import get_environment
+
+    if name not in get_environment().factory.engines:
+        print(f"tampddl: unknown planner `{args.planner}`; installed: "
+              + ", ".join(sorted(SHORT_NAMES & set(get_environment().factory.engines))),
+              file=sys.stderr)
+        return None
+    return TaskPlanner(name)
+
+
+def solve_in_child(problem, planner, workspace, args) -> RunReport:
+    from unified_planning.environment import get_environment
+
+    from tampddl.solve.meta import meta_solve
+    from tampddl.solve.motion_oracle import UpMotionOracle
+
+    get_environment().credits_stream = None  # planners' banners are not our output
+    motion_planner = None if args.motion_planner == "auto" else args.motion_planner
+    oracle = UpMotionOracle(problem, motion_planner, args.refinements, args.seed,
+                            given_workspace=workspace)
+    result = meta_solve(problem, planner, oracle, args.timeout, args.motion_timeout)
+    steps = [(a.action.name, tuple(str(p) for p in a.actual_parameters))
+             for a in result.plan.actions] if result.plan is not None else []
+    return RunReport(result.outcome, steps, result.paths, result.statistics, result.message)
+
+
+def report_and_write(args, task, problem, workspace, report: RunReport) -> int:
+    from tampddl.validate import validate
+
+    code = outputs.EXIT_CODES[report.outcome]
+    if report.outcome is Outcome.SOLVED:
+        validation = validate(problem, report.steps, report.paths, workspace)
+        if not validation.valid:
+            for line in validation.problems:
+                print(f"tampddl: the plan found does not validate: {line}", file=sys.stderr)
+            report = RunReport(Outcome.ERROR, statistics=report.statistics,
+                               message="the plan found failed validation")
+            return finish(report, outputs.EXIT_INTERNAL_ERROR)
+        for line in outputs.plan_lines(report.steps):
+            print(line)
+        write_files(args, task, report)
+    elif report.message:
+        print(f"tampddl: {report.message}", file=sys.stderr)
+    if args.stats_file is not None:
+        outputs.write_json(args.stats_file, outputs.statistics_document(
+            report.outcome, report.statistics, args.planner_cmd or args.planner,
+            args.refinements, args.seed))
+    return finish(report, code)
+
+
+def write_files(args, task, report: RunReport) -> None:
+    if args.plan_file is not None:
+        outputs.write_plan(args.plan_file, report.steps)
+    if args.paths_file is not None:
+        outputs.write_json(args.paths_file, outputs.paths_document(report.steps, report.paths))
+    if args.render is not None:
+        from tampddl.render import render_problem
+
+        render_problem(task, args.render, report.steps, report.paths)
+
+
+def finish(report: RunReport, code: int) -> int:
+    """Fast Downward's summary lines, then ours."""
+    stats = report.statistics
+    summary = outputs.SUMMARY.get(report.outcome, "")
+    if report.outcome is Outcome.ERROR and code == outputs.EXIT_INPUT_ERROR:
+        summary = "Input error."
+    print(summary)
+    if report.outcome is Outcome.SOLVED:
+        print(f"Plan length: {len(report.steps)} step(s).")
+        print(f"Plan cost: {len(report.steps)}")
+    print(f"Task planner calls: {stats.task_planner_calls}")
+    print(f"Refinements learned: {stats.refinements_learned}")
+    print(f"Total time: {stats.total_time:.2f}s")
+    print(f"tampddl: {report.outcome.value} (exit code {code})")
+    return code

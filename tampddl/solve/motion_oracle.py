@@ -1,0 +1,111 @@
+"""The meta-engine's motion checks: UP objects in, the motion layer's answers out.
+
+Geometry comes from the UP problem itself (MovableObject footprint or mesh and motion model,
+ConfigurationObject coordinates, the ConfigurationType's OccupancyMap), so a problem built
+directly with UP's TAMP classes is solved the same way as one from our parser. A path with
+several waypoints is planned segment by segment; the first segment that fails is explained.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import unified_planning.model as upm
+
+from tampddl.diagnostics import DiagnosticSink
+from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace, MotionSpec
+from tampddl.manifest.rosmap import load_map_yaml
+from tampddl.motion.cache import MotionCache
+from tampddl.motion.checkers import make_checker
+from tampddl.motion.explain import explain
+from tampddl.motion.planning import plan
+from tampddl.motion.types import MotionQuery, Obstacle, Pose
+from tampddl.solve.meta import MotionOutcome
+from tampddl.solve.refinements import GroundExplanation
+from tampddl.solve.simulate import GroundMotion
+
+
+class WorkspaceError(Exception):
+    """The problem's map or geometry cannot be used for motion planning."""
+
+
+@dataclass
+class UpMotionOracle:
+    problem: upm.Problem
+    planner: str | None = None  # None: the motion layer's choice for the motion model
+    refinement_mode: str = "all"
+    seed: int = 0
+    cache: MotionCache = field(default_factory=MotionCache)
+    # the manifest's workspace when the problem came from our parser (3D needs its bounds)
+    given_workspace: MapWorkspace | MeshWorkspace | None = None
+    workspaces: dict[str, object] = field(default_factory=dict)
+
+    def check(self, motion: GroundMotion, time_limit: float) -> MotionOutcome:
+        obstacles = tuple(Obstacle(o.name, geometry(o), configuration(c))
+                          for o, c in motion.obstacles)
+        query = MotionQuery(motion.movable.name, geometry(motion.movable),
+                            configuration(motion.start),
+                            tuple(configuration(w) for w in motion.waypoints), obstacles)
+        known = self.cache.lookup(query, time_limit)
+        result = known
+        if result is None:
+            checker = make_checker(self.workspace(motion.start), query.geometry, obstacles)
+            result = plan(query, checker, planner=self.planner, time_limit=time_limit,
+                          seed=self.seed, simplify=True, interpolate=True)
+            self.cache.store(query, result, time_limit)
+        spent = 0.0 if known is not None else result.planning_time
+        if result.solved:
+            return MotionOutcome(list(result.path), None, spent, known is not None)
+        return MotionOutcome(None, self.explanation(motion, query, result), spent,
+                             known is not None)
+
+    def explanation(self, motion: GroundMotion, query: MotionQuery,
+                    result) -> GroundExplanation:
+        """The motion layer's σ and ω as UP objects; the failed target is always in σ."""
+        candidates = {o.name: o for o in self.problem.all_objects
+                      if o.type == motion.start.type}
+        poses = {name: configuration(o) for name, o in candidates.items()}
+        found = explain(result, query, poses, self.refinement_mode)
+        segment = result.failed_segment or 0
+        target = motion.waypoints[segment]
+        sigma = frozenset(candidates[n] for n in found.sigma if n in candidates) | {target}
+        blocking = {o.name: (o, c) for o, c in motion.obstacles}
+        omega = frozenset(blocking[n] for n in found.omega if n in blocking)
+        return GroundExplanation(motion.movable, motion.start, motion.waypoints[:segment],
+                                 sigma, omega)
+
+    def workspace(self, configuration_object: upm.Object):
+        """The map of a configuration's type, loaded once."""
+        if self.given_workspace is not None:
+            return self.given_workspace
+        occupancy = configuration_object.type.occupancy_map
+        source = Path(occupancy.filename)
+        if source.suffix.lower() in (".yaml", ".yml"):
+            if str(source) not in self.workspaces:
+                self.workspaces[str(source)] = load_ros_map(source)
+            return self.workspaces[str(source)]
+        raise WorkspaceError(f"{source}: only ROS map YAML workspaces are supported here")
+
+
+def load_ros_map(source: Path) -> MapWorkspace:
+    sink = DiagnosticSink()
+    metadata, grid = load_map_yaml(source, sink)
+    if grid is None or sink.has_errors:
+        raise WorkspaceError("; ".join(d.message for d in sink.items) or f"{source}: no map")
+    return MapWorkspace(source, metadata, grid)
+
+
+def configuration(obj: upm.Object) -> Pose:
+    return tuple(float(v) for v in obj.configuration)
+
+
+def geometry(obj: upm.Object) -> Geometry:
+    """A MovableObject's shape and motion model in the manifest's terms."""
+    parameters = dict(obj.parameters or {})
+    model = parameters.get("motion_model") or obj.motion_model.name.lower().replace(
+        "reedsshepp", "reeds-shepp")
+    motion = MotionSpec(model, parameters.get("turning_radius"))
+    footprint = tuple(tuple(map(float, p)) for p in obj.footprint) if obj.footprint else None
+    mesh = Path(obj.model) if obj.model else None
+    return Geometry(footprint, mesh, motion)

@@ -1,0 +1,59 @@
+"""What `solve` writes: an IPC plan file, the motion paths as JSON keyed by plan step, and a
+statistics JSON; and the Fast Downward-style exit codes and summary lines."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+from tampddl.solve.meta import Outcome, Statistics
+
+# Fast Downward's driver/returncodes.py, so that Downward Lab's parsers read our runs.
+EXIT_SOLVED = 0
+EXIT_INPUT_ERROR = 2
+EXIT_INTERNAL_ERROR = 3
+EXIT_UNSOLVABLE = 11  # proven
+EXIT_UNSOLVED_INCOMPLETE = 12
+EXIT_OUT_OF_MEMORY = 22
+EXIT_OUT_OF_TIME = 23
+
+EXIT_CODES = {Outcome.SOLVED: EXIT_SOLVED, Outcome.UNSOLVABLE: EXIT_UNSOLVABLE,
+              Outcome.TIMEOUT: EXIT_OUT_OF_TIME, Outcome.UNSUPPORTED: EXIT_INPUT_ERROR,
+              Outcome.ERROR: EXIT_INTERNAL_ERROR}
+
+SUMMARY = {Outcome.SOLVED: "Solution found.",
+           Outcome.UNSOLVABLE: "Search stopped without finding a solution.",
+           Outcome.TIMEOUT: "Time limit has been reached.",
+           Outcome.UNSUPPORTED: "Unsupported problem.",
+           Outcome.ERROR: "Planner error."}
+
+
+def plan_lines(steps: list[tuple[str, tuple[str, ...]]]) -> list[str]:
+    """IPC format: one `(action arg ...)` per line, then the cost comment."""
+    lines = ["(" + " ".join([name, *args]) + ")" for name, args in steps]
+    return lines + [f"; cost = {len(steps)} (unit cost)"]
+
+
+def write_plan(path: Path, steps: list[tuple[str, tuple[str, ...]]]) -> None:
+    path.write_text("\n".join(plan_lines(steps)) + "\n", encoding="utf-8")
+
+
+def paths_document(steps, paths: dict[int, list[list[tuple[float, ...]]]]) -> dict:
+    """{"1": {"action": "(move r1 s g)", "paths": [[[x, y, yaw], ...]]}, ...} (1-based)."""
+    document = {}
+    for step, poses in sorted(paths.items()):
+        name, args = steps[step]
+        document[str(step + 1)] = {"action": "(" + " ".join([name, *args]) + ")",
+                                   "paths": [[list(p) for p in path] for path in poses]}
+    return document
+
+
+def write_json(path: Path, document) -> None:
+    path.write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
+
+
+def statistics_document(outcome: Outcome, statistics: Statistics, planner: str,
+                        refinements: str, seed: int) -> dict:
+    return {"outcome": outcome.value, "planner": planner, "refinement_mode": refinements,
+            "seed": seed, **asdict(statistics)}

@@ -1,0 +1,144 @@
+"""An independent check of a plan and its paths, shared by `tampddl validate` and `solve`.
+
+The task plan is replayed with UP's simulator (applicability of every step, the goal at the
+end). Each motion is then checked on its own: its path starts at the start configuration,
+passes the waypoints in order and ends at the last one; consecutive states are close
+(no jumps a planner could hide a collision in); and every state, plus states interpolated
+between them at a finer resolution than planning used, is collision-free against the map
+and the movable obstacles where they stand in that state (exact polygon tests in 2D).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import unified_planning.model as upm
+from unified_planning.plans import ActionInstance, SequentialPlan
+
+from tampddl.motion.checkers import make_checker
+from tampddl.motion.types import Obstacle, Pose
+from tampddl.solve.abstraction import Refinements, abstract_problem
+from tampddl.solve.motion_oracle import configuration, geometry
+from tampddl.solve.simulate import GroundMotion, PlanInvalid, ground_motions
+
+POSE_TOLERANCE = 1e-3  # metres / radians between a path's end and its configuration
+MAX_STEP_CELLS = 4.0  # largest move between two states of a path, in map cells
+FINER = 4  # sub-states checked between two consecutive states
+
+
+@dataclass
+class Validation:
+    problems: list[str] = field(default_factory=list)
+    motions_checked: int = 0
+    states_checked: int = 0
+
+    @property
+    def valid(self) -> bool:
+        return not self.problems
+
+
+def plan_from_steps(problem: upm.Problem, steps) -> SequentialPlan:
+    """Names to UP: `[("move", ("r1", "s", "g")), ...]`; KeyError for unknown names."""
+    actions = []
+    for name, args in steps:
+        action = problem.action(name)
+        actions.append(ActionInstance(action, [problem.object(a) for a in args]))
+    return SequentialPlan(actions, problem.environment)
+
+
+def validate(problem: upm.Problem, steps, paths: dict[int, list[list[Pose]]] | None,
+             workspace) -> Validation:
+    report = Validation()
+    abstract = abstract_problem(problem, Refinements())
+    try:
+        plan = plan_from_steps(abstract, steps)
+        motions = ground_motions(problem, abstract, plan)
+    except (KeyError, ValueError, PlanInvalid) as error:
+        report.problems.append(f"task plan: {error}")
+        return report
+    if paths is None:
+        return report
+    for motion in motions:
+        step_paths = paths.get(motion.step, [])
+        if motion.index >= len(step_paths):
+            report.problems.append(f"step {motion.step + 1}: no path for motion "
+                                   f"{motion.index + 1} of `{motion.action}`")
+            continue
+        check_motion(motion, step_paths[motion.index], workspace, report)
+    return report
+
+
+def check_motion(motion: GroundMotion, path: list[Pose], workspace, report: Validation) -> None:
+    where = f"step {motion.step + 1} ({motion.action} {motion.movable.name})"
+    report.motions_checked += 1
+    if len(path) < 2:
+        report.problems.append(f"{where}: a path needs at least two states")
+        return
+    targets = [configuration(w) for w in motion.waypoints]
+    if not close(path[0], configuration(motion.start)):
+        report.problems.append(f"{where}: the path does not start at `{motion.start.name}`")
+    if not close(path[-1], targets[-1]):
+        report.problems.append(f"{where}: the path does not end at "
+                               f"`{motion.waypoints[-1].name}`")
+    if not passes_in_order(path, targets):
+        report.problems.append(f"{where}: the path misses a waypoint or takes them out of order")
+    obstacles = tuple(Obstacle(o.name, geometry(o), configuration(c)) for o, c in motion.obstacles)
+    checker = make_checker(workspace, geometry(motion.movable), obstacles)
+    exact = getattr(checker, "check_exact", checker.check)
+    limit = MAX_STEP_CELLS * checker.resolution
+    for i, (a, b) in enumerate(zip(path, path[1:])):
+        if distance(a, b) > limit:
+            report.problems.append(f"{where}: states {i + 1} and {i + 2} are "
+                                   f"{distance(a, b):.2f} m apart (more than {limit:.2f} m)")
+            return
+        for state in between(a, b, FINER):
+            report.states_checked += 1
+            hit = exact(state)
+            if not hit.free:
+                what = ", ".join(sorted(hit.obstacles)) or "the map"
+                report.problems.append(f"{where}: state {i + 1} collides with {what}")
+                return
+
+
+def close(a: Pose, b: Pose) -> bool:
+    return len(a) == len(b) and distance(a, b) <= POSE_TOLERANCE and angle_gap(a, b) <= 1e-2
+
+
+def passes_in_order(path: list[Pose], targets: list[Pose]) -> bool:
+    position = 0
+    for target in targets:
+        while position < len(path) and not close(path[position], target):
+            position += 1
+        if position == len(path):
+            return False
+    return True
+
+
+def distance(a: Pose, b: Pose) -> float:
+    dimensions = 3 if len(a) == 7 else 2
+    return math.dist(a[:dimensions], b[:dimensions])
+
+
+def angle_gap(a: Pose, b: Pose) -> float:
+    if len(a) != 3:
+        return 0.0
+    return abs(math.remainder(a[2] - b[2], math.tau))
+
+
+def between(a: Pose, b: Pose, parts: int):
+    """`a`, then `parts - 1` states on the way to `b` (yaw the short way round); `b` is the
+    next segment's first state, and the path's last state is checked by the last segment."""
+    for k in range(parts):
+        t = k / parts
+        yield interpolate(a, b, t)
+    if parts:
+        yield b
+
+
+def interpolate(a: Pose, b: Pose, t: float) -> Pose:
+    if len(a) == 3:
+        yaw = a[2] + t * math.remainder(b[2] - a[2], math.tau)
+        return (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), yaw)
+    position = tuple(p + t * (q - p) for p, q in zip(a[:3], b[:3]))
+    return position + tuple(a[3:]) if t < 0.5 else position + tuple(b[3:])
