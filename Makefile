@@ -23,6 +23,7 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/parse_corpus.py
+	$(BIN)/python benchmarks/collision.py
 
 clean:
 	rm -rf $(VENV) out

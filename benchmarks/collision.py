@@ -34,6 +34,9 @@ from tampddl.manifest.rosmap import OCCUPIED, OccupancyGrid
 from tampddl.motion.collision2d import GridChecker, ShapelyChecker
 from tampddl.motion.types import CollisionReport, Obstacle, Pose
 
+sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))  # benchmarks/ siblings
+from planning import median_planning_times  # noqa: E402
+
 RESOLUTION = 0.1  # m per cell, as the paper's Maze map
 CELL = 25.0  # m between wall centres: 20 m corridors (the paper's robot is 10 x 10 m)
 WALL = 5.0  # m, as thick as the paper's
@@ -193,6 +196,8 @@ def main() -> int:
     scenario(f"walls and {len(obstacles)} doors (20 x 2 m) at closed poses", grid, obstacles,
              poses, args)
     print(f"\nsingle-pose check vs the shapely baseline, walls only: {walls:.1f}x (target 20x)")
+    print("\nmedian planning time of fixed Doors and Maze queries:")
+    median_planning_times()
     return 0
 
 
