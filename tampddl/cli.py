@@ -70,6 +70,13 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--render", type=Path, help="write a picture of the problem (PNG)")
     solve.set_defaults(run=run_solve)
 
+    check = commands.add_parser("validate", help="check a plan and its paths independently")
+    check.add_argument("domain", type=Path)
+    check.add_argument("problem", type=Path)
+    check.add_argument("plan", type=Path, help="IPC plan file")
+    check.add_argument("paths", type=Path, nargs="?", help="paths JSON written by solve")
+    check.set_defaults(run=run_validate)
+
     render = commands.add_parser("render", help="draw the map, movables and configurations")
     render.add_argument("domain", type=Path)
     render.add_argument("problem", type=Path)
@@ -148,6 +155,12 @@ def run_solve(args: argparse.Namespace) -> int:
     from tampddl.solve.command import solve_command
 
     return solve_command(args)
+
+
+def run_validate(args: argparse.Namespace) -> int:
+    from tampddl.solve.command import validate_command
+
+    return validate_command(args)
 
 
 def run_render(args: argparse.Namespace) -> int:

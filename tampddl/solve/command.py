@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 from tampddl.solve import outputs
@@ -87,6 +88,8 @@ def solve_in_child(problem, planner, workspace, args) -> RunReport:
     from tampddl.solve.motion_oracle import UpMotionOracle
 
     get_environment().credits_stream = None  # planners' banners are not our output
+    warnings.filterwarnings("ignore", category=UserWarning)  # e.g. "Tamer does not support
+    # timeout": the run's own wall clock is enforced from outside, by the parent process
     motion_planner = None if args.motion_planner == "auto" else args.motion_planner
     oracle = UpMotionOracle(problem, motion_planner, args.refinements, args.seed,
                             given_workspace=workspace)
@@ -146,3 +149,36 @@ def finish(report: RunReport, code: int) -> int:
     print(f"Total time: {stats.total_time:.2f}s")
     print(f"tampddl: {report.outcome.value} (exit code {code})")
     return code
+
+
+def validate_command(args: argparse.Namespace) -> int:
+    """`tampddl validate`: exit 0 when valid, 1 with the problems found, 2 for bad input."""
+    from tampddl.frontend import load
+    from tampddl.lower.up import LoweringError, lower_to_up
+    from tampddl.report.formatters import format_text
+    from tampddl.validate import validate
+
+    result = load(args.domain, [args.problem])
+    if result.diagnostics:
+        sys.stderr.write(format_text(result.diagnostics))
+    if result.has_errors or not result.tasks:
+        return outputs.EXIT_INPUT_ERROR
+    try:
+        problem = lower_to_up(result.tasks[0]).problem
+        steps = outputs.read_plan(args.plan)
+        paths = outputs.read_paths(args.paths) if args.paths else None
+    except LoweringError as error:
+        sys.stderr.write(format_text(error.sink.items))
+        return outputs.EXIT_INPUT_ERROR
+    except (OSError, ValueError) as error:
+        print(f"tampddl: {error}", file=sys.stderr)
+        return outputs.EXIT_INPUT_ERROR
+    task = result.tasks[0]
+    workspace = task.manifest.workspace if task.manifest is not None else None
+    report = validate(problem, steps, paths, workspace)
+    for line in report.problems:
+        print(f"invalid: {line}")
+    if report.valid:
+        print(f"valid: {len(steps)} steps, {report.motions_checked} motions, "
+              f"{report.states_checked} states checked")
+    return 0 if report.valid else 1

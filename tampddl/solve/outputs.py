@@ -57,3 +57,28 @@ def statistics_document(outcome: Outcome, statistics: Statistics, planner: str,
                         refinements: str, seed: int) -> dict:
     return {"outcome": outcome.value, "planner": planner, "refinement_mode": refinements,
             "seed": seed, **asdict(statistics)}
+
+
+def read_plan(path: Path) -> list[tuple[str, tuple[str, ...]]]:
+    """An IPC plan file: `(action arg ...)` lines; `;` comments and blank lines skipped."""
+    steps = []
+    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        line = line.split(";", 1)[0].strip()
+        if not line:
+            continue
+        if not (line.startswith("(") and line.endswith(")")):
+            raise ValueError(f"{path}:{number}: expected `(action arg ...)`, found `{line}`")
+        name, *args = line[1:-1].lower().split()
+        steps.append((name, tuple(args)))
+    return steps
+
+
+def read_paths(path: Path) -> dict[int, list[list[tuple[float, ...]]]]:
+    """The paths JSON of `paths_document`, back to 0-based steps."""
+    document = json.loads(path.read_text(encoding="utf-8"))
+    try:
+        return {int(step) - 1: [[tuple(map(float, pose)) for pose in p] for p in entry["paths"]]
+                for step, entry in document.items()}
+    except (AttributeError, KeyError, TypeError) as error:
+        raise ValueError(f"{path}: not a paths file written by `tampddl solve` ({error})") \
+            from None

@@ -28,6 +28,7 @@ class RunReport:
     paths: dict[int, list[list[tuple[float, ...]]]] = field(default_factory=dict)
     statistics: Statistics = field(default_factory=Statistics)
     message: str = ""
+    solver_pid: int | None = None  # the child, whose process group was killed at the end
 
 
 def run_in_child(work, timeout: float | None) -> RunReport:
@@ -50,6 +51,7 @@ def run_in_child(work, timeout: float | None) -> RunReport:
         kill_group(child.pid)
         child.join()
     report.statistics.total_time = time.monotonic() - started
+    report.solver_pid = child.pid
     return report
 
 

@@ -1,0 +1,154 @@
+"""`tampddl solve` and `validate` end to end, and the `tamp[...]` UP engines, with real
+planners (Fast Downward, ENHSP, Tamer), real OMPL and real files."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+import pytest
+import up_fast_downward
+
+from tampddl.cli import main
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+DOORS = EXAMPLES / "doors"
+FAST_DOWNWARD = Path(up_fast_downward.__file__).parent / "downward" / "fast-downward.py"
+FD_COMMAND = (f"{sys.executable} {FAST_DOWNWARD} --plan-file {{plan}} {{domain}} {{problem}} "
+              "--search 'lazy_greedy([ff()], preferred=[ff()])'")
+
+
+def solve(capsys, domain: Path, problem: Path, *options: str) -> tuple[int, list[str]]:
+    status = main(["solve", str(domain), str(problem), *options])
+    return status, capsys.readouterr().out.splitlines()
+
+
+def plan_steps(lines: list[str]) -> list[str]:
+    return [line for line in lines if line.startswith("(")]
+
+
+@pytest.mark.parametrize("planner", ["fast-downward", "enhsp", "tamer", "tamp[enhsp]"])
+def test_doors_1_is_solved_with_each_task_planner(capsys, planner: str) -> None:
+    status, lines = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl",
+                          "--planner", planner, "--timeout", "120")
+    assert status == 0, lines
+    assert plan_steps(lines) == ["(move r1 s b0)", "(open r1 d0)", "(move r1 b0 g)"]
+    assert "Solution found." in lines and lines[-1] == "tampddl: solved (exit code 0)"
+
+
+def test_planner_command_around_fast_downward(capsys) -> None:
+    status, lines = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl",
+                          "--planner-cmd", FD_COMMAND, "--timeout", "120")
+    assert status == 0, lines
+    assert "(open r1 d0)" in plan_steps(lines)
+
+
+def test_outputs_are_written_and_validate_independently(capsys, tmp_path: Path) -> None:
+    files = {name: tmp_path / name for name in ("plan", "paths.json", "stats.json", "plan.png")}
+    status, _ = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl", "--planner", "tamer",
+                      "--plan-file", str(files["plan"]), "--paths-file", str(files["paths.json"]),
+                      "--stats-file", str(files["stats.json"]), "--render", str(files["plan.png"]))
+    assert status == 0
+    plan = files["plan"].read_text().splitlines()
+    assert plan[-1] == "; cost = 3 (unit cost)"
+    paths = json.loads(files["paths.json"].read_text())
+    assert sorted(paths) == ["1", "3"] and paths["1"]["action"] == "(move r1 s b0)"
+    assert paths["1"]["paths"][0][0] == pytest.approx([3, 26, -math.pi / 2], abs=1e-3)
+    stats = json.loads(files["stats.json"].read_text())
+    assert stats["outcome"] == "solved" and stats["task_planner_calls"] >= 2
+    assert stats["refinements_learned"] >= 1 and files["plan.png"].stat().st_size > 1000
+    args = ["validate", str(DOORS / "domain.pddl"), str(DOORS / "doors-1.pddl"), str(files["plan"])]
+    assert main(args + [str(files["paths.json"])]) == 0
+    # a path that jumps through the closed door is rejected
+    broken = json.loads(files["paths.json"].read_text())
+    broken["1"]["paths"][0] = [broken["1"]["paths"][0][0], [26, 26, 1.5708]]
+    files["paths.json"].write_text(json.dumps(broken))
+    assert main(args + [str(files["paths.json"])]) == 1
+    # so is a plan that skips opening the door... as a task plan it is still fine
+    files["plan"].write_text("(move r1 s g)\n")
+    assert main(args) == 0
+    files["plan"].write_text("(open r1 d0)\n")
+    assert main(args) == 1  # r1 is not at the button
+
+
+def test_solve_never_replaces_a_file(capsys, tmp_path: Path) -> None:
+    plan = tmp_path / "plan"
+    plan.write_text("mine\n")
+    status, _ = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl",
+                      "--plan-file", str(plan))
+    assert status == 2 and plan.read_text() == "mine\n"
+
+
+def test_same_seed_same_plan_and_paths(capsys, tmp_path: Path) -> None:
+    outputs = []
+    for run in range(2):
+        plan, paths = tmp_path / f"plan{run}", tmp_path / f"paths{run}.json"
+        status, _ = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl", "--planner",
+                          "tamer", "--seed", "7", "--plan-file", str(plan),
+                          "--paths-file", str(paths))
+        assert status == 0
+        outputs.append((plan.read_text(), paths.read_text()))
+    assert outputs[0] == outputs[1]
+
+
+def test_input_errors_exit_2(capsys, tmp_path: Path) -> None:
+    broken = tmp_path / "d.pddl"
+    broken.write_text("(define (domain d)")
+    status, lines = solve(capsys, broken, DOORS / "doors-1.pddl")
+    assert status == 2 and "Input error." in lines
+    status, _ = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl", "--planner", "nope")
+    assert status == 2
+
+
+def walled_in_goal(tmp_path: Path) -> Path:
+    """doors-1 with its goal inside a closed box of walls: no motion can ever reach it."""
+    for name in ("domain.pddl", "doors-1.pddl", "doors-1.yaml", "doors-1.map.yaml"):
+        (tmp_path / name).write_bytes((DOORS / name).read_bytes())
+    from PIL import Image, ImageDraw
+
+    image = Image.open(DOORS / "doors-1.png").convert("L")
+    draw = ImageDraw.Draw(image)
+    gx, gy = 260, 300 - 260  # g at (26, 26) m, 0.1 m per pixel, rows from the top
+    draw.rectangle([gx - 25, gy - 25, gx + 25, gy + 25], outline=0, width=3)
+    image.save(tmp_path / "doors-1.png")
+    return tmp_path
+
+
+def processes_in_group(group: int) -> list[int]:
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == group and fields[0] != "Z":
+            found.append(int(entry.name))
+    return found
+
+
+def test_timeout_on_an_unsolvable_instance_kills_everything(capsys, tmp_path: Path,
+                                                           monkeypatch) -> None:
+    import time
+
+    import tampddl.solve.command as command
+
+    reports = []
+    original = command.run_in_child
+    monkeypatch.setattr(command, "run_in_child",
+                        lambda work, timeout: reports.append(original(work, timeout)) or
+                        reports[-1])
+    folder = walled_in_goal(tmp_path)
+    started = time.monotonic()
+    status, lines = solve(capsys, folder / "domain.pddl", folder / "doors-1.pddl",
+                          "--planner", "enhsp", "--timeout", "5")
+    assert time.monotonic() - started < 7
+    assert status in (11, 23), lines
+    assert plan_steps(lines) == []
+    (report,) = reports
+    assert report.statistics.task_planner_calls >= 1  # it did try
+    assert processes_in_group(report.solver_pid) == []  # ENHSP's Java went with the solver
