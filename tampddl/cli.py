@@ -14,7 +14,7 @@ EXIT_CLEAN = 0
 EXIT_FINDINGS = 1
 EXIT_INPUT_ERROR = 2
 EXIT_INTERNAL_ERROR = 3  # a bug in tampddl, never the user's input
-DEFAULT_PLANNER = "fast-downward"  # fastest of the three on the examples: docs/solving.md
+DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.md
 
 
 def build_parser() -> argparse.ArgumentParser:
