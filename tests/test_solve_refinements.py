@@ -99,3 +99,23 @@ def test_an_inapplicable_plan_is_reported(doors) -> None:
                                          (doors.objects["r1"], doors.objects["d0"]))])
     with pytest.raises(PlanInvalid):
         ground_motions(doors.problem, abstract, bad)
+
+
+def test_grounded_refinements_reduce_to_literals_and_map_back(doors) -> None:
+    from tampddl.solve.abstraction import Abstraction
+
+    objects = doors.objects
+    refinements = Refinements()
+    for start in ("s", "b0"):
+        refinements.add(blocked_by_d0(objects, start))
+    abstraction = Abstraction(doors.problem, grounded=True)
+    ground, map_back = abstraction.for_planner(refinements)
+    assert all(not a.parameters for a in ground.actions)
+    move_s_g = ground.action("move_r1_s_g")
+    # on this ground action the refinement is one literal: d0 is not closed
+    assert str(move_s_g.preconditions[-1]) == "(not (door-pose(d0) == c0))"
+    result = TaskPlanner("fast-downward").solve(ground, timeout=60)
+    plan = result.plan.replace_action_instances(map_back)
+    steps = [(a.action.name, tuple(map(str, a.actual_parameters))) for a in plan.actions]
+    assert ("open", ("r1", "d0")) in steps
+    assert ground_motions(doors.problem, abstraction.lifted, plan)

@@ -83,3 +83,68 @@ def add_effect(action: upm.InstantaneousAction, effect) -> None:
         action.add_decrease_effect(*arguments)
     else:
         action.add_effect(*arguments)
+
+
+class Abstraction:
+    """The task planner's problem in each iteration, lifted or grounded.
+
+    Grounded (the paper's ground refinement): the abstract problem is grounded once, and each
+    refinement becomes, on every ground action, the condition it reduces to there, usually a
+    single literal about an obstacle's pose, or nothing, or the removal of the action. A
+    planner that splits disjunctive preconditions (Fast Downward's translator multiplies
+    them out) then never sees a disjunction over parameters.
+    """
+
+    def __init__(self, problem: upm.Problem, grounded: bool):
+        self.problem = problem
+        self.lifted = abstract_problem(problem, Refinements())
+        self.ground = ground_problem(self.lifted) if grounded else None
+
+    def for_planner(self, refinements: Refinements):
+        """The problem to plan, and the map from its plans' actions back to the lifted ones."""
+        if self.ground is None:
+            return abstract_problem(self.problem, refinements), None
+        ground, map_back = self.ground
+        refined = ground.clone()
+        refined.clear_actions()
+        em = self.problem.environment.expression_manager
+        for action in ground.actions:
+            conditions = self.ground_refinements(action, map_back, refinements, em)
+            if conditions is not None:
+                refined.add_action(plain_action(action, conditions))
+        return refined, self.map_back_by_name
+
+    def map_back_by_name(self, instance):
+        """The grounder's map knows its own action objects; refined copies differ only in
+        their preconditions, so they are found by name."""
+        from unified_planning.plans import ActionInstance
+
+        ground, map_back = self.ground
+        return map_back(ActionInstance(ground.action(instance.action.name),
+                                       instance.actual_parameters))
+
+    def ground_refinements(self, action, map_back, refinements: Refinements, em):
+        """The refinements as conditions of one ground action; None when one is false."""
+        from unified_planning.plans import ActionInstance
+
+        lifted = map_back(ActionInstance(action))
+        original = self.problem.action(lifted.action.name)
+        binding = {em.ParameterExp(p): value
+                   for p, value in zip(original.parameters, lifted.actual_parameters)}
+        conditions = []
+        for condition in refinements.preconditions(original, em):
+            condition = condition.substitute(binding).simplify()
+            if condition.is_false():
+                return None
+            if not condition.is_true():
+                conditions.append(condition)
+        return conditions
+
+
+def ground_problem(problem: upm.Problem):
+    from unified_planning.engines import CompilationKind
+    from unified_planning.shortcuts import Compiler
+
+    with Compiler(name="up_grounder") as grounder:
+        result = grounder.compile(problem, CompilationKind.GROUNDING)
+    return result.problem, result.map_back_action_instance

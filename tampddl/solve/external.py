@@ -42,6 +42,7 @@ def check_command(template: str) -> list[str]:
 class ExternalPlanner:
     template: str
     name: str = "external"
+    grounded: bool = True  # plain PDDL without disjunctions over parameters suits any planner
     calls: int = 0
 
     def solve(self, problem: upm.Problem, timeout: float | None) -> TaskPlanResult:

@@ -20,7 +20,7 @@ from unified_planning.engines import PlanGenerationResultStatus as Status
 from unified_planning.plans import SequentialPlan
 
 from tampddl.motion.types import Pose
-from tampddl.solve.abstraction import Refinements, abstract_problem
+from tampddl.solve.abstraction import Abstraction, Refinements
 from tampddl.solve.refinements import GroundExplanation
 from tampddl.solve.simulate import GroundMotion, ground_motions
 from tampddl.solve.task_planner import SOLVED, TaskPlanner
@@ -99,16 +99,19 @@ class MetaSolver:
         self.budget, self.motion_timeout = budget, motion_timeout
         self.refinements = Refinements()
         self.stats = Statistics()
+        self.abstraction = Abstraction(problem, getattr(planner, "grounded", False))
 
     def run(self) -> SolveResult:
         while not self.budget.expired:
             self.stats.iterations += 1
-            abstract = abstract_problem(self.problem, self.refinements)
+            abstract, map_back = self.abstraction.for_planner(self.refinements)
             planned = self.planner.solve(abstract, self.budget.left())
             self.stats.task_planner_calls += 1
             self.stats.task_planning_time += planned.time
             if planned.status in SOLVED:
-                done = self.check(abstract, planned.plan)
+                plan = planned.plan.replace_action_instances(map_back) if map_back \
+                    else planned.plan
+                done = self.check(self.abstraction.lifted, plan)
                 if done is not None:
                     return done
             elif planned.status == Status.UNSOLVABLE_PROVEN and not self.refinements.explanations:

@@ -31,8 +31,14 @@ class TaskPlanner:
 
     name: str
     engine: object | None = None  # an engine instance (inside a UP meta-engine), else by name
+    # plan a grounded problem: for planners that multiply out disjunctive preconditions
+    grounded: bool | None = None
     calls: int = 0
     compiled: bool = False  # whether object fluents had to be compiled away
+
+    def __post_init__(self) -> None:
+        if self.grounded is None:
+            self.grounded = self.name.startswith("fast-downward") or "Fast Downward" in self.name
 
     def solve(self, problem: upm.Problem, timeout: float | None) -> TaskPlanResult:
         start = time.perf_counter()
