@@ -152,3 +152,20 @@ def test_timeout_on_an_unsolvable_instance_kills_everything(capsys, tmp_path: Pa
     (report,) = reports
     assert report.statistics.task_planner_calls >= 1  # it did try
     assert processes_in_group(report.solver_pid) == []  # ENHSP's Java went with the solver
+
+
+INSTANCES = [("doors", "doors-1"), ("doors", "doors-2"), ("doors", "doors-4"), ("maze", "problem")]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("planner", ["tamp[fast-downward]", "tamp[enhsp]", "tamp[tamer]", "cmd"])
+@pytest.mark.parametrize("folder,problem", INSTANCES)
+def test_every_example_with_every_planner(capsys, tmp_path: Path, folder: str, problem: str,
+                                          planner: str) -> None:
+    domain, instance = EXAMPLES / folder / "domain.pddl", EXAMPLES / folder / f"{problem}.pddl"
+    choice = ["--planner-cmd", FD_COMMAND] if planner == "cmd" else ["--planner", planner]
+    plan, paths = tmp_path / "plan", tmp_path / "paths.json"
+    status, lines = solve(capsys, domain, instance, *choice, "--timeout", "300",
+                          "--plan-file", str(plan), "--paths-file", str(paths))
+    assert status == 0, lines
+    assert main(["validate", str(domain), str(instance), str(plan), str(paths)]) == 0
