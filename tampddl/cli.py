@@ -80,8 +80,9 @@ def build_parser() -> argparse.ArgumentParser:
     render = commands.add_parser("render", help="draw the map, movables and configurations")
     render.add_argument("domain", type=Path)
     render.add_argument("problem", type=Path)
-    render.add_argument("plan", type=Path, nargs="?", help="(not supported yet)")
-    render.add_argument("-o", "--output", type=Path, required=True, help="FILE.png")
+    render.add_argument("plan", type=Path, nargs="?", help="IPC plan file to show")
+    render.add_argument("-o", "--output", type=Path, required=True,
+                        help="FILE.png (where the plan ends) or FILE.gif (one frame per step)")
     render.add_argument("--force", action="store_true", help="replace FILE if it exists")
     render.set_defaults(run=run_render)
     return parser
@@ -167,11 +168,8 @@ def run_render(args: argparse.Namespace) -> int:
     from tampddl.frontend import load
     from tampddl.render import RenderError, render_problem
 
-    if args.plan is not None:
-        print("tampddl: drawing a plan is not implemented yet", file=sys.stderr)
-        return EXIT_INPUT_ERROR
-    if args.output.suffix.lower() != ".png":
-        print("tampddl: render writes PNG files: name the output FILE.png", file=sys.stderr)
+    if args.output.suffix.lower() not in (".png", ".gif"):
+        print("tampddl: render writes FILE.png or FILE.gif", file=sys.stderr)
         return EXIT_INPUT_ERROR
     if args.output.exists() and not args.force:
         print(f"tampddl: {args.output} exists; pass --force to replace it", file=sys.stderr)
@@ -181,8 +179,13 @@ def run_render(args: argparse.Namespace) -> int:
     if result.has_errors or not result.tasks:
         return EXIT_INPUT_ERROR
     try:
-        print(f"wrote {render_problem(result.tasks[0], args.output)}")
-    except RenderError as error:
+        steps = None
+        if args.plan is not None:
+            from tampddl.solve.outputs import read_plan
+
+            steps = read_plan(args.plan)
+        print(f"wrote {render_problem(result.tasks[0], args.output, steps)}")
+    except (RenderError, OSError, ValueError, KeyError) as error:
         print(f"tampddl: {error}", file=sys.stderr)
         return EXIT_INPUT_ERROR
     return EXIT_CLEAN

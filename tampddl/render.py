@@ -1,5 +1,6 @@
-"""Pictures of a problem: the map, every movable at its initial pose, every configuration
-with its name. World coordinates go in; the flip to image rows happens only here."""
+"""Pictures of a problem: the map, every movable where it stands, every configuration with
+its name, and a plan's paths; PNG, or an animated GIF with one frame per state of the plan.
+World coordinates go in; the flip to image rows happens only here."""
 
 from __future__ import annotations
 
@@ -38,7 +39,20 @@ class Frame:
 
 
 def render_problem(task: t.Task, output: Path, steps=None, paths=None) -> Path:
-    """The problem, and when given the plan's paths (step → list of paths of poses)."""
+    """A PNG of the problem, or with a plan (`steps` as names) a PNG of where it ends, with
+    the paths (step → list of paths of poses) when given, or a GIF with one frame per state."""
+    states = plan_states(task, steps) if steps is not None else [initial_poses(task)]
+    output.parent.mkdir(parents=True, exist_ok=True)
+    if output.suffix.lower() == ".gif":
+        frames = [draw_frame(task, state, visible_paths(paths, k), caption(steps, k))
+                  for k, state in enumerate(states)]
+        frames[0].save(output, save_all=True, append_images=frames[1:], duration=900, loop=0)
+    else:
+        draw_frame(task, states[-1], paths, caption(steps, len(states) - 1)).save(output)
+    return output
+
+
+def draw_frame(task: t.Task, poses: dict[str, str], paths, text: str) -> Image.Image:
     workspace = getattr(task.manifest, "workspace", None)
     if not isinstance(workspace, MapWorkspace) or workspace.grid is None:
         raise RenderError("only problems with a loaded 2D map can be drawn")
@@ -48,13 +62,64 @@ def render_problem(task: t.Task, output: Path, steps=None, paths=None) -> Path:
     frame = Frame(xmin, ymax, scale)
     image = map_image(grid.occupied, scale * grid.resolution)
     draw = ImageDraw.Draw(image, "RGBA")
-    draw_movables(draw, frame, task)
+    draw_movables(draw, frame, task, poses)
     draw_configurations(draw, frame, task)
     if paths:
         draw_paths(draw, frame, paths)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    image.save(output)
-    return output
+    if text:
+        font = ImageFont.load_default()
+        left, top, right, bottom = draw.textbbox((12, 12), text, font=font)
+        draw.rectangle([left - 4, top - 3, right + 4, bottom + 3], fill=(255, 255, 255, 230))
+        draw.text((12, 12), text, fill=(200, 0, 0, 255), font=font)
+    return image
+
+
+def visible_paths(paths, state: int):
+    """In frame k, the paths of the first k steps."""
+    return {step: p for step, p in (paths or {}).items() if step < state}
+
+
+def caption(steps, state: int) -> str:
+    if not steps:
+        return ""
+    if state == 0:
+        return "initial state"
+    name, args = steps[state - 1]
+    return f"after step {state}: ({' '.join([name, *args])})"
+
+
+def plan_states(task: t.Task, steps) -> list[dict[str, str]]:
+    """Where every movable stands in each state of the plan (initial state first)."""
+    from tampddl.lower.up import lower_to_up
+    from tampddl.poses import pose_fluents
+    from tampddl.solve.abstraction import Refinements, abstract_problem
+    from tampddl.validate import plan_from_steps
+    from unified_planning.shortcuts import SequentialSimulator
+
+    lowered = lower_to_up(task)
+    abstract = abstract_problem(lowered.problem, Refinements())
+    plan = plan_from_steps(abstract, steps)
+    fluents = [abstract.fluent(name) for name in pose_fluents(task)]
+    em = abstract.environment.expression_manager
+    with SequentialSimulator(problem=abstract) as simulator:
+        state = simulator.get_initial_state()
+        states = [poses_in(state, fluents, abstract, em)]
+        for instance in plan.actions:
+            state = simulator.apply(state, instance)
+            if state is None:
+                raise RenderError(f"the plan cannot be applied at `{instance}`")
+            states.append(poses_in(state, fluents, abstract, em))
+    return states
+
+
+def poses_in(state, fluents, problem, em) -> dict[str, str]:
+    poses: dict[str, str] = {}
+    for fluent in fluents:
+        (parameter,) = fluent.signature
+        for obj in problem.objects(parameter.type):
+            value = state.get_value(em.FluentExp(fluent, [em.ObjectExp(obj)]))
+            poses[obj.name] = value.object().name
+    return poses
 
 
 def map_image(occupied: np.ndarray, pixels_per_cell: float) -> Image.Image:
@@ -65,10 +130,11 @@ def map_image(occupied: np.ndarray, pixels_per_cell: float) -> Image.Image:
     return image.resize(size, Image.NEAREST)
 
 
-def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task) -> None:
+def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
+                  poses: dict[str, str]) -> None:
     hierarchy = TypeHierarchy(task.types)
     manifest = task.manifest
-    for index, (movable, conf) in enumerate(sorted(initial_poses(task).items())):
+    for index, (movable, conf) in enumerate(sorted(poses.items())):
         decl = task.all_objects[movable]
         geometry = manifest.geometry_for(movable, hierarchy.most_specific_first(decl.type[0]))
         pose = manifest.configurations.get(conf)

@@ -50,8 +50,24 @@ def test_render_command_never_overwrites_without_force(tmp_path: Path, capsys) -
     assert main(args + ["--force"]) == 0
 
 
-def test_render_rejects_what_it_cannot_draw_yet(tmp_path: Path) -> None:
+def test_a_plan_is_drawn_where_it_ends_or_step_by_step(tmp_path: Path) -> None:
     domain, problem = EXAMPLES / "doors" / "domain.pddl", EXAMPLES / "doors" / "doors-1.pddl"
-    assert main(["render", str(domain), str(problem), str(problem), "-o",
-                 str(tmp_path / "p.png")]) == 2
-    assert main(["render", str(domain), str(problem), "-o", str(tmp_path / "p.gif")]) == 2
+    plan = tmp_path / "plan"
+    plan.write_text("(move r1 s b0)\n(open r1 d0)\n(move r1 b0 g)\n; cost = 3 (unit cost)\n")
+    assert main(["render", str(domain), str(problem), str(plan), "-o", str(tmp_path / "a.gif")]) == 0
+    gif = Image.open(tmp_path / "a.gif")
+    assert gif.n_frames == 4  # the initial state and one frame per step
+    assert main(["render", str(domain), str(problem), str(plan), "-o", str(tmp_path / "e.png")]) == 0
+    end = Image.open(tmp_path / "e.png").convert("RGB")
+    scale = TARGET_WIDTH / 30  # doors-1 is 30 x 30 m
+    # d0 ends open: its closed place (16.3, 13) is free again, its pocket (16.3, 19) coloured
+    assert end.getpixel((int(16.3 * scale), int((30 - 13) * scale))) == (255, 255, 255)
+    assert len(set(end.getpixel((int(16.3 * scale), int((30 - 19) * scale))))) > 1
+
+
+def test_render_rejects_what_it_cannot_draw(tmp_path: Path) -> None:
+    domain, problem = EXAMPLES / "doors" / "domain.pddl", EXAMPLES / "doors" / "doors-1.pddl"
+    assert main(["render", str(domain), str(problem), "-o", str(tmp_path / "p.txt")]) == 2
+    bad = tmp_path / "plan"
+    bad.write_text("(open r1 d0)\n")  # r1 is not at the button
+    assert main(["render", str(domain), str(problem), str(bad), "-o", str(tmp_path / "p.png")]) == 2
