@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import warnings
 from pathlib import Path
 
 from unified_planning.environment import get_environment
@@ -44,6 +45,7 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     get_environment().credits_stream = None
+    warnings.filterwarnings("ignore", category=UserWarning)  # Tamer: "does not support timeout"
     print(f"meta-engine, refinements `all`, seed {args.seed}, limit {args.timeout:.0f} s\n")
     print("| instance | " + " | ".join(PLANNERS) + " |")
     print("| --- |" + " --- |" * len(PLANNERS))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import shutil
+import warnings
 import sys
 import tempfile
 import time
@@ -62,6 +63,7 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     get_environment().credits_stream = None
+    warnings.filterwarnings("ignore", category=UserWarning)  # Tamer: "does not support timeout"
     with tempfile.TemporaryDirectory() as folder:
         domain, problem = write_instance(Path(folder))
         print(f"Doors, 4 doors, {len(EXTRA)} extra configurations; task planner "
