@@ -39,11 +39,24 @@ class Validation:
 
 
 def plan_from_steps(problem: upm.Problem, steps) -> SequentialPlan:
-    """Names to UP: `[("move", ("r1", "s", "g")), ...]`; KeyError for unknown names."""
+    """Names to UP: `[("move", ("r1", "s", "g")), ...]`; ValueError saying which step is
+    wrong for unknown names, a wrong number of arguments or arguments of the wrong type."""
     actions = []
-    for name, args in steps:
+    for number, (name, args) in enumerate(steps, 1):
+        if not problem.has_action(name):
+            raise ValueError(f"step {number}: no action `{name}`")
         action = problem.action(name)
-        actions.append(ActionInstance(action, [problem.object(a) for a in args]))
+        if len(args) != len(action.parameters):
+            raise ValueError(f"step {number}: `{name}` takes {len(action.parameters)} "
+                             f"arguments, given {len(args)}")
+        unknown = [a for a in args if not problem.has_object(a)]
+        if unknown:
+            raise ValueError(f"step {number}: no object `{unknown[0]}`")
+        objects = [problem.object(a) for a in args]
+        for parameter, obj in zip(action.parameters, objects):
+            if not parameter.type.is_compatible(obj.type):
+                raise ValueError(f"step {number}: `{obj.name}` is not a {parameter.type}")
+        actions.append(ActionInstance(action, objects))
     return SequentialPlan(actions, problem.environment)
 
 

@@ -169,3 +169,13 @@ def test_every_example_with_every_planner(capsys, tmp_path: Path, folder: str, p
                           "--plan-file", str(plan), "--paths-file", str(paths))
     assert status == 0, lines
     assert main(["validate", str(domain), str(instance), str(plan), str(paths)]) == 0
+
+
+@pytest.mark.parametrize("line", ["(fly r1 s)", "(move r9 s g)", "(move r1 s)", "(move d0 s g)"])
+def test_validate_reports_a_plan_with_wrong_names_or_types(capsys, tmp_path: Path,
+                                                          line: str) -> None:
+    plan = tmp_path / "plan"
+    plan.write_text(line + "\n")
+    status = main(["validate", str(DOORS / "domain.pddl"), str(DOORS / "doors-1.pddl"), str(plan)])
+    assert status == 1
+    assert capsys.readouterr().out.startswith("invalid: task plan: step 1:")
