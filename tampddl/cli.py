@@ -50,7 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("domain", type=Path)
     solve.add_argument("problem", type=Path)
     solve.add_argument("--planner", default=DEFAULT_PLANNER,
-                       help="task planner: enhsp, fast-downward, tamer or any tamp[ENGINE] "
+                       help="task planner: tamer, enhsp, fast-downward, any tamp[ENGINE], or "
+                       "tampest (the incremental SMT planner) "
                        f"(default: {DEFAULT_PLANNER})")
     solve.add_argument("--planner-cmd", help="an IPC planner binary instead: "
                        "'PLANNER {domain} {problem} {plan}'")
@@ -64,6 +65,8 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--motion-timeout", type=float, default=1.0,
                        help="first time limit of one motion query in seconds (default: 1)")
     solve.add_argument("--seed", type=int, default=0)
+    solve.add_argument("--horizon", type=int, default=30,
+                       help="--planner tampest: the largest number of steps (default: 30)")
     solve.add_argument("--plan-file", type=Path, help="write the plan (IPC format)")
     solve.add_argument("--paths-file", type=Path, help="write the motion paths (JSON)")
     solve.add_argument("--stats-file", type=Path, help="write statistics (JSON)")

@@ -70,11 +70,15 @@ def make_planner(args):
             print(f"tampddl: {error}", file=sys.stderr)
             return None
         return ExternalPlanner(args.planner_cmd)
+    if args.planner == "tampest":
+        from tampddl.solve.tampest import DEFAULT_HORIZON, TampestPlanner
+
+        return TampestPlanner(getattr(args, "horizon", None) or DEFAULT_HORIZON)
     name = inner_planner(args.planner)
     from unified_planning.environment import get_environment
 
     if name not in get_environment().factory.engines:
-        print(f"tampddl: unknown planner `{args.planner}`; installed: "
+        print(f"tampddl: unknown planner `{args.planner}`; installed: tampest, "
               + ", ".join(sorted(SHORT_NAMES & set(get_environment().factory.engines))),
               file=sys.stderr)
         return None
@@ -93,7 +97,13 @@ def solve_in_child(problem, planner, workspace, args) -> RunReport:
     motion_planner = None if args.motion_planner == "auto" else args.motion_planner
     oracle = UpMotionOracle(problem, motion_planner, args.refinements, args.seed,
                             given_workspace=workspace)
-    result = meta_solve(problem, planner, oracle, args.timeout, args.motion_timeout)
+    from tampddl.solve.tampest import TampestPlanner, tampest_solve
+
+    if isinstance(planner, TampestPlanner):
+        result = tampest_solve(problem, oracle, args.timeout, args.motion_timeout,
+                               planner.horizon)
+    else:
+        result = meta_solve(problem, planner, oracle, args.timeout, args.motion_timeout)
     steps = [(a.action.name, tuple(str(p) for p in a.actual_parameters))
              for a in result.plan.actions] if result.plan is not None else []
     return RunReport(result.outcome, steps, result.paths, result.statistics, result.message)

@@ -29,6 +29,7 @@ from tampddl.solve.task_planner import SOLVED, TaskPlanner
 class Outcome(enum.Enum):
     SOLVED = "solved"
     UNSOLVABLE = "unsolvable"  # proven by the task planner, with no refinement in force
+    UNSOLVED = "unsolved"  # none within a bound (TAMPEST's horizon): not a proof
     TIMEOUT = "time-out"
     UNSUPPORTED = "unsupported"
     ERROR = "error"

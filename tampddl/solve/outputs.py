@@ -19,11 +19,13 @@ EXIT_OUT_OF_MEMORY = 22
 EXIT_OUT_OF_TIME = 23
 
 EXIT_CODES = {Outcome.SOLVED: EXIT_SOLVED, Outcome.UNSOLVABLE: EXIT_UNSOLVABLE,
+              Outcome.UNSOLVED: EXIT_UNSOLVED_INCOMPLETE,
               Outcome.TIMEOUT: EXIT_OUT_OF_TIME, Outcome.UNSUPPORTED: EXIT_INPUT_ERROR,
               Outcome.ERROR: EXIT_INTERNAL_ERROR}
 
 SUMMARY = {Outcome.SOLVED: "Solution found.",
            Outcome.UNSOLVABLE: "Search stopped without finding a solution.",
+           Outcome.UNSOLVED: "Search stopped without finding a solution.",
            Outcome.TIMEOUT: "Time limit has been reached.",
            Outcome.UNSUPPORTED: "Unsupported problem.",
            Outcome.ERROR: "Planner error."}

@@ -25,6 +25,7 @@ from tampddl.solve.meta import Outcome, SolveResult, meta_solve
 from tampddl.solve.task_planner import TaskPlanner
 
 STATUS = {Outcome.SOLVED: Status.SOLVED_SATISFICING, Outcome.UNSOLVABLE: Status.UNSOLVABLE_PROVEN,
+          Outcome.UNSOLVED: Status.UNSOLVABLE_INCOMPLETELY,
           Outcome.TIMEOUT: Status.TIMEOUT, Outcome.UNSUPPORTED: Status.UNSUPPORTED_PROBLEM,
           Outcome.ERROR: Status.INTERNAL_ERROR}
 

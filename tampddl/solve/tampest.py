@@ -1,0 +1,237 @@
+"""TAMPEST (the paper's Algorithm 3): an incremental SMT planner whose refinements are lemmas.
+
+    per motion time limit: ONE z3 solver, asserted the initial state;
+      for h = 1..h_max: add step h, and the lemmas of every explanation so far at step h;
+        push; assert goal(h); while sat: check the plan's motions;
+          all realisable → done; else pop, add the new explanations' lemmas at steps 1..h,
+          push, re-assert goal(h);
+        unsat → pop, grow h
+      h_max exhausted → double the motion time limit, new solver, explanations dropped
+      (the oracle keeps its motion cache).
+
+The lemma of an explanation at step i: for each ground action whose motion constraints the
+explanation covers, `do_i → condition(state i-1)`, the condition being the lifted
+refinement instantiated with that action's parameters (as `Abstraction.ground_refinements`
+does), or `¬do_i` when it simplifies to false.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import unified_planning.model as upm
+import z3
+from unified_planning.plans import ActionInstance, SequentialPlan
+
+from tampddl.motion.types import Pose
+from tampddl.solve.abstraction import Abstraction, Refinements, motion_constraints
+from tampddl.solve.meta import Budget, MotionOracle, Outcome, SolveResult, Statistics
+from tampddl.solve.refinements import GroundExplanation, refinement
+from tampddl.solve.simulate import PlanInvalid, ground_motions
+from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
+
+DEFAULT_HORIZON = 30
+
+
+@dataclass
+class TampestStatistics(Statistics):
+    solver_instances: int = 0  # one per motion time limit
+    solver_checks: int = 0
+    horizon: int = 0  # the bound of the last encoding
+    lemmas: int = 0
+
+
+@dataclass(frozen=True)
+class TampestPlanner:
+    """`--planner tampest`: tells `solve_in_child` to run TAMPEST, not the meta-engine."""
+
+    horizon: int = DEFAULT_HORIZON
+    name: str = "tampest"
+
+
+class Unknown(Exception):
+    """z3 gave up (the time budget ran out)."""
+
+
+def tampest_solve(problem: upm.Problem, oracle: MotionOracle, timeout: float | None = None,
+                  motion_timeout: float = 1.0, horizon: int = DEFAULT_HORIZON) -> SolveResult:
+    started = time.monotonic()
+    solver = Tampest(problem, oracle, Budget(timeout), motion_timeout, horizon)
+    try:
+        result = solver.run()
+    except EncodingUnsupported as error:
+        result = SolveResult(Outcome.UNSUPPORTED, message=f"tampest: {error}")
+    except Unknown as error:
+        result = SolveResult(Outcome.TIMEOUT, message=f"the time limit ran out (z3: {error})")
+    except PlanInvalid as error:
+        result = SolveResult(Outcome.ERROR, message=f"tampest found an invalid plan: {error}")
+    result.statistics = solver.stats
+    solver.stats.total_time = time.monotonic() - started
+    return result
+
+
+@dataclass
+class Binding:
+    """A ground action's lifted original and parameter values (for refinements)."""
+
+    original: object
+    substitution: dict
+
+
+class Tampest:
+    def __init__(self, problem: upm.Problem, oracle: MotionOracle, budget: Budget,
+                 motion_timeout: float, h_max: int):
+        self.problem, self.oracle, self.budget = problem, oracle, budget
+        self.motion_timeout, self.h_max = motion_timeout, h_max
+        self.stats = TampestStatistics()
+        self.em = problem.environment.expression_manager
+        self.abstraction = Abstraction(problem, grounded=True)
+        self.ground, self.map_back = self.abstraction.ground
+        self.bindings = {a.name: self.binding(a) for a in self.ground.actions}
+        self.motion_reads = {name: self.reads_of_motions(b) for name, b in self.bindings.items()}
+        self.conditions: dict[GroundExplanation, dict[str, upm.FNode]] = {}
+
+    # ------------------------------------------------------------------ Algorithm 3
+    def run(self) -> SolveResult:
+        while not self.budget.expired:
+            result = self.round()
+            if result is not None:
+                return result
+            self.motion_timeout *= 2
+            self.stats.motion_time_limit_doublings += 1
+        return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
+
+    def round(self) -> SolveResult | None:
+        """One motion time limit; None to retry with a longer one."""
+        self.stats.iterations += 1
+        self.stats.solver_instances += 1
+        solver, encoding = z3.Solver(), Encoding(self.ground, self.motion_reads)
+        solver.add(*encoding.initial())
+        learned = Refinements()
+        for h in range(1, self.h_max + 1):
+            self.stats.horizon = h
+            solver.add(*encoding.step())
+            for explanation in learned.explanations:
+                self.add_lemmas(solver, encoding, explanation, h)
+            solver.push()
+            solver.add(encoding.goal(h))
+            while self.check(solver):
+                plan = self.extract(solver.model(), encoding, h)
+                result, new = self.check_motions(plan, learned)
+                if result is not None:
+                    return result
+                if not new:
+                    return None  # nothing new to learn: motions need more time
+                solver.pop()
+                for explanation in new:
+                    for step in range(1, h + 1):
+                        self.add_lemmas(solver, encoding, explanation, step)
+                solver.push()
+                solver.add(encoding.goal(h))
+            solver.pop()
+            if self.budget.expired:
+                return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
+        if not learned.explanations:
+            return SolveResult(Outcome.UNSOLVED, message=f"no plan of at most {self.h_max} "
+                               "steps exists, even ignoring motion (raise --horizon)")
+        return None
+
+    def check(self, solver: z3.Solver) -> bool:
+        left = self.budget.left()
+        if left is not None:
+            solver.set("timeout", max(1, int(left * 1000)))
+        started = time.monotonic()
+        answer = solver.check()
+        self.stats.solver_checks += 1
+        self.stats.task_planner_calls += 1
+        self.stats.task_planning_time += time.monotonic() - started
+        if answer == z3.unknown:
+            raise Unknown(solver.reason_unknown())
+        return answer == z3.sat
+
+    def extract(self, model: z3.ModelRef, encoding: Encoding, h: int) -> SequentialPlan:
+        """The model's actions step by step, mapped back to the lifted actions; within a
+        step they do not interfere, so their order is free."""
+        instances = [ActionInstance(self.ground.action(name))
+                     for names in encoding.plan_names(model, h) for name in names]
+        return SequentialPlan(instances).replace_action_instances(
+            self.abstraction.map_back_by_name)
+
+    def check_motions(self, plan: SequentialPlan, learned: Refinements):
+        """Algorithm 2 on one plan: (the result, []) when every motion is realisable, else
+        (None, the explanations new to `learned`)."""
+        paths: dict[int, list[list[Pose]]] = {}
+        failed, new = False, []
+        for motion in ground_motions(self.problem, self.abstraction.lifted, plan):
+            if self.budget.expired:
+                return SolveResult(Outcome.TIMEOUT, message="the time limit ran out"), []
+            outcome = self.oracle.check(motion, self.motion_limit())
+            self.stats.motion_queries += 1
+            self.stats.cache_hits += outcome.cached
+            self.stats.motion_planning_time += outcome.planning_time
+            if outcome.path is not None:
+                paths.setdefault(motion.step, []).append(outcome.path)
+                continue
+            failed = True
+            if outcome.explanation is not None and learned.add(outcome.explanation):
+                new.append(outcome.explanation)
+                self.stats.refinements_learned += 1
+        if not failed:
+            return SolveResult(Outcome.SOLVED, plan, paths), []
+        return None, new
+
+    def motion_limit(self) -> float:
+        left = self.budget.left()
+        return self.motion_timeout if left is None else min(self.motion_timeout, left)
+
+    # ------------------------------------------------------------------ lemmas
+    def add_lemmas(self, solver: z3.Solver, encoding: Encoding,
+                   explanation: GroundExplanation, step: int) -> None:
+        for name, condition in self.ground_conditions(explanation).items():
+            do = encoding.chosen[step][name]
+            if condition.is_false():
+                solver.add(z3.Not(do))
+            else:
+                solver.add(z3.Implies(do, encoding.expression(condition, step - 1)))
+            self.stats.lemmas += 1
+
+    def ground_conditions(self, explanation: GroundExplanation) -> dict[str, upm.FNode]:
+        """Ground action name → the explanation's refinement there (only non-trivial ones)."""
+        if explanation not in self.conditions:
+            found = {}
+            for name, binding in self.bindings.items():
+                condition = self.ground_condition(binding, explanation)
+                if not condition.is_true():
+                    found[name] = condition
+            self.conditions[explanation] = found
+        return self.conditions[explanation]
+
+    def ground_condition(self, binding: Binding, explanation: GroundExplanation) -> upm.FNode:
+        parts = []
+        for constraint in motion_constraints(binding.original):
+            lifted = refinement(constraint, explanation, self.em)
+            if lifted is not None:
+                parts.append(lifted.substitute(binding.substitution).simplify())
+        return self.em.And(*parts).simplify()
+
+    # ------------------------------------------------------------------ grounding
+    def binding(self, action) -> Binding:
+        lifted = self.map_back(ActionInstance(action))
+        original = self.problem.action(lifted.action.name)
+        substitution = {self.em.ParameterExp(p): value
+                        for p, value in zip(original.parameters, lifted.actual_parameters)}
+        return Binding(original, substitution)
+
+    def reads_of_motions(self, binding: Binding) -> set[upm.FNode]:
+        """The fluents an action's motions depend on (movable, start, waypoints, obstacles'
+        poses): a step's other actions must not write them."""
+        fve = self.problem.environment.free_vars_extractor
+        reads: set[upm.FNode] = set()
+        for constraint in motion_constraints(binding.original):
+            expressions = [constraint.movable, constraint.starting, *constraint.waypoints,
+                           *(constraint.obstacles or {}).values()]
+            for expression in expressions:
+                ground = self.em.auto_promote(expression)[0].substitute(binding.substitution)
+                reads |= fve.get(ground.simplify())
+        return reads

@@ -1,0 +1,208 @@
+"""A grounded, parameter-free UP problem as an incremental z3 planning encoding (TAMPEST).
+
+State t holds one z3 variable per *mutable* ground fluent (one that some effect changes):
+Bool for predicates, Int or Real for numeric fluents, and for object fluents an Int whose
+value is the object's index, constrained to the objects of the fluent's type. Fluents no
+effect changes are constants, their initial values, so they cost nothing.
+
+Step t (t ≥ 1) goes from state t-1 to state t. Its action Bools imply their preconditions
+(at t-1) and effects (at t); explanatory frame axioms let a fluent change only when an
+action writing it is taken. Several actions may share a step when they do not interfere:
+at most one writer per fluent, and no action reading a fluent that another one writes.
+Reads include the fluents of an action's motion constraints, so a step's motions see the
+same state whatever order its actions are run in, and any order is a valid plan.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import unified_planning.model as upm
+import z3
+from unified_planning.model.effect import EffectKind
+from unified_planning.model.operators import OperatorKind as Op
+
+
+class EncodingUnsupported(Exception):
+    """The ground problem uses something the SMT encoding does not handle."""
+
+
+@dataclass
+class GroundAction:
+    name: str
+    action: upm.InstantaneousAction
+    reads: set[upm.FNode] = field(default_factory=set)
+    writes: set[upm.FNode] = field(default_factory=set)
+
+
+class Encoding:
+    """Builds z3 terms step by step; the caller decides what to assert and when."""
+
+    def __init__(self, ground: upm.Problem, motion_reads: dict[str, set[upm.FNode]]):
+        self.problem = ground
+        self.fve = ground.environment.free_vars_extractor
+        self.index = {obj: i for i, obj in enumerate(ground.all_objects)}
+        self.by_index = list(ground.all_objects)
+        self.actions = [self.describe(a, motion_reads.get(a.name, set()))
+                        for a in ground.actions]
+        self.mutable = sorted({f for a in self.actions for f in a.writes}, key=str)
+        self.writers = {f: [a for a in self.actions if f in a.writes] for f in self.mutable}
+        self.readers = {f: [a for a in self.actions if f in a.reads and f not in a.writes]
+                        for f in self.mutable}
+        self.states: list[dict[upm.FNode, z3.ExprRef]] = []
+        self.chosen: list[dict[str, z3.BoolRef]] = [{}]  # step 0 has no actions
+
+    # ------------------------------------------------------------------ structure
+    def describe(self, action, motion_reads: set[upm.FNode]) -> GroundAction:
+        if action.parameters:
+            raise EncodingUnsupported(f"{action.name}: the problem is not grounded")
+        described = GroundAction(action.name, action, set(motion_reads))
+        for condition in action.preconditions:
+            described.reads |= self.fve.get(condition)
+        for effect in action.effects:
+            if effect.is_conditional() or effect.is_forall():
+                raise EncodingUnsupported(f"{action.name}: conditional or universal effects "
+                                          "are not supported by TAMPEST")
+            described.writes.add(effect.fluent)
+            described.reads |= self.fve.get(effect.value)
+            described.reads |= set(self.fve.get(effect.fluent)) - {effect.fluent}
+        return described
+
+    def horizon(self) -> int:
+        return len(self.states) - 1
+
+    # ------------------------------------------------------------------ states and steps
+    def initial(self) -> list[z3.BoolRef]:
+        """State 0 and its values."""
+        assert not self.states
+        state = self.new_state(0)
+        self.states.append(state)
+        return [var == self.constant(self.initial_value(f)) for f, var in state.items()] \
+            + self.bounds(0)
+
+    def step(self) -> list[z3.BoolRef]:
+        """The next step's transition (state t-1 → t), returned for the caller to assert."""
+        t = len(self.states)
+        self.states.append(self.new_state(t))
+        self.chosen.append({a.name: z3.Bool(f"do_{t}_{a.name}") for a in self.actions})
+        result = self.bounds(t)
+        for action in self.actions:
+            result += self.action_axioms(action, t)
+        for fluent in self.mutable:
+            result += self.frame_and_mutex(fluent, t)
+        return result
+
+    def action_axioms(self, action: GroundAction, t: int) -> list[z3.BoolRef]:
+        do = self.chosen[t][action.name]
+        result = [z3.Implies(do, self.expression(c, t - 1)) for c in action.action.preconditions]
+        for effect in action.action.effects:
+            after = self.states[t][effect.fluent]
+            value = self.expression(effect.value, t - 1)
+            before = self.states[t - 1][effect.fluent]
+            if effect.kind == EffectKind.INCREASE:
+                value = before + value
+            elif effect.kind == EffectKind.DECREASE:
+                value = before - value
+            result.append(z3.Implies(do, after == value))
+        return result
+
+    def frame_and_mutex(self, fluent: upm.FNode, t: int) -> list[z3.BoolRef]:
+        writers = [self.chosen[t][a.name] for a in self.writers[fluent]]
+        changed = self.states[t][fluent] != self.states[t - 1][fluent]
+        result = [z3.Implies(changed, z3.Or(*writers))]
+        if len(writers) > 1:
+            result.append(z3.AtMost(*writers, 1))
+        written = z3.Or(*writers)
+        # a reader next to a writer could see either value: keep them in different steps
+        result += [z3.Implies(self.chosen[t][r.name], z3.Not(written))
+                   for r in self.readers[fluent]]
+        return result
+
+    def goal(self, t: int) -> z3.BoolRef:
+        return z3.And(*[self.expression(g, t) for g in self.problem.goals])
+
+    def plan_names(self, model: z3.ModelRef, h: int) -> list[list[str]]:
+        """The actions taken at each step 1..h (each step's actions in any order)."""
+        return [[name for name, var in self.chosen[t].items()
+                 if z3.is_true(model.eval(var, model_completion=True))]
+                for t in range(1, h + 1)]
+
+    # ------------------------------------------------------------------ variables
+    def new_state(self, t: int) -> dict[upm.FNode, z3.ExprRef]:
+        return {f: self.variable(f, t) for f in self.mutable}
+
+    def variable(self, fluent: upm.FNode, t: int) -> z3.ExprRef:
+        name, kind = f"{fluent}@{t}", fluent.type
+        if kind.is_bool_type():
+            return z3.Bool(name)
+        if kind.is_int_type():
+            return z3.Int(name)
+        if kind.is_real_type():
+            return z3.Real(name)
+        if kind.is_user_type():
+            return z3.Int(name)
+        raise EncodingUnsupported(f"{fluent}: fluents of type {kind} are not supported")
+
+    def bounds(self, t: int) -> list[z3.BoolRef]:
+        """Object fluents range over their type's objects; bounded numbers over their bounds."""
+        result = []
+        for fluent, var in self.states[t].items():
+            kind = fluent.type
+            if kind.is_user_type():
+                result.append(z3.Or(*[var == self.index[o] for o in self.problem.objects(kind)]))
+            elif kind.is_int_type() or kind.is_real_type():
+                if kind.lower_bound is not None:
+                    result.append(var >= self.number(kind.lower_bound))
+                if kind.upper_bound is not None:
+                    result.append(var <= self.number(kind.upper_bound))
+        return result
+
+    def initial_value(self, fluent: upm.FNode) -> upm.FNode:
+        try:
+            return self.problem.initial_value(fluent)
+        except Exception as error:  # UP raises for a fluent with neither value nor default
+            raise EncodingUnsupported(f"{fluent} has no initial value") from error
+
+    # ------------------------------------------------------------------ expressions
+    def expression(self, node: upm.FNode, t: int) -> z3.ExprRef:
+        """`node` evaluated in state t."""
+        kind = node.node_type
+        if kind == Op.FLUENT_EXP:
+            state = self.states[t]
+            return state[node] if node in state else self.constant(self.initial_value(node))
+        if kind in (Op.BOOL_CONSTANT, Op.INT_CONSTANT, Op.REAL_CONSTANT, Op.OBJECT_EXP):
+            return self.constant(node)
+        args = [self.expression(a, t) for a in node.args]
+        if kind in SIMPLE:
+            return SIMPLE[kind](*args)
+        if kind == Op.EQUALS:
+            return args[0] == args[1]
+        if kind == Op.DIV:
+            return args[0] / args[1]
+        raise EncodingUnsupported(f"{node}: {kind.name} is not supported by TAMPEST")
+
+    def constant(self, node: upm.FNode) -> z3.ExprRef:
+        if node.is_bool_constant():
+            return z3.BoolVal(node.bool_constant_value())
+        if node.is_object_exp():
+            return z3.IntVal(self.index[node.object()])
+        if node.is_int_constant() or node.is_real_constant():
+            return self.number(node.constant_value())
+        raise EncodingUnsupported(f"{node}: not a constant")
+
+    @staticmethod
+    def number(value) -> z3.ExprRef:
+        if isinstance(value, int):
+            return z3.IntVal(value)
+        value = Fraction(value)
+        return z3.Q(value.numerator, value.denominator)
+
+
+SIMPLE = {
+    Op.AND: lambda *a: z3.And(*a), Op.OR: lambda *a: z3.Or(*a), Op.NOT: z3.Not,
+    Op.IMPLIES: z3.Implies, Op.IFF: lambda a, b: a == b,
+    Op.LE: lambda a, b: a <= b, Op.LT: lambda a, b: a < b,
+    Op.PLUS: lambda *a: z3.Sum(*a), Op.MINUS: lambda a, b: a - b,
+    Op.TIMES: lambda *a: z3.Product(*a),
+}

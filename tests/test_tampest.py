@@ -1,0 +1,139 @@
+"""TAMPEST (`--planner tampest`): real z3, real OMPL, real files, every plan validated."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from unified_planning.shortcuts import (GE, LT, BoolType, Fluent, InstantaneousAction, IntType,
+                                        Not, Object, Problem, UserType)
+
+from tampddl.cli import main
+from tampddl.solve.meta import Outcome
+from tampddl.solve.tampest import tampest_solve
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+DOORS = EXAMPLES / "doors"
+FAST = ("--motion-timeout", "0.25", "--timeout", "60")  # failing motions cost their limit
+
+
+def solve_and_validate(capsys, tmp_path: Path, domain: Path, problem: Path) -> dict:
+    plan, paths, stats = tmp_path / "plan", tmp_path / "paths.json", tmp_path / "stats.json"
+    status = main(["solve", str(domain), str(problem), "--planner", "tampest", *FAST,
+                   "--plan-file", str(plan), "--paths-file", str(paths),
+                   "--stats-file", str(stats)])
+    lines = capsys.readouterr().out.splitlines()
+    assert status == 0, lines
+    assert lines[-1] == "tampddl: solved (exit code 0)"
+    assert main(["validate", str(domain), str(problem), str(plan), str(paths)]) == 0
+    assert capsys.readouterr().out.startswith("valid:")
+    return json.loads(stats.read_text())
+
+
+@pytest.mark.parametrize("domain, problem", [
+    (DOORS / "domain.pddl", DOORS / "doors-1.pddl"),
+    (DOORS / "domain.pddl", DOORS / "doors-2.pddl"),
+    (EXAMPLES / "design" / "doors-2.pddl", EXAMPLES / "design" / "doors-2.pddl"),
+    (EXAMPLES / "maze" / "domain.pddl", EXAMPLES / "maze" / "problem.pddl"),
+], ids=["doors-1", "doors-2", "design-doors-2", "maze"])
+def test_examples_are_solved_and_validate(capsys, tmp_path: Path, domain: Path,
+                                          problem: Path) -> None:
+    stats = solve_and_validate(capsys, tmp_path, domain, problem)
+    assert stats["planner"] == "tampest" and stats["refinements_learned"] > 0
+
+
+def test_one_solver_per_motion_round_however_many_refinements(capsys, tmp_path: Path) -> None:
+    stats = solve_and_validate(capsys, tmp_path, DOORS / "domain.pddl", DOORS / "doors-2.pddl")
+    assert stats["motion_time_limit_doublings"] == 0
+    assert stats["solver_instances"] == 1  # refinements and horizon steps reuse it
+    assert stats["refinements_learned"] >= 2 and stats["horizon"] >= 5
+    assert stats["solver_checks"] > 1 and stats["solver_checks"] == stats["task_planner_calls"]
+
+
+class NoMotions:
+    """An oracle for problems without motion: TAMPEST is then a plain SMT planner."""
+
+    def check(self, motion, time_limit):
+        raise AssertionError("a problem without motion asked for one")
+
+
+def lights(count: int) -> Problem:
+    light = UserType("light")
+    on = Fluent("on", BoolType(), l=light)
+    switch = InstantaneousAction("switch", l=light)
+    switch.add_precondition(Not(on(switch.l)))
+    switch.add_effect(on(switch.l), True)
+    problem = Problem("lights")
+    problem.add_fluent(on, default_initial_value=False)
+    problem.add_action(switch)
+    for index in range(count):
+        item = Object(f"l{index}", light)
+        problem.add_object(item)
+        problem.add_goal(on(item))
+    return problem
+
+
+def test_independent_actions_share_a_step() -> None:
+    result = tampest_solve(lights(3), NoMotions(), timeout=30)
+    assert result.outcome is Outcome.SOLVED
+    assert sorted(str(a) for a in result.plan.actions) == ["switch(l0)", "switch(l1)",
+                                                            "switch(l2)"]
+    assert result.statistics.horizon == 1  # three actions, one step
+    assert result.statistics.solver_instances == 1
+
+
+def delivery(parcels: int, capacity: int) -> Problem:
+    """Delivery-style capacity: load parcels while the count is below the capacity, unload
+    them all at once; numeric preconditions, increase and assign."""
+    parcel = UserType("parcel")
+    loaded = Fluent("loaded", BoolType(), p=parcel)
+    delivered = Fluent("delivered", BoolType(), p=parcel)
+    carried = Fluent("carried", IntType(0, 10))
+    room = Fluent("capacity", IntType(0, 10))
+    load = InstantaneousAction("load", p=parcel)
+    load.add_precondition(Not(loaded(load.p)))
+    load.add_precondition(Not(delivered(load.p)))
+    load.add_precondition(LT(carried, room))
+    load.add_effect(loaded(load.p), True)
+    load.add_increase_effect(carried, 1)
+    drop = InstantaneousAction("drop", p=parcel)
+    drop.add_precondition(loaded(drop.p))
+    drop.add_precondition(GE(carried, 1))
+    drop.add_effect(loaded(drop.p), False)
+    drop.add_effect(delivered(drop.p), True)
+    drop.add_decrease_effect(carried, 1)
+    problem = Problem("delivery")
+    problem.add_fluent(loaded, default_initial_value=False)
+    problem.add_fluent(delivered, default_initial_value=False)
+    problem.add_fluent(carried, default_initial_value=0)
+    problem.add_fluent(room, default_initial_value=capacity)
+    problem.add_actions([load, drop])
+    for index in range(parcels):
+        item = Object(f"p{index}", parcel)
+        problem.add_object(item)
+        problem.add_goal(delivered(item))
+    return problem
+
+
+def test_numeric_capacity_is_respected() -> None:
+    result = tampest_solve(delivery(3, 2), NoMotions(), timeout=30)
+    assert result.outcome is Outcome.SOLVED
+    carried = 0
+    for action in result.plan.actions:
+        carried += 1 if action.action.name == "load" else -1
+        assert 0 <= carried <= 2
+    assert len(result.plan.actions) == 6
+
+
+def test_too_short_a_horizon_is_reported() -> None:
+    result = tampest_solve(delivery(3, 1), NoMotions(), timeout=30, horizon=3)
+    assert result.outcome is Outcome.UNSOLVED and "at most 3 steps" in result.message
+
+
+def test_conditional_effects_are_rejected_clearly() -> None:
+    problem = lights(1)
+    action, on = problem.action("switch"), problem.fluent("on")
+    action.add_effect(on(action.l), False, condition=on(action.l))
+    result = tampest_solve(problem, NoMotions(), timeout=30)
+    assert result.outcome is Outcome.UNSUPPORTED and "conditional" in result.message
