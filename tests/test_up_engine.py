@@ -65,7 +65,7 @@ def test_tamp_engines_exist_for_the_installed_planners() -> None:
     assert "enhsp" in engines
 
 
-@pytest.mark.parametrize("engine", ["tamp[enhsp]", "tamp[tamer]"])
+@pytest.mark.parametrize("engine", ["tamp[enhsp]", "tamp[tamer]", "tampest"])
 def test_user_problem_is_solved_with_motion_paths(engine: str) -> None:
     get_environment().credits_stream = None
     with OneshotPlanner(name=engine) as planner:

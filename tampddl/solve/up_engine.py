@@ -34,6 +34,8 @@ def register(environment=None) -> None:
     factory = up.environment.get_environment(environment).factory
     if "tamp" not in factory._meta_engines:  # the factory has no public membership test
         factory.add_meta_engine("tamp", __name__, "TampMetaEngine")
+    if "tampest" not in factory.engines:
+        factory.add_engine("tampest", __name__, "TampestEngine")
 
 
 class TampMetaEngine(MetaEngine, OneshotPlannerMixin):
@@ -111,3 +113,67 @@ def as_up_path(constraint, poses) -> tamp.Path:
 
 def statistics_metrics(result: SolveResult) -> dict[str, str]:
     return {name: str(value) for name, value in vars(result.statistics).items()}
+
+
+class TampestEngine(Engine, OneshotPlannerMixin):
+    """TAMPEST (Algorithm 3) as a UP oneshot planner: `OneshotPlanner(name="tampest")`."""
+
+    def __init__(self, refinements: str = "all", motion_planner: str | None = None,
+                 motion_timeout: float = 1.0, seed: int = 0, horizon: int | None = None):
+        Engine.__init__(self)
+        OneshotPlannerMixin.__init__(self)
+        from tampddl.solve.tampest import DEFAULT_HORIZON
+
+        self.refinements, self.motion_planner = refinements, motion_planner
+        self.motion_timeout, self.seed = motion_timeout, seed
+        self.horizon = horizon or DEFAULT_HORIZON
+        self.last_result: SolveResult | None = None
+
+    @property
+    def name(self) -> str:
+        return "tampest"
+
+    @staticmethod
+    def satisfies(optimality_guarantee: OptimalityGuarantee) -> bool:
+        return optimality_guarantee == OptimalityGuarantee.SATISFICING
+
+    @staticmethod
+    def supported_kind() -> ProblemKind:
+        kind = ProblemKind(version=LATEST_PROBLEM_KIND_VERSION)
+        kind.set_problem_class("ACTION_BASED")
+        kind.set_problem_class("TAMP")
+        kind.set_typing("FLAT_TYPING")
+        kind.set_typing("HIERARCHICAL_TYPING")
+        kind.set_fluents_type("OBJECT_FLUENTS")
+        kind.set_fluents_type("INT_FLUENTS")
+        kind.set_fluents_type("REAL_FLUENTS")
+        kind.set_numbers("BOUNDED_TYPES")
+        kind.set_problem_type("SIMPLE_NUMERIC_PLANNING")
+        kind.set_problem_type("GENERAL_NUMERIC_PLANNING")
+        for condition in ("NEGATIVE_CONDITIONS", "DISJUNCTIVE_CONDITIONS", "EQUALITIES",
+                          "EXISTENTIAL_CONDITIONS", "UNIVERSAL_CONDITIONS"):
+            kind.set_conditions_kind(condition)
+        for effect in ("INCREASE_EFFECTS", "DECREASE_EFFECTS", "FLUENTS_IN_OBJECT_ASSIGNMENTS",
+                       "FLUENTS_IN_NUMERIC_ASSIGNMENTS", "FLUENTS_IN_BOOLEAN_ASSIGNMENTS",
+                       "STATIC_FLUENTS_IN_OBJECT_ASSIGNMENTS",
+                       "STATIC_FLUENTS_IN_NUMERIC_ASSIGNMENTS",
+                       "STATIC_FLUENTS_IN_BOOLEAN_ASSIGNMENTS"):
+            kind.set_effects_kind(effect)
+        return kind
+
+    @staticmethod
+    def supports(problem_kind: ProblemKind) -> bool:
+        return problem_kind <= TampestEngine.supported_kind()
+
+    def _solve(self, problem: "up.model.AbstractProblem",
+               heuristic: Optional[Callable] = None, timeout: Optional[float] = None,
+               output_stream: Optional[IO[str]] = None) -> PlanGenerationResult:
+        from tampddl.solve.motion_oracle import UpMotionOracle
+        from tampddl.solve.tampest import tampest_solve
+
+        oracle = UpMotionOracle(problem, self.motion_planner, self.refinements, self.seed)
+        result = tampest_solve(problem, oracle, timeout, self.motion_timeout, self.horizon)
+        self.last_result = result
+        plan = with_motion_paths(problem, result) if result.plan is not None else None
+        return PlanGenerationResult(STATUS[result.outcome], plan, self.name,
+                                    metrics=statistics_metrics(result))
