@@ -85,6 +85,14 @@ def add_effect(action: upm.InstantaneousAction, effect) -> None:
         action.add_effect(*arguments)
 
 
+@dataclass(frozen=True)
+class GroundBinding:
+    """A ground action's lifted original and the substitution of its parameters."""
+
+    original: object
+    substitution: dict
+
+
 class Abstraction:
     """The task planner's problem in each iteration, lifted or grounded.
 
@@ -97,22 +105,53 @@ class Abstraction:
 
     def __init__(self, problem: upm.Problem, grounded: bool):
         self.problem = problem
+        self.em = problem.environment.expression_manager
         self.lifted = abstract_problem(problem, Refinements())
         self.ground = ground_problem(self.lifted) if grounded else None
+        self._bindings: dict[str, GroundBinding] = {}
+        # (ground action, explanation) → condition: explanations accumulate over iterations
+        self._conditions: dict[tuple[str, GroundExplanation], upm.FNode] = {}
 
     def for_planner(self, refinements: Refinements):
         """The problem to plan, and the map from its plans' actions back to the lifted ones."""
         if self.ground is None:
             return abstract_problem(self.problem, refinements), None
-        ground, map_back = self.ground
+        ground, _map_back = self.ground
         refined = ground.clone()
         refined.clear_actions()
-        em = self.problem.environment.expression_manager
         for action in ground.actions:
-            conditions = self.ground_refinements(action, map_back, refinements, em)
-            if conditions is not None:
-                refined.add_action(plain_action(action, conditions))
+            conditions = [self.ground_condition(action, e) for e in refinements.explanations]
+            if not any(c.is_false() for c in conditions):
+                refined.add_action(plain_action(action, [c for c in conditions
+                                                         if not c.is_true()]))
         return refined, self.map_back_by_name
+
+    def binding(self, ground_action) -> GroundBinding:
+        """Which lifted action with which arguments `ground_action` is (computed once)."""
+        from unified_planning.plans import ActionInstance
+
+        found = self._bindings.get(ground_action.name)
+        if found is None:
+            lifted = self.ground[1](ActionInstance(ground_action))
+            original = self.problem.action(lifted.action.name)
+            substitution = {self.em.ParameterExp(p): value
+                            for p, value in zip(original.parameters, lifted.actual_parameters)}
+            found = self._bindings[ground_action.name] = GroundBinding(original, substitution)
+        return found
+
+    def ground_condition(self, ground_action, explanation: GroundExplanation) -> upm.FNode:
+        """The explanation's refinement on one ground action, simplified: true, false, or
+        the literals it reduces to there."""
+        key = (ground_action.name, explanation)
+        if key not in self._conditions:
+            binding = self.binding(ground_action)
+            parts = []
+            for constraint in motion_constraints(binding.original):
+                condition = refinement(constraint, explanation, self.em)
+                if condition is not None:
+                    parts.append(condition.substitute(binding.substitution).simplify())
+            self._conditions[key] = self.em.And(*parts).simplify()
+        return self._conditions[key]
 
     def map_back_by_name(self, instance):
         """The grounder's map knows its own action objects; refined copies differ only in
@@ -122,23 +161,6 @@ class Abstraction:
         ground, map_back = self.ground
         return map_back(ActionInstance(ground.action(instance.action.name),
                                        instance.actual_parameters))
-
-    def ground_refinements(self, action, map_back, refinements: Refinements, em):
-        """The refinements as conditions of one ground action; None when one is false."""
-        from unified_planning.plans import ActionInstance
-
-        lifted = map_back(ActionInstance(action))
-        original = self.problem.action(lifted.action.name)
-        binding = {em.ParameterExp(p): value
-                   for p, value in zip(original.parameters, lifted.actual_parameters)}
-        conditions = []
-        for condition in refinements.preconditions(original, em):
-            condition = condition.substitute(binding).simplify()
-            if condition.is_false():
-                return None
-            if not condition.is_true():
-                conditions.append(condition)
-        return conditions
 
 
 def ground_problem(problem: upm.Problem):

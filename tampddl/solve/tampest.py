@@ -11,8 +11,8 @@
 
 The lemma of an explanation at step i: for each ground action whose motion constraints the
 explanation covers, `do_i → condition(state i-1)`, the condition being the lifted
-refinement instantiated with that action's parameters (as `Abstraction.ground_refinements`
-does), or `¬do_i` when it simplifies to false.
+refinement instantiated with that action's parameters (`Abstraction.ground_condition`),
+or `¬do_i` when it simplifies to false.
 """
 
 from __future__ import annotations
@@ -25,9 +25,9 @@ import z3
 from unified_planning.plans import ActionInstance, SequentialPlan
 
 from tampddl.motion.types import Pose
-from tampddl.solve.abstraction import Abstraction, Refinements, motion_constraints
+from tampddl.solve.abstraction import Abstraction, GroundBinding, Refinements, motion_constraints
 from tampddl.solve.meta import Budget, MotionOracle, Outcome, SolveResult, Statistics
-from tampddl.solve.refinements import GroundExplanation, refinement
+from tampddl.solve.refinements import GroundExplanation
 from tampddl.solve.simulate import PlanInvalid, ground_motions
 from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
 
@@ -71,14 +71,6 @@ def tampest_solve(problem: upm.Problem, oracle: MotionOracle, timeout: float | N
     return result
 
 
-@dataclass
-class Binding:
-    """A ground action's lifted original and parameter values (for refinements)."""
-
-    original: object
-    substitution: dict
-
-
 class Tampest:
     def __init__(self, problem: upm.Problem, oracle: MotionOracle, budget: Budget,
                  motion_timeout: float, h_max: int):
@@ -87,9 +79,9 @@ class Tampest:
         self.stats = TampestStatistics()
         self.em = problem.environment.expression_manager
         self.abstraction = Abstraction(problem, grounded=True)
-        self.ground, self.map_back = self.abstraction.ground
-        self.bindings = {a.name: self.binding(a) for a in self.ground.actions}
-        self.motion_reads = {name: self.reads_of_motions(b) for name, b in self.bindings.items()}
+        self.ground = self.abstraction.ground[0]
+        self.motion_reads = {a.name: self.reads_of_motions(self.abstraction.binding(a))
+                             for a in self.ground.actions}
         self.conditions: dict[GroundExplanation, dict[str, upm.FNode]] = {}
 
     # ------------------------------------------------------------------ Algorithm 3
@@ -200,30 +192,14 @@ class Tampest:
         """Ground action name → the explanation's refinement there (only non-trivial ones)."""
         if explanation not in self.conditions:
             found = {}
-            for name, binding in self.bindings.items():
-                condition = self.ground_condition(binding, explanation)
+            for action in self.ground.actions:
+                condition = self.abstraction.ground_condition(action, explanation)
                 if not condition.is_true():
-                    found[name] = condition
+                    found[action.name] = condition
             self.conditions[explanation] = found
         return self.conditions[explanation]
 
-    def ground_condition(self, binding: Binding, explanation: GroundExplanation) -> upm.FNode:
-        parts = []
-        for constraint in motion_constraints(binding.original):
-            lifted = refinement(constraint, explanation, self.em)
-            if lifted is not None:
-                parts.append(lifted.substitute(binding.substitution).simplify())
-        return self.em.And(*parts).simplify()
-
-    # ------------------------------------------------------------------ grounding
-    def binding(self, action) -> Binding:
-        lifted = self.map_back(ActionInstance(action))
-        original = self.problem.action(lifted.action.name)
-        substitution = {self.em.ParameterExp(p): value
-                        for p, value in zip(original.parameters, lifted.actual_parameters)}
-        return Binding(original, substitution)
-
-    def reads_of_motions(self, binding: Binding) -> set[upm.FNode]:
+    def reads_of_motions(self, binding: GroundBinding) -> set[upm.FNode]:
         """The fluents an action's motions depend on (movable, start, waypoints, obstacles'
         poses): a step's other actions must not write them."""
         fve = self.problem.environment.free_vars_extractor
