@@ -4,8 +4,9 @@ The task plan is replayed with UP's simulator (applicability of every step, the 
 end). Each motion is then checked on its own: its path starts at the start configuration,
 passes the waypoints in order and ends at the last one; consecutive states are close
 (no jumps a planner could hide a collision in); and every state, plus states interpolated
-between them at a finer resolution than planning used, is collision-free against the map
-and the movable obstacles where they stand in that state (exact polygon tests in 2D).
+between them along the motion model's curves at a finer resolution than planning used, is
+collision-free against the map and the movable obstacles where they stand in that state
+(exact polygon tests in 2D).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import unified_planning.model as upm
 from unified_planning.plans import ActionInstance, SequentialPlan
 
 from tampddl.motion.checkers import make_checker
+from tampddl.motion.planning import interpolate_path, validity_step
 from tampddl.motion.types import Obstacle, Pose
 from tampddl.solve.abstraction import Refinements, abstract_problem
 from tampddl.solve.motion_oracle import configuration, geometry
@@ -24,7 +26,7 @@ from tampddl.solve.simulate import GroundMotion, PlanInvalid, ground_motions
 
 POSE_TOLERANCE = 1e-3  # metres / radians between a path's end and its configuration
 MAX_STEP_CELLS = 4.0  # largest move between two states of a path, in map cells
-FINER = 4  # sub-states checked between two consecutive states
+FINER = 4  # validation resolution: this many times finer than the map's
 
 
 @dataclass
@@ -105,13 +107,15 @@ def check_motion(motion: GroundMotion, path: list[Pose], workspace, report: Vali
             report.problems.append(f"{where}: states {i + 1} and {i + 2} are "
                                    f"{distance(a, b):.2f} m apart (more than {limit:.2f} m)")
             return
-        for state in between(a, b, FINER):
-            report.states_checked += 1
-            hit = exact(state)
-            if not hit.free:
-                what = ", ".join(sorted(hit.obstacles)) or "the map"
-                report.problems.append(f"{where}: state {i + 1} collides with {what}")
-                return
+    # along the motion model's own curves, finer than planning checked them
+    step = validity_step(geometry(motion.movable), checker.resolution / FINER)
+    for state in interpolate_path(path, geometry(motion.movable), checker.bounds, step):
+        report.states_checked += 1
+        hit = exact(state)
+        if not hit.free:
+            what = ", ".join(sorted(hit.obstacles)) or "the map"
+            report.problems.append(f"{where}: the path at {fmt(state)} collides with {what}")
+            return
 
 
 def close(a: Pose, b: Pose) -> bool:
@@ -139,19 +143,5 @@ def angle_gap(a: Pose, b: Pose) -> float:
     return abs(math.remainder(a[2] - b[2], math.tau))
 
 
-def between(a: Pose, b: Pose, parts: int):
-    """`a`, then `parts - 1` states on the way to `b` (yaw the short way round); `b` is the
-    next segment's first state, and the path's last state is checked by the last segment."""
-    for k in range(parts):
-        t = k / parts
-        yield interpolate(a, b, t)
-    if parts:
-        yield b
-
-
-def interpolate(a: Pose, b: Pose, t: float) -> Pose:
-    if len(a) == 3:
-        yaw = a[2] + t * math.remainder(b[2] - a[2], math.tau)
-        return (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), yaw)
-    position = tuple(p + t * (q - p) for p, q in zip(a[:3], b[:3]))
-    return position + tuple(a[3:]) if t < 0.5 else position + tuple(b[3:])
+def fmt(pose: Pose) -> str:
+    return "(" + ", ".join(f"{v:.2f}" for v in pose) + ")"
