@@ -30,7 +30,7 @@ def write_problem(folder: Path, doors: int) -> tuple[Path, Path]:
   (:objects r1 - robot {' '.join(names)} - door s g {buttons} - robot-conf {confs} - door-conf)
   (:init (= (pose r1) s) {init})
   (:goal (visited g)))""")
-    poses = [f"  s: [3, 26, -1.5708]", f"  g: [{26 + 10 * (doors - 1)}, 26, 1.5708]"]
+    poses = ["  s: [3, 26, -1.5708]", f"  g: [{26 + 10 * (doors - 1)}, 26, 1.5708]"]
     for i in range(doors):
         poses += [f"  b{i}: [{12.2 + 10 * i:.1f}, 15, -1.5708]",
                   f"  c{i}: [{16.3 + 10 * i:.1f}, 15, 0]", f"  o{i}: [{16.3 + 10 * i:.1f}, 21, 0]"]

@@ -8,8 +8,9 @@ import math
 from pathlib import Path
 
 from tampddl.check import task as t
+from tampddl.check.resolve import term_type
 from tampddl.check.types import TypeHierarchy
-from tampddl.diagnostics import DiagnosticSink, Note, Span
+from tampddl.diagnostics import DiagnosticSink, Note
 from tampddl.manifest import Manifest, load_manifest
 from tampddl.manifest.model import MapWorkspace, MeshWorkspace
 from tampddl.syntax import ast
@@ -178,9 +179,3 @@ def place(footprint, pose: tuple[float, ...]) -> list[tuple[float, float]]:
     x, y, yaw = pose[:3]
     c, s = math.cos(yaw), math.sin(yaw)
     return [(x + c * px - s * py, y + s * px + c * py) for px, py in footprint]
-
-
-def term_type(term) -> t.TypeExpr:
-    from tampddl.check.resolve import term_type as resolve_term_type
-
-    return resolve_term_type(term)
