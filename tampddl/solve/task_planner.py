@@ -43,12 +43,11 @@ class TaskPlanner:
     def solve(self, problem: upm.Problem, timeout: float | None) -> TaskPlanResult:
         start = time.perf_counter()
         self.calls += 1
-        target, map_back = self.prepare(problem)
         if self.engine is not None:
-            result = self.engine.solve(target, timeout=timeout)
+            result, map_back = self.run(self.engine, problem, timeout)
         else:
             with OneshotPlanner(name=self.name) as planner:
-                result = planner.solve(target, timeout=timeout)
+                result, map_back = self.run(planner, problem, timeout)
         plan = result.plan
         if plan is not None and map_back is not None:
             plan = plan.replace_action_instances(map_back)
@@ -56,15 +55,15 @@ class TaskPlanner:
             else Status.INTERNAL_ERROR
         return TaskPlanResult(status, plan, time.perf_counter() - start)
 
-    def prepare(self, problem: upm.Problem):
-        """The problem as the planner can take it, and the map back for its plans."""
-        if self.engine is not None:
-            if self.engine.supports(problem.kind):
-                return problem, None
-        else:
-            with OneshotPlanner(name=self.name) as planner:
-                if planner.supports(problem.kind):
-                    return problem, None
+    def run(self, planner, problem: upm.Problem, timeout: float | None):
+        """One engine both decides whether it takes the problem as it is and plans it."""
+        target, map_back = problem, None
+        if not planner.supports(problem.kind):
+            target, map_back = self.compile(problem)
+        return planner.solve(target, timeout=timeout), map_back
+
+    def compile(self, problem: upm.Problem):
+        """Object fluents compiled away, and the map back for the plans."""
         kind = CompilationKind.USERTYPE_FLUENTS_REMOVING
         with Compiler(problem_kind=problem.kind, compilation_kind=kind) as compiler:
             compiled = compiler.compile(problem, kind)
