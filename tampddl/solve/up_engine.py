@@ -99,13 +99,13 @@ def with_motion_paths(problem, result: SolveResult) -> SequentialPlan:
         action = problem.action(instance.action.name)
         constraints = list(getattr(action, "motion_constraints", ()) or ())
         paths = result.paths.get(step, [])
-        motion_paths = {c: as_up_path(c, p) for c, p in zip(constraints, paths)} or None
+        motion_paths = {c: as_up_path(p) for c, p in zip(constraints, paths)} or None
         actions.append(ActionInstance(action, instance.actual_parameters,
                                       motion_paths=motion_paths))
     return SequentialPlan(actions, problem.environment)
 
 
-def as_up_path(constraint, poses) -> tamp.Path:
+def as_up_path(poses) -> tamp.Path:
     if len(poses[0]) == 7:
         return tamp.path.SE3Path([tuple(p) for p in poses])
     return tamp.path.SE2Path([tuple(p) for p in poses])
