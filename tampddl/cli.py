@@ -60,6 +60,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "(default: auto, RRTConnect or RRT for Dubins cars)")
     solve.add_argument("--refinements", choices=["all", "reachable", "obstacles", "none"],
                        default="all")
+    solve.add_argument("--motion-proofs", choices=["on", "off"], default="on",
+                       help="prove impossible 2D motions from the map before any search, and "
+                       "reuse paths across obstacle placements (default: on; off: the "
+                       "paper's exact behaviour)")
     solve.add_argument("--timeout", type=float, default=300.0,
                        help="wall-clock limit of the whole run in seconds (default: 300)")
     solve.add_argument("--motion-timeout", type=float, default=1.0,

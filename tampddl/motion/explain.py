@@ -59,6 +59,9 @@ class Explanation:
     start: Pose
     sigma: frozenset[str]
     omega: frozenset[str]
+    # Proven (a disconnection proof): the candidates from which the same holds, the failed
+    # segment's start among them; None for a sampled failure, which holds only from `start`.
+    starts: frozenset[str] | None = None
 
 
 def explain(
@@ -81,11 +84,33 @@ def explain(
     target = query.waypoints[segment]
     targets = frozenset(n for n, pose in candidates.items() if same_pose(pose, target))
     avoided = frozenset(o.name for o in query.obstacles if o.name != query.movable)
+    if result.proven:
+        return explain_proof(result.proof, query.movable, start, targets, candidates,
+                             avoided, mode)
     sigma = targets
     if mode in ("all", "reachable") and result.samples:
         sigma = targets | unreachable(candidates, query.geometry, result.samples)
     omega = avoided if mode in ("reachable", "none") else result.collided & avoided
     return Explanation(query.movable, start, sigma, omega)
+
+
+def explain_proof(proof, movable: str, start: Pose, targets: frozenset[str],
+                  candidates: Mapping[str, Pose], avoided: frozenset[str],
+                  mode: str) -> Explanation:
+    """The exact explanation of a disconnection proof (`proofs.Separation`): ω its minimal
+    separating obstacles; σ every candidate outside the start's component, and the
+    candidates inside it as the starts the same holds from. Modes that keep only the
+    target in σ keep only the start among the starts."""
+    inside, outside = proof.split(candidates)
+    here = frozenset(n for n, pose in candidates.items() if same_pose(pose, start))
+    if mode in ("all", "reachable"):
+        sigma, starts = targets | outside, (inside | here) - targets
+    else:
+        sigma, starts = targets, here
+    omega = frozenset(o.name for o in proof.omega) & avoided
+    if mode in ("reachable", "none"):
+        omega = avoided
+    return Explanation(movable, start, sigma, omega, starts)
 
 
 def unreachable(

@@ -7,7 +7,7 @@ All coordinates are world coordinates in metres and radians: (x, y, yaw) in SE(2
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 from tampddl.manifest.model import Geometry
 
@@ -77,7 +77,13 @@ class MotionResult:
     # Which segment failed (0: start → waypoints[0], i: waypoints[i-1] → waypoints[i]);
     # `samples` are then the states grown from that segment's start. None when solved.
     failed_segment: int | None = None
+    # A failure proven without search (`proofs.Separation`): final at every time limit.
+    proof: Any = None
 
     @property
     def solved(self) -> bool:
         return self.path is not None
+
+    @property
+    def proven(self) -> bool:
+        return self.proof is not None

@@ -32,7 +32,14 @@ class Refinements:
         return True
 
     def clear(self) -> None:
-        self.explanations.clear()
+        """Drop the sampled explanations; proven ones hold at every motion time limit."""
+        self.explanations = [e for e in self.explanations if e.proven]
+
+    @property
+    def all_proven(self) -> bool:
+        """Every explanation in force is proven (so is none): a task planner's proof that
+        no plan exists under them proves the problem unsolvable."""
+        return all(e.proven for e in self.explanations)
 
     def preconditions(self, action, em) -> list[upm.FNode]:
         result = []

@@ -96,7 +96,8 @@ def solve_in_child(problem, planner, workspace, args) -> RunReport:
     # timeout": the run's own wall clock is enforced from outside, by the parent process
     motion_planner = None if args.motion_planner == "auto" else args.motion_planner
     oracle = UpMotionOracle(problem, motion_planner, args.refinements, args.seed,
-                            given_workspace=workspace)
+                            given_workspace=workspace,
+                            proofs=getattr(args, "motion_proofs", "on") == "on")
     from tampddl.solve.tampest import TampestPlanner, tampest_solve
 
     if isinstance(planner, TampestPlanner):
@@ -156,6 +157,8 @@ def finish(report: RunReport, code: int) -> int:
         print(f"Plan cost: {len(report.steps)}")
     print(f"Task planner calls: {stats.task_planner_calls}")
     print(f"Refinements learned: {stats.refinements_learned}")
+    print(f"Motion queries: {stats.motion_queries} ({stats.motion_proofs} proven impossible, "
+          f"{stats.motion_failed_searches} failed searches, {stats.cache_hits} from the cache)")
     print(f"Total time: {stats.total_time:.2f}s")
     print(f"tampddl: {report.outcome.value} (exit code {code})")
     return code

@@ -41,6 +41,7 @@ class MotionOutcome:
     explanation: GroundExplanation | None
     planning_time: float = 0.0
     cached: bool = False
+    how: str = ""  # how the motion layer answered (`motion.answer`: proof, search, ...)
 
 
 class MotionOracle(Protocol):
@@ -59,7 +60,38 @@ class Statistics:
     motion_time_limit_doublings: int = 0
     task_planning_time: float = 0.0
     motion_planning_time: float = 0.0
+    # motion queries by how they were answered (cache hits are `cache_hits`), and the
+    # time each kind took: a disconnection proof, a path found before, a path planned
+    # against the fixed map, OMPL's search solving it, OMPL's search failing (its time-out)
+    motion_proofs: int = 0
+    motion_proof_time: float = 0.0
+    motion_reused: int = 0
+    motion_reuse_time: float = 0.0
+    motion_fixed_map: int = 0
+    motion_fixed_map_time: float = 0.0
+    motion_searches: int = 0
+    motion_search_time: float = 0.0
+    motion_failed_searches: int = 0
+    motion_failed_search_time: float = 0.0
     total_time: float = 0.0
+
+    def record(self, outcome: MotionOutcome) -> None:
+        """One motion query's answer."""
+        self.motion_queries += 1
+        self.cache_hits += outcome.cached
+        self.motion_planning_time += outcome.planning_time
+        fields = MOTION_FIELDS.get(outcome.how)
+        if fields is not None:
+            count, seconds = fields
+            setattr(self, count, getattr(self, count) + 1)
+            setattr(self, seconds, getattr(self, seconds) + outcome.planning_time)
+
+
+MOTION_FIELDS = {"proof": ("motion_proofs", "motion_proof_time"),
+                 "reuse": ("motion_reused", "motion_reuse_time"),
+                 "fixed-map": ("motion_fixed_map", "motion_fixed_map_time"),
+                 "search": ("motion_searches", "motion_search_time"),
+                 "failed": ("motion_failed_searches", "motion_failed_search_time")}
 
 
 @dataclass
@@ -69,6 +101,13 @@ class SolveResult:
     paths: dict[int, list[list[Pose]]] = field(default_factory=dict)  # step → paths
     statistics: Statistics = field(default_factory=Statistics)
     message: str = ""
+
+
+def unsolvable_message(refinements: Refinements) -> str:
+    if not refinements.explanations:
+        return "the task planner proved that no plan exists, even ignoring motion"
+    return (f"unsolvable (proven): the task planner proved that no plan exists under the "
+            f"{len(refinements.explanations)} motion refinement(s) proven from the map")
 
 
 class Budget:
@@ -115,9 +154,9 @@ class MetaSolver:
                 done = self.check(self.abstraction.lifted, plan)
                 if done is not None:
                     return done
-            elif planned.status == Status.UNSOLVABLE_PROVEN and not self.refinements.explanations:
-                return SolveResult(Outcome.UNSOLVABLE, message="the task planner proved that "
-                                   "no plan exists, even ignoring motion")
+            elif planned.status == Status.UNSOLVABLE_PROVEN and self.refinements.all_proven:
+                return SolveResult(Outcome.UNSOLVABLE, message=unsolvable_message(
+                    self.refinements))
             elif planned.status == Status.TIMEOUT:
                 break
             elif planned.status == Status.UNSUPPORTED_PROBLEM:
@@ -145,7 +184,7 @@ class MetaSolver:
             if self.budget.expired:
                 return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
             outcome = self.motion.check(motion, self.motion_limit())
-            self.record(outcome)
+            self.stats.record(outcome)
             if outcome.path is not None:
                 paths.setdefault(motion.step, []).append(outcome.path)
                 continue
@@ -162,8 +201,3 @@ class MetaSolver:
     def motion_limit(self) -> float:
         left = self.budget.left()
         return self.motion_timeout if left is None else min(self.motion_timeout, left)
-
-    def record(self, outcome: MotionOutcome) -> None:
-        self.stats.motion_queries += 1
-        self.stats.cache_hits += outcome.cached
-        self.stats.motion_planning_time += outcome.planning_time

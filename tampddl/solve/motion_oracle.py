@@ -16,10 +16,9 @@ import unified_planning.model as upm
 from tampddl.diagnostics import DiagnosticSink
 from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace, MotionSpec
 from tampddl.manifest.rosmap import load_map_yaml
+from tampddl.motion.answer import CACHE, MotionAnswerer
 from tampddl.motion.cache import MotionCache
-from tampddl.motion.checkers import make_checker
 from tampddl.motion.explain import explain
-from tampddl.motion.planning import plan
 from tampddl.motion.types import MotionQuery, Obstacle, Pose
 from tampddl.solve.meta import MotionOutcome
 from tampddl.solve.refinements import GroundExplanation
@@ -40,6 +39,8 @@ class UpMotionOracle:
     # the manifest's workspace when the problem came from our parser (3D needs its bounds)
     given_workspace: MapWorkspace | MeshWorkspace | None = None
     workspaces: dict[str, object] = field(default_factory=dict)
+    proofs: bool = True  # disconnection proofs and path reuse (motion/answer.py)
+    answerers: dict[int, MotionAnswerer] = field(default_factory=dict)
 
     def check(self, motion: GroundMotion, time_limit: float) -> MotionOutcome:
         obstacles = tuple(Obstacle(o.name, geometry(o), configuration(c))
@@ -47,18 +48,21 @@ class UpMotionOracle:
         query = MotionQuery(motion.movable.name, geometry(motion.movable),
                             configuration(motion.start),
                             tuple(configuration(w) for w in motion.waypoints), obstacles)
-        known = self.cache.lookup(query, time_limit)
-        result = known
-        if result is None:
-            checker = make_checker(self.workspace(motion.start), query.geometry, obstacles)
-            result = plan(query, checker, planner=self.planner, time_limit=time_limit,
-                          seed=self.seed, simplify=True, interpolate=True)
-            self.cache.store(query, result, time_limit)
-        spent = 0.0 if known is not None else result.planning_time
+        answer = self.answerer(motion.start).answer(query, time_limit)
+        result, cached = answer.result, answer.how == CACHE
         if result.solved:
-            return MotionOutcome(list(result.path), None, spent, known is not None)
-        return MotionOutcome(None, self.explanation(motion, query, result), spent,
-                             known is not None)
+            return MotionOutcome(list(result.path), None, answer.seconds, cached, answer.how)
+        return MotionOutcome(None, self.explanation(motion, query, result), answer.seconds,
+                             cached, answer.how)
+
+    def answerer(self, configuration_object: upm.Object) -> MotionAnswerer:
+        """One answerer per workspace, all sharing the run's motion cache."""
+        workspace = self.workspace(configuration_object)
+        found = self.answerers.get(id(workspace))
+        if found is None:
+            found = self.answerers[id(workspace)] = MotionAnswerer(
+                workspace, self.planner, self.seed, self.proofs, self.cache)
+        return found
 
     def explanation(self, motion: GroundMotion, query: MotionQuery,
                     result) -> GroundExplanation:
@@ -72,8 +76,12 @@ class UpMotionOracle:
         sigma = frozenset(candidates[n] for n in found.sigma if n in candidates) | {target}
         blocking = {o.name: (o, c) for o, c in motion.obstacles}
         omega = frozenset(blocking[n] for n in found.omega if n in blocking)
+        starts = None
+        if found.starts is not None:
+            origin = (motion.start, *motion.waypoints)[segment]
+            starts = frozenset(candidates[n] for n in found.starts if n in candidates) | {origin}
         return GroundExplanation(motion.movable, motion.start, motion.waypoints[:segment],
-                                 sigma, omega)
+                                 sigma, omega, starts)
 
     def workspace(self, configuration_object: upm.Object):
         """The map of a configuration's type, loaded once."""

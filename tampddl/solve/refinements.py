@@ -8,7 +8,14 @@ action, the lifted refinement is the precondition
     e_r ≠ r ∨ e_qS ≠ q_S ∨ (a reached waypoint differs) ∨ ⋀_{q ∈ σ} e_next ≠ q
         ∨ ⋁_{⟨r', c'⟩ ∈ ω} ⋀_{⟨o, e_c⟩ ∈ O} (o ≠ r' ∨ e_c ≠ c')
 
-where e_next is the waypoint that was not reached. UP keys obstacles by object, so the inner
+where e_next is the waypoint that was not reached. A *proven* explanation (from a
+disconnection proof, `motion/proofs.py`) holds from a whole set of starts S (the
+configurations in the failed segment's start component), whatever came before: with e_i
+the failed segment's start (e_qS, or the waypoint before e_next), its refinement is
+
+    e_r ≠ r ∨ ⋀_{s ∈ S} e_i ≠ s ∨ ⋀_{q ∈ σ} e_next ≠ q ∨ ⋁_{⟨r', c'⟩ ∈ ω} (...)
+
+and it is a fact at every motion time limit. UP keys obstacles by object, so the inner
 conjunction keeps only the entry of r' (the others are true), and an ω member that m does
 not list as an obstacle makes the whole refinement true: m's motion is not the one explained.
 """
@@ -29,6 +36,12 @@ class GroundExplanation:
     reached: tuple[upm.Object, ...]  # waypoints passed before the failing segment
     sigma: frozenset[upm.Object]  # unreachable configurations, the failing target among them
     omega: frozenset[tuple[upm.Object, upm.Object]]  # (obstacle, its configuration)
+    # proven: the starts of the failed segment it holds from; None when sampled
+    starts: frozenset[upm.Object] | None = None
+
+    @property
+    def proven(self) -> bool:
+        return self.starts is not None
 
 
 def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | None":
@@ -36,18 +49,30 @@ def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | N
     covers; None when no grounding of this constraint can be covered."""
     waypoints = list(constraint.waypoints)
     index = len(explanation.reached)
-    if index >= len(waypoints) or not can_denote(constraint.movable, explanation.movable) \
-            or not can_denote(constraint.starting, explanation.start):
+    if index >= len(waypoints) or not can_denote(constraint.movable, explanation.movable):
         return None  # no grounding of this constraint is the motion explained
-    escape = [em.Not(em.Equals(constraint.movable, em.ObjectExp(explanation.movable))),
-              em.Not(em.Equals(constraint.starting, em.ObjectExp(explanation.start)))]
-    escape += [em.Not(em.Equals(expr, em.ObjectExp(obj)))
-               for expr, obj in zip(waypoints, explanation.reached)]
-    target = waypoints[index]
-    escape.append(em.And(*[em.Not(em.Equals(target, em.ObjectExp(q)))
-                           for q in sorted(explanation.sigma, key=str)]))
+    escape = [em.Not(em.Equals(constraint.movable, em.ObjectExp(explanation.movable)))]
+    if explanation.proven:
+        origin = ([constraint.starting] + waypoints)[index]
+        starts = [q for q in explanation.starts if can_denote(origin, q)]
+        if not starts:
+            return None
+        escape.append(none_of(origin, starts, em))
+    else:
+        if not can_denote(constraint.starting, explanation.start):
+            return None
+        escape.append(em.Not(em.Equals(constraint.starting, em.ObjectExp(explanation.start))))
+        escape += [em.Not(em.Equals(expr, em.ObjectExp(obj)))
+                   for expr, obj in zip(waypoints, explanation.reached)]
+    escape.append(none_of(waypoints[index], explanation.sigma, em))
     escape.append(obstacles_moved(constraint, explanation, em))
     return em.Or(*escape).simplify()
+
+
+def none_of(expression, objects, em) -> "upm.FNode":
+    """`expression` is none of `objects`."""
+    return em.And(*[em.Not(em.Equals(expression, em.ObjectExp(q)))
+                    for q in sorted(objects, key=str)])
 
 
 def can_denote(expression, obj: upm.Object) -> bool:
@@ -70,6 +95,7 @@ def obstacles_moved(constraint, explanation: GroundExplanation, em) -> "upm.FNod
 # ------------------------------------------------------------------ files
 # A refinements file is JSON: a list of
 #   {"movable": "r1", "start": "s", "reached": [], "sigma": ["g"], "omega": [["d0", "c0"]]}
+# and, for a proven one, "starts": ["s", "b0"] (the failed segment's starts it holds from)
 # so that refinements learned in one run can be injected into plain PDDL for another planner.
 
 
@@ -97,10 +123,13 @@ def load_refinements(path, problem: upm.Problem, sink) -> list[GroundExplanation
 
 
 def explanation_to_json(explanation: GroundExplanation) -> dict:
-    return {"movable": explanation.movable.name, "start": explanation.start.name,
-            "reached": [o.name for o in explanation.reached],
-            "sigma": sorted(o.name for o in explanation.sigma),
-            "omega": sorted([o.name, c.name] for o, c in explanation.omega)}
+    document = {"movable": explanation.movable.name, "start": explanation.start.name,
+                "reached": [o.name for o in explanation.reached],
+                "sigma": sorted(o.name for o in explanation.sigma),
+                "omega": sorted([o.name, c.name] for o, c in explanation.omega)}
+    if explanation.proven:
+        document["starts"] = sorted(o.name for o in explanation.starts)
+    return document
 
 
 def explanations_from_json(data, problem: upm.Problem) -> list[GroundExplanation]:
@@ -111,9 +140,9 @@ def explanations_from_json(data, problem: upm.Problem) -> list[GroundExplanation
 
 def explanation_from_json(item, problem: upm.Problem, n: int) -> GroundExplanation:
     keys = {"movable", "start", "reached", "sigma", "omega"}
-    if not isinstance(item, dict) or set(item) != keys:
-        raise RefinementFileError(f"refinement {n}: expected exactly the keys "
-                                  + ", ".join(sorted(keys)))
+    if not isinstance(item, dict) or not keys <= set(item) <= keys | {"starts"}:
+        raise RefinementFileError(f"refinement {n}: expected the keys "
+                                  + ", ".join(sorted(keys)) + " (and `starts` if proven)")
 
     def obj(name):
         if not isinstance(name, str) or not problem.has_object(name):
@@ -122,9 +151,11 @@ def explanation_from_json(item, problem: upm.Problem, n: int) -> GroundExplanati
 
     try:
         omega = frozenset((obj(o), obj(c)) for o, c in item["omega"])
+        starts = item.get("starts")
         return GroundExplanation(obj(item["movable"]), obj(item["start"]),
                                  tuple(obj(o) for o in item["reached"]),
-                                 frozenset(obj(o) for o in item["sigma"]), omega)
+                                 frozenset(obj(o) for o in item["sigma"]), omega,
+                                 None if starts is None else frozenset(obj(o) for o in starts))
     except (TypeError, ValueError) as error:
         if isinstance(error, RefinementFileError):
             raise

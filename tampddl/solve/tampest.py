@@ -83,6 +83,7 @@ class Tampest:
         self.motion_reads = {a.name: self.reads_of_motions(self.abstraction.binding(a))
                              for a in self.ground.actions}
         self.conditions: dict[GroundExplanation, dict[str, upm.FNode]] = {}
+        self.proven = Refinements()  # facts at every motion time limit: kept across rounds
 
     # ------------------------------------------------------------------ Algorithm 3
     def run(self) -> SolveResult:
@@ -100,7 +101,7 @@ class Tampest:
         self.stats.solver_instances += 1
         solver, encoding = z3.Solver(), Encoding(self.ground, self.motion_reads)
         solver.add(*encoding.initial())
-        learned = Refinements()
+        learned = Refinements(list(self.proven.explanations))
         for h in range(1, self.h_max + 1):
             self.stats.horizon = h
             solver.add(*encoding.step())
@@ -127,6 +128,10 @@ class Tampest:
         if not learned.explanations:
             return SolveResult(Outcome.UNSOLVED, message=f"no plan of at most {self.h_max} "
                                "steps exists, even ignoring motion (raise --horizon)")
+        if learned.all_proven:  # more motion time would change nothing: not a proof either
+            return SolveResult(Outcome.UNSOLVED, message=f"no plan of at most {self.h_max} "
+                               "steps exists under the motion refinements proven from the "
+                               "map (raise --horizon)")
         return None
 
     def check(self, solver: z3.Solver) -> bool:
@@ -159,9 +164,7 @@ class Tampest:
             if self.budget.expired:
                 return SolveResult(Outcome.TIMEOUT, message="the time limit ran out"), []
             outcome = self.oracle.check(motion, self.motion_limit())
-            self.stats.motion_queries += 1
-            self.stats.cache_hits += outcome.cached
-            self.stats.motion_planning_time += outcome.planning_time
+            self.stats.record(outcome)
             if outcome.path is not None:
                 paths.setdefault(motion.step, []).append(outcome.path)
                 continue
@@ -169,6 +172,8 @@ class Tampest:
             if outcome.explanation is not None and learned.add(outcome.explanation):
                 new.append(outcome.explanation)
                 self.stats.refinements_learned += 1
+                if outcome.explanation.proven:
+                    self.proven.add(outcome.explanation)
         if not failed:
             return SolveResult(Outcome.SOLVED, plan, paths), []
         return None, new

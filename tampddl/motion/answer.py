@@ -1,0 +1,150 @@
+"""Answering motion queries, cheapest means first:
+
+1. the motion cache (the same query asked before);
+2. a disconnection proof (`proofs.py`, 2D): an impossible motion is answered in
+   milliseconds, without a search that could only run out of time;
+3. the paths found before for the same movable, start and waypoints under other obstacle
+   placements, checked against the obstacles where they now stand (one batch check);
+4. a path planned against the fixed map alone (once per route, then reused), checked
+   against the obstacles;
+5. only then a search with the obstacles.
+
+With `proofs=False` only 1 and 5 run: the paper's exact behaviour, for comparison.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from tampddl.manifest.model import MapWorkspace, MeshWorkspace
+from tampddl.motion.cache import MotionCache
+from tampddl.motion.checkers import make_checker
+from tampddl.motion.collision2d import footprint_of
+from tampddl.motion.planning import plan
+from tampddl.motion.proofs import DiscProver
+from tampddl.motion.types import CollisionChecker, MotionQuery, MotionResult, Pose
+
+PROVEN = "Impossible (proven: disconnected)"
+REUSED = "Exact solution (reused)"
+FIXED_MAP = "Exact solution (fixed map)"
+
+# How a query was answered, as counted in MotionStatistics.
+CACHE, PROOF, REUSE, FIXED, SEARCH, FAILED = (
+    "cache", "proof", "reuse", "fixed-map", "search", "failed")
+
+
+@dataclass
+class MotionStatistics:
+    """Queries by how they were answered, and the time each kind took (seconds)."""
+
+    counts: dict[str, int] = field(default_factory=dict)
+    times: dict[str, float] = field(default_factory=dict)
+    proof_attempts: int = 0  # proofs tried (answered or "don't know")
+    proof_attempt_time: float = 0.0
+
+    def add(self, how: str, seconds: float) -> None:
+        self.counts[how] = self.counts.get(how, 0) + 1
+        self.times[how] = self.times.get(how, 0.0) + seconds
+
+
+@dataclass
+class Answer:
+    result: MotionResult
+    how: str  # one of CACHE, PROOF, REUSE, FIXED, SEARCH, FAILED
+    seconds: float  # spent on this call (0 for a cache hit)
+
+
+@dataclass
+class MotionAnswerer:
+    """Answers the motion queries of one run on one workspace."""
+
+    workspace: MapWorkspace | MeshWorkspace
+    planner: str | None = None
+    seed: int = 0
+    proofs: bool = True
+    cache: MotionCache = field(default_factory=MotionCache)
+    stats: MotionStatistics = field(default_factory=MotionStatistics)
+    _provers: dict[Any, DiscProver | None] = field(default_factory=dict, repr=False)
+
+    def answer(self, query: MotionQuery, time_limit: float) -> Answer:
+        known = self.cache.lookup(query, time_limit)
+        if known is not None:
+            return self._counted(Answer(known, CACHE, 0.0))
+        began = time.perf_counter()
+        result, how = self._answer(query, time_limit)
+        result.planning_time = time.perf_counter() - began
+        self.cache.store(query, result, time_limit)
+        return self._counted(Answer(result, how, result.planning_time))
+
+    def _answer(self, query: MotionQuery, time_limit: float) -> tuple[MotionResult, str]:
+        if self.proofs:
+            proven = self.prove(query)
+            if proven is not None:
+                return proven, PROOF
+        checker = make_checker(self.workspace, query.geometry, query.obstacles)
+        if self.proofs:
+            for path in self.cache.routes(query):
+                if is_clear(checker, path):
+                    return MotionResult(path, 0.0, status=REUSED), REUSE
+            if query.obstacles:
+                fixed = self._fixed_map_path(query, time_limit)
+                if not fixed.solved:
+                    return fixed, FAILED  # obstacles can only make it harder
+                if is_clear(checker, fixed.path):
+                    return MotionResult(fixed.path, 0.0, status=FIXED_MAP), FIXED
+        result = self._search(query, checker, time_limit)
+        return result, SEARCH if result.solved else FAILED
+
+    def prove(self, query: MotionQuery) -> MotionResult | None:
+        """A failed result carrying a disconnection proof, or None ("don't know")."""
+        prover = self._prover(query)
+        if prover is None:
+            return None
+        began = time.perf_counter()
+        separation = prover.prove(query.start, query.waypoints, query.obstacles)
+        self.stats.proof_attempts += 1
+        self.stats.proof_attempt_time += time.perf_counter() - began
+        if separation is None:
+            return None
+        return MotionResult(None, 0.0, status=PROVEN, failed_segment=separation.segment,
+                            proof=separation)
+
+    def _prover(self, query: MotionQuery) -> DiscProver | None:
+        """The prover of the query's footprint on a 2D map; None in 3D (see motion.md)."""
+        if not isinstance(self.workspace, MapWorkspace) or self.workspace.grid is None:
+            return None
+        footprint = footprint_of(query.geometry)
+        if footprint not in self._provers:
+            prover = DiscProver(self.workspace.grid, footprint)
+            self._provers[footprint] = prover if prover.usable else None
+        return self._provers[footprint]
+
+    def _fixed_map_path(self, query: MotionQuery, time_limit: float) -> MotionResult:
+        """The query without its obstacles, planned once per route and time limit."""
+        walls_only = replace(query, obstacles=())
+        known = self.cache.lookup(walls_only, time_limit)
+        if known is not None:
+            return known
+        result = self._search(walls_only, make_checker(self.workspace, query.geometry),
+                              time_limit)
+        self.cache.store(walls_only, result, time_limit)
+        return result
+
+    def _search(self, query: MotionQuery, checker: CollisionChecker,
+                time_limit: float) -> MotionResult:
+        return plan(query, checker, planner=self.planner, time_limit=time_limit,
+                    seed=self.seed, simplify=True, interpolate=True)
+
+    def _counted(self, answer: Answer) -> Answer:
+        self.stats.add(answer.how, answer.seconds)
+        return answer
+
+
+def is_clear(checker: CollisionChecker, path: list[Pose]) -> bool:
+    """Every state of a (dense) path is free with the checker's obstacles where they stand."""
+    batch = getattr(checker, "check_batch", None)
+    if batch is not None:
+        return bool(batch(path).free.all())
+    return all(checker.is_free(pose) for pose in path)
