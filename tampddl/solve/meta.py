@@ -157,6 +157,11 @@ class MetaSolver:
             elif planned.status == Status.UNSOLVABLE_PROVEN and self.refinements.all_proven:
                 return SolveResult(Outcome.UNSOLVABLE, message=unsolvable_message(
                     self.refinements))
+            elif planned.status == Status.UNSOLVABLE_INCOMPLETELY and self.refinements.all_proven:
+                # more motion time would change nothing, but this planner proves nothing
+                return SolveResult(Outcome.UNSOLVED, message=f"{self.planner.name} found no "
+                                   "plan under the motion refinements proven from the map, "
+                                   "and it does not prove that none exists")
             elif planned.status == Status.TIMEOUT:
                 break
             elif planned.status == Status.UNSUPPORTED_PROBLEM:
