@@ -144,13 +144,30 @@ def test_timeout_on_an_unsolvable_instance_kills_everything(capsys, tmp_path: Pa
     folder = walled_in_goal(tmp_path)
     started = time.monotonic()
     status, lines = solve(capsys, folder / "domain.pddl", folder / "doors-1.pddl",
-                          "--planner", "enhsp", "--timeout", "5")
+                          "--planner", "enhsp", "--timeout", "5", "--motion-proofs", "off")
     assert time.monotonic() - started < 7
-    assert status in (11, 23), lines
+    assert status == 23, lines  # without proofs a walled-in goal can only time out
     assert plan_steps(lines) == []
     (report,) = reports
     assert report.statistics.task_planner_calls >= 1  # it did try
     assert processes_in_group(report.solver_pid) == []  # ENHSP's Java went with the solver
+
+
+@pytest.mark.parametrize("planner, code", [("enhsp", 11), ("fast-downward", 11), ("tamer", 12),
+                                           ("tampest", 12)])
+def test_a_walled_in_goal_is_proven_unsolvable(capsys, tmp_path: Path, planner: str,
+                                              code: int) -> None:
+    """The motion to the goal is proven impossible from the map; planners that prove
+    unsolvability end the run as unsolvable (11), the others as unsolved (12), at once."""
+    folder = walled_in_goal(tmp_path)
+    stats = tmp_path / "stats.json"
+    status, lines = solve(capsys, folder / "domain.pddl", folder / "doors-1.pddl",
+                          "--planner", planner, "--timeout", "60", "--stats-file", str(stats))
+    assert status == code, lines
+    document = json.loads(stats.read_text())
+    assert document["motion_proofs"] >= 1 and document["motion_failed_searches"] == 0
+    assert document["motion_time_limit_doublings"] == 0
+    assert any("proven impossible" in line for line in lines)
 
 
 INSTANCES = [("doors", "doors-1"), ("doors", "doors-2"), ("doors", "doors-4"), ("maze", "problem")]

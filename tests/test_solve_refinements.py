@@ -119,3 +119,59 @@ def test_grounded_refinements_reduce_to_literals_and_map_back(doors) -> None:
     steps = [(a.action.name, tuple(map(str, a.actual_parameters))) for a in plan.actions]
     assert ("open", ("r1", "d0")) in steps
     assert ground_motions(doors.problem, abstraction.lifted, plan)
+
+
+def proven_blocked_by_d0(o) -> GroundExplanation:
+    """Proven: from s or b0 (d0's side), r1 reaches neither b1 nor g while d0 is closed."""
+    return GroundExplanation(o["r1"], o["s"], (), frozenset({o["b1"], o["g"]}),
+                             frozenset({(o["d0"], o["c0"])}), frozenset({o["s"], o["b0"]}))
+
+
+def test_a_proven_refinement_covers_every_start_of_its_component(doors) -> None:
+    problem, objects = doors.problem, doors.objects
+    em = get_environment().expression_manager
+    (constraint,) = problem.action("move").motion_constraints
+    condition = refinement(constraint, proven_blocked_by_d0(objects), em)
+    abstract = abstract_problem(problem, Refinements())
+    for start in ("s", "b0"):  # one explanation, both starts
+        assert not holds(abstract, "move", ("r1", start, "g"), objects, condition)
+        assert not holds(abstract, "move", ("r1", start, "b1"), objects, condition)
+    assert holds(abstract, "move", ("r1", "b1", "g"), objects, condition)  # not a start
+    assert holds(abstract, "move", ("r1", "s", "b0"), objects, condition)  # not in σ
+
+
+def test_proven_refinements_survive_a_restart_and_sampled_ones_do_not(doors) -> None:
+    refinements = Refinements()
+    refinements.add(blocked_by_d0(doors.objects))
+    refinements.add(proven_blocked_by_d0(doors.objects))
+    assert not refinements.all_proven
+    refinements.clear()
+    assert refinements.explanations == [proven_blocked_by_d0(doors.objects)]
+    assert refinements.all_proven
+
+
+def test_grounded_and_lemma_backends_take_the_proven_form(doors) -> None:
+    from tampddl.solve.abstraction import Abstraction
+
+    objects = doors.objects
+    refinements = Refinements()
+    refinements.add(proven_blocked_by_d0(objects))
+    abstraction = Abstraction(doors.problem, grounded=True)
+    ground, _ = abstraction.for_planner(refinements)
+    for start in ("s", "b0"):
+        move = ground.action(f"move_r1_{start}_g")
+        assert str(move.preconditions[-1]) == "(not (door-pose(d0) == c0))"
+    assert len(ground.action("move_r1_b1_g").preconditions) == \
+        len(abstraction.ground[0].action("move_r1_b1_g").preconditions)
+
+
+def test_proven_refinements_round_trip_through_json(doors) -> None:
+    from tampddl.solve.refinements import explanation_to_json, explanations_from_json
+
+    explanation = proven_blocked_by_d0(doors.objects)
+    document = explanation_to_json(explanation)
+    assert document["starts"] == ["b0", "s"]
+    assert explanations_from_json([document], doors.problem) == [explanation]
+    sampled = explanation_to_json(blocked_by_d0(doors.objects))
+    assert "starts" not in sampled
+    assert explanations_from_json([sampled], doors.problem)[0].starts is None
