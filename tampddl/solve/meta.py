@@ -74,6 +74,8 @@ class Statistics:
     motion_failed_searches: int = 0
     motion_failed_search_time: float = 0.0
     total_time: float = 0.0
+    # every query answered by the motion layer (not the cache), in order: [how, seconds]
+    motion_answers: list[list] = field(default_factory=list)
 
     def record(self, outcome: MotionOutcome) -> None:
         """One motion query's answer."""
@@ -82,6 +84,7 @@ class Statistics:
         self.motion_planning_time += outcome.planning_time
         fields = MOTION_FIELDS.get(outcome.how)
         if fields is not None:
+            self.motion_answers.append([outcome.how, round(outcome.planning_time, 6)])
             count, seconds = fields
             setattr(self, count, getattr(self, count) + 1)
             setattr(self, seconds, getattr(self, seconds) + outcome.planning_time)
