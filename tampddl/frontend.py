@@ -44,8 +44,10 @@ def load(domain_path: Path, problem_paths: list[Path] = (), bind_maps: bool = Tr
         result.domain = check_domain(domains[0], sink)
         if problem_paths:
             problems = parsed_problems(problem_paths, sink)
+        # durative actions were cut from the domain: its problems may measure total-time
+        temporal = any(d.code == "U004" and d.file == str(domain_path) for d in sink.items)
         for problem in problems:
-            task = check_problem(result.domain, problem, sink)
+            task = check_problem(result.domain, problem, sink, temporal)
             if bind_maps:
                 bind_map(task, problem, sink)
             result.tasks.append(task)

@@ -362,6 +362,16 @@ BY_CODE: dict[str, Case] = {
     "P006": Case("P006", PROBLEM, 2, 18, edit(PROBLEM, '(:map "doors-1.yaml")', "")),
     "P007": Case("P007", DOMAIN, 16, 24, edit(DOMAIN, PATH_FORM, "(path ?r ?from)")),
     "P008": Case("P008", DOMAIN, 16, 37, edit(DOMAIN, PATH_FORM, "(visited ?to :avoid (?r ?from))")),
+    # unsupported PDDL 2.2 / 3 features
+    "U001": Case("U001", PROBLEM, 9, 27,
+                 edit(PROBLEM, GOAL, "(:goal (and (visited g) (preference p1 (visited s))))")),
+    "U002": Case("U002", PROBLEM, 10, 3,
+                 edit(PROBLEM, GOAL, GOAL + "\n  (:constraints (always (visited g)))")),
+    "U003": Case("U003", PROBLEM, 7, 26,
+                 edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) s) (at 10 (visited g))")),
+    "U004": Case("U004", DOMAIN, 18, 3,
+                 edit(DOMAIN, "  (:action open", "  (:durative-action wait :parameters () "
+                      ":duration (= ?duration 1)\n    :condition () :effect ())\n  (:action open")),
     # manifest
     "M001": MANIFEST_CASES["yaml-syntax-error"],
     "M002": MANIFEST_CASES["unknown-manifest-key"],

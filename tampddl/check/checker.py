@@ -22,8 +22,10 @@ def check_domain(domain: ast.Domain, sink: DiagnosticSink) -> t.Task:
     return DomainChecker(domain, sink).run()
 
 
-def check_problem(task: t.Task, problem: ast.Problem, sink: DiagnosticSink) -> t.Task:
-    return ProblemChecker(task, problem, sink).run()
+def check_problem(task: t.Task, problem: ast.Problem, sink: DiagnosticSink,
+                  temporal: bool = False) -> t.Task:
+    """`temporal`: the domain's durative actions were reported (U004) and skipped."""
+    return ProblemChecker(task, problem, sink, temporal).run()
 
 
 class DomainChecker:
@@ -243,6 +245,17 @@ def requirements(items: tuple[ast.Requirement, ...], file: str,
     return declared
 
 
+def function_names(expression) -> set[str]:
+    """The names of the functions a numeric expression applies."""
+    if isinstance(expression, ast.FunctionTerm):
+        return {expression.name.key}.union(*map(function_names, expression.args))
+    if isinstance(expression, ast.Arithmetic):
+        return set().union(*map(function_names, expression.args))
+    if isinstance(expression, ast.Constant):  # a bare 0-ary function, as in `(- 20 total-time)`
+        return {expression.name.key}
+    return set()
+
+
 def parameters_of(variables: tuple[t.Var, ...]) -> tuple[t.Parameter, ...]:
     return tuple(t.Parameter(v.name, v.type, v.span) for v in variables)
 
@@ -262,12 +275,14 @@ def declare_objects(items: tuple[ast.Typed, ...], resolver: Resolver,
 
 
 class ProblemChecker:
-    def __init__(self, task: t.Task, problem: ast.Problem, sink: DiagnosticSink):
+    def __init__(self, task: t.Task, problem: ast.Problem, sink: DiagnosticSink,
+                 temporal: bool = False):
         self.task = task
         self.problem = problem
         self.sink = sink
         self.file = problem.file
         self.features = FeatureLog()
+        self.temporal = temporal
 
     def error(self, span: Span | None, code: str, message: str) -> None:
         self.sink.add(self.file, span, code, message)
@@ -377,11 +392,16 @@ class ProblemChecker:
 
     def metric(self, resolver: Resolver) -> t.MetricSpec | None:
         node = self.problem.metric
-        if node is None:
+        if node is None or self.is_makespan_of_skipped_actions(node.expression):
             return None
         expression = resolver.numeric(node.expression, {})
         return None if expression is None else t.MetricSpec(node.direction, expression,
                                                            node.span)
+
+    def is_makespan_of_skipped_actions(self, expression) -> bool:
+        """PDDL 2.1's built-in `total-time` measures durative plans, which U004 reported."""
+        return (self.temporal and "total-time" not in self.task.functions
+                and "total-time" in function_names(expression))
 
     def map_file(self, task: t.Task) -> str | None:
         ref = self.problem.map

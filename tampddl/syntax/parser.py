@@ -17,6 +17,8 @@ from lark import Lark, Token, Transformer, v_args
 
 from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.syntax import ast
+from tampddl.syntax.scan import scan_code
+from tampddl.syntax.unsupported import cut_unsupported
 
 Definition = ast.Domain | ast.Problem
 
@@ -32,6 +34,7 @@ def parse_text(text: str, file: str, sink: DiagnosticSink) -> list[Definition]:
     """All `define` forms of one file; an empty list when the text has syntax errors."""
     if not check_parentheses(text, file, sink):
         return []
+    text = cut_unsupported(text, file, sink)
     try:
         tree = pddl_parser().parse(text)
     except lark.exceptions.UnexpectedInput as error:
@@ -129,31 +132,6 @@ def report_unclosed(text: str, file: str, sink: DiagnosticSink, paren: OpenParen
     head = form_head(text, paren.offset)
     sink.add(file, Span(paren.line, paren.column, paren.line, paren.column + len(head)),
              "S002", f"missing `)` to close `{head}`{where}")
-
-
-def scan_code(text: str):
-    """Yield (offset, line, column, char) for parentheses outside comments and strings;
-    an unterminated string yields its opening quote."""
-    line, line_start, i, n = 1, 0, 0, len(text)
-    while i < n:
-        char = text[i]
-        if char == "\n":
-            line, line_start = line + 1, i + 1
-        elif char == ";":
-            end = text.find("\n", i)
-            i = n if end < 0 else end
-            continue
-        elif char == '"':
-            end = text.find('"', i + 1)
-            newline = text.find("\n", i + 1)
-            if end < 0 or (0 <= newline < end):
-                yield i, line, i - line_start + 1, '"'
-                return
-            i = end + 1
-            continue
-        elif char in "()":
-            yield i, line, i - line_start + 1, char
-        i += 1
 
 
 def form_head(text: str, offset: int) -> str:
