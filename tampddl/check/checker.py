@@ -55,6 +55,7 @@ class DomainChecker:
         actions = self.actions()
         derived = self.derived()
         self.features.report(self.requirements, self.file, self.sink)
+        resolver.finish()
         return t.Task(
             domain_name=self.domain.name.key, domain_file=self.file,
             requirements=self.requirements, types=types,
@@ -305,6 +306,7 @@ class ProblemChecker:
             self.error(problem.name.span, "N009", "the problem has no `:goal`")
         metric = self.metric(resolver)
         self.features.report(allowed, self.file, self.sink)
+        resolver.finish()
         map_file = self.map_file(task)
         return t.Task(
             **{**task.__dict__, "problem_name": problem.name.key, "problem_file": self.file,

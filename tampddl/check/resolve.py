@@ -7,12 +7,12 @@ an unresolvable node becomes None and its parents skip their own checks.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from tampddl.check import task as t
 from tampddl.check.requirements import FeatureLog
 from tampddl.check.types import TypeHierarchy, describe
-from tampddl.diagnostics import DiagnosticSink, Span
+from tampddl.diagnostics import DiagnosticSink, Note, Span
 from tampddl.syntax import ast
 
 Scope = dict[str, t.Var]
@@ -29,10 +29,28 @@ class Resolver:
     features: FeatureLog
     path_is_motion: bool = False
     context: str = "domain"  # shown in "undefined object" messages
-    unknown_reported: set = field(default_factory=set)
+    unknown_uses: dict = field(default_factory=dict)  # (code, name) -> (index, spans)
 
     def error(self, span: Span | None, code: str, message: str) -> None:
         self.sink.add(self.file, span, code, message)
+
+    def unknown(self, name: ast.Name, code: str, message: str) -> None:
+        """An unknown name is reported at its first use only, as compilers do; `finish`
+        counts the other places in a note (`a b - robt` is one place)."""
+        key = (code, name.key)
+        if key in self.unknown_uses:
+            self.unknown_uses[key][1].add(name.span)
+            return
+        self.unknown_uses[key] = (len(self.sink.items), {name.span})
+        self.error(name.span, code, message)
+
+    def finish(self) -> None:
+        for index, spans in self.unknown_uses.values():
+            if len(spans) > 1:
+                d, more = self.sink.items[index], len(spans) - 1
+                note = Note(f"used {more} more time{'s' * (more != 1)} in this file; "
+                            "reported at the first use only")
+                self.sink.items[index] = replace(d, notes=d.notes + (note,))
 
     # ------------------------------------------------------------ types and variables
 
@@ -49,11 +67,8 @@ class Resolver:
             if name.key in self.hierarchy:
                 names.append(name.key)
             else:
-                # `a b c - robt` shares one reference: report it once, not per name
-                if name.span not in self.unknown_reported:
-                    self.unknown_reported.add(name.span)
-                    self.error(name.span, "N004", f"undeclared type `{name.text}`")
-                names.append(t.OBJECT)
+                self.unknown(name, "N004", f"undeclared type `{name.text}`")
+                names.append(t.UNKNOWN)
         return tuple(dict.fromkeys(names))
 
     def variables(self, typed: tuple[ast.Typed, ...], what: str) -> tuple[t.Var, ...]:
@@ -98,7 +113,7 @@ class Resolver:
         if decl is None:
             hint = (" (problem objects cannot be used in a domain; declare it in "
                     "`:constants`)" if self.context == "domain" else "")
-            self.error(name.span, "N003", f"undefined object `{name.text}`{hint}")
+            self.unknown(name, "N003", f"undefined object `{name.text}`{hint}")
             return None
         return t.Obj(decl.name, decl.type, name.span)
 
@@ -106,7 +121,7 @@ class Resolver:
         function = self.functions.get(node.name.key)
         if function is None:
             hint = " (it is a predicate)" if node.name.key in self.predicates else ""
-            self.error(node.name.span, "N002", f"unknown function `{node.name.text}`{hint}")
+            self.unknown(node.name, "N002", f"unknown function `{node.name.text}`{hint}")
             return None
         self.features.use("object-fluents" if not function.is_numeric else "numeric-fluents",
                           node.span, function.name)
@@ -218,8 +233,8 @@ class Resolver:
                 hint = f" (`{node.predicate.text}` is a function: compare it with `=`)"
             else:
                 hint = ""
-            self.error(node.predicate.span, "N001",
-                       f"unknown predicate `{node.predicate.text}`{hint}")
+            self.unknown(node.predicate, "N001",
+                         f"unknown predicate `{node.predicate.text}`{hint}")
             for arg in node.args:
                 self.term(arg, scope)
             return None
@@ -270,7 +285,7 @@ class Resolver:
                        "waypoint: `(path MOVABLE START WAYPOINT+ [:avoid ...])`")
             return None
         movable = self.term(args[0], scope)
-        if movable is not None and not self.hierarchy.is_movable(term_type(movable)):
+        if movable is not None and not self.is_a(movable, self.hierarchy.is_movable):
             self.error(args[0].span, "P002", f"the first argument of `path` must be a movable; "
                        f"`{source_text(args[0])}` is {describe(term_type(movable))}")
             movable = None
@@ -282,11 +297,16 @@ class Resolver:
             return None
         return t.MotionConstraint(movable, confs[0], tuple(confs[1:]), tuple(specs), node.span)
 
+    def is_a(self, term: t.Term, kind) -> bool:
+        """`kind(type)`, or the type is undeclared and was reported already."""
+        return self.hierarchy.is_unknown(term_type(term)) or kind(term_type(term))
+
     def same_configuration_type(self, confs: list[t.Term], nodes: tuple) -> bool:
         """UP's Waypoints needs the start and every waypoint in one configuration type."""
         first = term_type(confs[0])
         for conf, node in zip(confs[1:], nodes[1:]):
-            if term_type(conf) != first:
+            if term_type(conf) != first and not self.hierarchy.is_unknown(
+                    term_type(conf) + first):
                 self.error(node.span, "P004", f"`{source_text(node)}` is "
                            f"{describe(term_type(conf))} but the path starts at "
                            f"{describe(first)}; a path's configurations share one type")
@@ -295,7 +315,7 @@ class Resolver:
 
     def configuration(self, node, scope: Scope) -> t.Term | None:
         term = self.term(node, scope)
-        if term is not None and not self.hierarchy.is_configuration(term_type(term)):
+        if term is not None and not self.is_a(term, self.hierarchy.is_configuration):
             self.error(node.span, "P003", f"`{source_text(node)}` is "
                        f"{describe(term_type(term))}, not a configuration")
             return None
@@ -307,11 +327,11 @@ class Resolver:
         movable, conf = self.term(node.movable, inner), self.term(node.configuration, inner)
         if movable is None or conf is None:
             return None
-        if not self.hierarchy.is_movable(term_type(movable)):
+        if not self.is_a(movable, self.hierarchy.is_movable):
             self.error(node.movable.span, "P005", f"an obstacle must be a movable; "
                        f"`{source_text(node.movable)}` is {describe(term_type(movable))}")
             return None
-        if not self.hierarchy.is_configuration(term_type(conf)):
+        if not self.is_a(conf, self.hierarchy.is_configuration):
             self.error(node.configuration.span, "P005", "an obstacle's pose must be a "
                        f"configuration; `{source_text(node.configuration)}` is "
                        f"{describe(term_type(conf))}")

@@ -16,6 +16,9 @@ MOVABLE = "movable"
 CONFIGURATION = "configuration"
 NUMBER = "number"
 BUILTIN_TYPES = (OBJECT, MOVABLE, CONFIGURATION)
+# The type of a name typed with an undeclared type (reported once, N004): it fits wherever
+# a type is expected, so its uses are not reported again. Never a PDDL name (`?`).
+UNKNOWN = "?unknown"
 
 # A type expression: one type, or the members of an `either`.
 TypeExpr = tuple[str, ...]

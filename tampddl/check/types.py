@@ -6,7 +6,7 @@ import functools
 from dataclasses import dataclass
 
 from tampddl.check.task import (
-    CONFIGURATION, MOVABLE, NUMBER, OBJECT, TypeDecl, TypeExpr,
+    CONFIGURATION, MOVABLE, NUMBER, OBJECT, UNKNOWN, TypeDecl, TypeExpr,
 )
 
 
@@ -41,7 +41,7 @@ class TypeHierarchy:
         return frozenset(seen)
 
     def is_subtype(self, name: str, of: str) -> bool:
-        return of == OBJECT or of in self.ancestors(name)
+        return of in (OBJECT, UNKNOWN) or name == UNKNOWN or of in self.ancestors(name)
 
     def fits(self, actual: TypeExpr, expected: TypeExpr) -> bool:
         """Every member of `actual` is a subtype of some member of `expected`."""
@@ -50,6 +50,11 @@ class TypeHierarchy:
     def overlaps(self, left: TypeExpr, right: TypeExpr) -> bool:
         """Some object could have both types (for `=` between terms)."""
         return any(self.is_subtype(a, b) or self.is_subtype(b, a) for a in left for b in right)
+
+    @staticmethod
+    def is_unknown(expr: TypeExpr) -> bool:
+        """Typed with an undeclared type, already reported: check nothing more about it."""
+        return UNKNOWN in expr
 
     def is_movable(self, expr: TypeExpr) -> bool:
         return bool(expr) and all(MOVABLE in self.ancestors(t) for t in expr)
