@@ -8,7 +8,9 @@ from pathlib import Path
 
 from tampddl import __version__
 from tampddl.diagnostics import Diagnostic, Severity
-from tampddl.report.formatters import FORMATTERS, SourceCache, format_text, summary
+from tampddl.report.formatters import (
+    FORMATTERS, MAX_PER_FILE, SourceCache, format_capped, summary,
+)
 
 EXIT_CLEAN = 0
 EXIT_FINDINGS = 1
@@ -30,6 +32,9 @@ def build_parser() -> argparse.ArgumentParser:
     lint.add_argument("--format", choices=sorted(FORMATTERS), default="text")
     lint.add_argument("--fail-on", choices=["error", "warning"], default="warning",
                       help="lowest severity that makes the exit status 1 (default: warning)")
+    lint.add_argument("--max-findings", type=int, default=MAX_PER_FILE, metavar="N",
+                      help="findings shown per file by the text and github formats, "
+                      f"0 for all (default: {MAX_PER_FILE})")
     lint.add_argument("--no-maps", action="store_true",
                       help="skip loading map manifests (names and types only)")
     lint.set_defaults(run=run_lint)
@@ -108,7 +113,8 @@ def run_lint(args: argparse.Namespace) -> int:
 
     result = load(args.domain, args.problems, bind_maps=not args.no_maps)
     diagnostics = result.diagnostics
-    sys.stdout.write(FORMATTERS[args.format](diagnostics, SourceCache()))
+    sys.stdout.write(format_capped(diagnostics, args.format, max(0, args.max_findings),
+                                   SourceCache()))
     if args.format == "text":
         print(summary(diagnostics) if diagnostics else "no findings")
     if any(d.code.startswith("X") for d in diagnostics):
@@ -236,7 +242,7 @@ def output_problem(folder: Path, target: Path, force: bool) -> str | None:
 
 def report_to_stderr(diagnostics: list[Diagnostic]) -> None:
     if diagnostics:
-        sys.stderr.write(format_text(diagnostics))
+        sys.stderr.write(format_capped(diagnostics))
 
 
 if __name__ == "__main__":

@@ -27,6 +27,14 @@ class Span:
         return Span(line, column, line, column + 1)
 
 
+MAX_MESSAGE = 400  # characters; a message quoting a huge value is cut here
+
+
+def clip(text: str, limit: int) -> str:
+    """`text`, or its first `limit` characters and an ellipsis."""
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
 @dataclass(frozen=True)
 class Note:
     message: str
@@ -68,7 +76,8 @@ class DiagnosticSink:
         notes: tuple[Note, ...] = (),
     ) -> Diagnostic:
         diagnostic = Diagnostic(
-            str(file), span, code, severity or default_severity(code), message, notes
+            str(file), span, code, severity or default_severity(code),
+            clip(message, MAX_MESSAGE), notes,
         )
         self.items.append(diagnostic)
         return diagnostic

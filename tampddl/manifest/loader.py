@@ -17,7 +17,7 @@ from typing import Any, Iterator
 
 from jsonschema import Draft202012Validator, ValidationError
 
-from tampddl.diagnostics import DiagnosticSink, Note, Span
+from tampddl.diagnostics import DiagnosticSink, Note, Span, clip
 from tampddl.manifest.model import (
     MOTION_MODELS,
     Bounds3,
@@ -156,7 +156,7 @@ def _describe_value(value: Any) -> str:
     if isinstance(value, (int, float)):
         return f"the number {value}"
     if isinstance(value, str):
-        return f"the string {value!r}"
+        return f"the string {clip(value, 60)!r}"
     if isinstance(value, list):
         return "a list"
     if isinstance(value, dict):

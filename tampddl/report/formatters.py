@@ -49,13 +49,29 @@ def text_block(d: Diagnostic, sources: SourceCache) -> str:
     if d.span is not None:
         source = sources.line(d.file, d.span.line)
         if source is not None:
-            lines.append("  " + source.replace("\t", " "))
-            width = (d.span.end_column - d.span.column if d.span.end_line == d.span.line
-                     else len(source) - d.span.column + 1)
-            lines.append("  " + " " * (d.span.column - 1) + "^" * max(1, width))
+            end = d.span.end_column if d.span.end_line == d.span.line else len(source) + 1
+            lines.extend(excerpt(source.replace("\t", " "), d.span.column, end))
     for note in d.notes:
         lines.append(f"  note: {note.message}")
     return "\n".join(lines) + "\n"
+
+
+EXCERPT_WIDTH = 100  # characters of a source line shown around a position
+
+
+def excerpt(source: str, column: int, end_column: int, width: int = EXCERPT_WIDTH
+            ) -> list[str]:
+    """The source line and a caret line under columns [column, end_column), cut to a
+    window of `width` characters around the start when the line is longer."""
+    start = 0
+    if len(source) > width:
+        start = max(0, min(column - 1 - width // 4, len(source) - width))
+    shown = source[start:start + width]
+    left = "..." if start > 0 else ""
+    right = "..." if start + width < len(source) else ""
+    first = column - 1 - start
+    carets = max(1, min(end_column - column, len(shown) - first))
+    return ["  " + left + shown + right, "  " + " " * (len(left) + first) + "^" * carets]
 
 
 def as_dict(d: Diagnostic) -> dict:
@@ -119,6 +135,43 @@ def format_github(diagnostics: Iterable[Diagnostic], sources: SourceCache | None
 FORMATTERS: dict[str, Callable[..., str]] = {
     "text": format_text, "json": format_json, "sarif": format_sarif, "github": format_github,
 }
+
+
+# Findings shown per file by the text and GitHub formats: after an error the next hundred
+# are rarely news, and a generated file can have tens of thousands. JSON and SARIF are
+# complete, for tools.
+MAX_PER_FILE = 100
+
+
+def cap_per_file(diagnostics: Iterable[Diagnostic], limit: int = MAX_PER_FILE
+                 ) -> tuple[list[Diagnostic], dict[str, int]]:
+    """The first `limit` diagnostics of each file (all when `limit` is 0), and how many
+    were left out per file."""
+    shown: list[Diagnostic] = []
+    seen: dict[str, int] = {}
+    for d in diagnostics:
+        seen[d.file] = seen.get(d.file, 0) + 1
+        if not limit or seen[d.file] <= limit:
+            shown.append(d)
+    hidden = {file: count - limit for file, count in seen.items() if limit and count > limit}
+    return shown, hidden
+
+
+def more_line(file: str, count: int) -> str:
+    return f"{file}: ... and {count} more finding{'s' * (count != 1)} in this file\n"
+
+
+def format_capped(diagnostics: list[Diagnostic], format: str = "text",
+                  limit: int = MAX_PER_FILE, sources: SourceCache | None = None) -> str:
+    """`format`, with at most `limit` findings per file and a closing line for the rest
+    (text and GitHub; JSON and SARIF always hold every finding)."""
+    if format not in ("text", "github"):
+        return FORMATTERS[format](diagnostics, sources)
+    shown, hidden = cap_per_file(diagnostics, limit)
+    lines = [more_line(file, count) for file, count in hidden.items()]
+    if format == "github":
+        lines = [f"::notice file={line.split(': ', 1)[0]},title=tampddl::{line}" for line in lines]
+    return FORMATTERS[format](shown, sources) + "".join(lines)
 
 
 def summary(diagnostics: list[Diagnostic]) -> str:
