@@ -79,6 +79,7 @@ CODES: dict[str, CodeInfo] = {
     "M009": CodeInfo(E, "invalid map metadata"),
     "M010": CodeInfo(E, "mesh cannot be read"),
     "M011": CodeInfo(W, "quaternion is not normalised"),
+    "M012": CodeInfo(E, "map image larger than the limit"),
     # geometry
     "G001": CodeInfo(W, "configuration overlaps fixed obstacles"),
     "G002": CodeInfo(W, "configuration leaves the map"),

@@ -390,6 +390,8 @@ BY_CODE: dict[str, Case] = {
                  setup=stub_trimesh),
     "M011": Case("M011", MANIFEST, 13, 19,
                  edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [26, 26, 0, 0, 0, 0, 2]")),
+    "M012": Case("M012", ROSMAP, 1, 8, setup=lambda monkeypatch: monkeypatch.setenv(
+        "TAMPDDL_MAX_MAP_PIXELS", "89999")),  # the map is 300 x 300
     # geometry
     "G001": Case("G001", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [16.3, 26, 0]")),
     "G002": Case("G002", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [-5, 26, 0]")),

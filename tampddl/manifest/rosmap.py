@@ -21,6 +21,9 @@ alpha channel (ROS 1 averages alpha in trinary mode), and raw values above 100 b
 from __future__ import annotations
 
 import math
+import os
+import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -38,6 +41,12 @@ REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "
 ROS_KEYS = REQUIRED_KEYS + ("mode",)
 
 FREE, OCCUPIED, UNKNOWN = 0, 100, -1  # nav_msgs/OccupancyGrid cell values
+
+# Larger maps are refused (M012) before their pixels are decoded: a small PNG can hold a huge
+# uniform image, and the grid costs some 30 bytes per pixel while it is built. 25 million
+# pixels is a 5000 x 5000 map, 250 m square at 5 cm a pixel. The variable raises or lowers it.
+MAX_MAP_PIXELS = 25_000_000
+MAX_MAP_PIXELS_VARIABLE = "TAMPDDL_MAX_MAP_PIXELS"
 
 Box = tuple[float, float, float, float]  # (xmin, ymin, xmax, ymax) in metres
 
@@ -258,14 +267,45 @@ def occupancy_cells(shade: np.ndarray, alpha: np.ndarray | None, meta: MapMetada
     return cells
 
 
-def read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
+def max_map_pixels() -> int:
+    """The limit: TAMPDDL_MAX_MAP_PIXELS when it is a positive integer, else the default."""
+    value = os.environ.get(MAX_MAP_PIXELS_VARIABLE, "").strip()
+    return int(value) if value.isdigit() and int(value) > 0 else MAX_MAP_PIXELS
+
+
+@contextmanager
+def quiet_pillow():
+    """Our own size check replaces Pillow's decompression-bomb check, and no warning of
+    Pillow's reaches the user raw: what matters becomes a diagnostic."""
+    saved = Image.MAX_IMAGE_PIXELS
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        Image.MAX_IMAGE_PIXELS = None
+        try:
+            yield
+        finally:
+            Image.MAX_IMAGE_PIXELS = saved
+
+
+def read_image(path: Path, max_pixels: int | None = None
+               ) -> tuple[np.ndarray, np.ndarray | None]:
     """The mean of the colour channels (float, 0..255) and the alpha channel, rows top-down.
 
-    Raises whatever Pillow raises for a file it cannot decode.
+    Raises ImageTooLarge before decoding an image of more than `max_pixels` pixels, and
+    whatever Pillow raises for a file it cannot decode.
     """
-    with Image.open(path) as image:
+    with quiet_pillow(), Image.open(path) as image:
+        width, height = image.size  # from the header: nothing is decoded yet
+        if max_pixels is not None and width * height > max_pixels:
+            raise ImageTooLarge(width, height, max_pixels)
         image.load()
         return _shade_and_alpha(image)
+
+
+class ImageTooLarge(Exception):
+    def __init__(self, width: int, height: int, limit: int) -> None:
+        super().__init__(f"{width} x {height} pixels, more than {limit}")
+        self.width, self.height, self.limit = width, height, limit
 
 
 def _shade_and_alpha(image: Image.Image) -> tuple[np.ndarray, np.ndarray | None]:
@@ -294,7 +334,12 @@ def load_occupancy_grid(
         sink.add(file, image_span, "M003", f"map image '{meta.image}' not found")
         return None
     try:
-        shade, alpha = read_image(meta.image)
+        shade, alpha = read_image(meta.image, max_map_pixels())
+    except ImageTooLarge as big:
+        sink.add(file, image_span, "M012", f"map image '{meta.image}' is {big.width} x "
+                 f"{big.height} pixels, more than the limit of {big.limit:,}; set "
+                 f"{MAX_MAP_PIXELS_VARIABLE} to allow larger maps")
+        return None
     except Exception as error:  # Pillow raises many types (OSError, SyntaxError, ValueError...)
         sink.add(file, image_span, "M004", f"cannot read map image '{meta.image}': {error}")
         return None
