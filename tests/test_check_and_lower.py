@@ -132,3 +132,29 @@ def test_same_input_same_output() -> None:
     first = load_example("maze/domain.pddl", "maze/problem.pddl")
     second = load_example("maze/domain.pddl", "maze/problem.pddl")
     assert str(lower_to_up(first.tasks[0]).problem) == str(lower_to_up(second.tasks[0]).problem)
+
+
+COSTS_DOMAIN = """(define (domain costs) (:requirements :strips :action-costs)
+  (:predicates (p) (q)) (:functions (total-cost) - number (fuel) - number)
+  (:action a :parameters () :precondition (p)
+    :effect (and (q) (increase (total-cost) 2))))"""
+
+
+@pytest.mark.parametrize("metric", ["(:metric minimize (total-cost))",
+                                    "(:metric maximize (+ (fuel) 1))"])
+def test_lowering_into_a_private_environment(tmp_path: Path, metric: str) -> None:
+    """Action costs and metric expressions are built in the environment given, not the
+    default one (UP asserts when the two are mixed)."""
+    from unified_planning.environment import Environment, get_environment
+
+    (tmp_path / "domain.pddl").write_text(COSTS_DOMAIN)
+    (tmp_path / "problem.pddl").write_text(
+        "(define (problem c1) (:domain costs) (:init (p) (= (total-cost) 0) (= (fuel) 3))"
+        f" (:goal (q)) {metric})")
+    result = load(tmp_path / "domain.pddl", [tmp_path / "problem.pddl"])
+    assert result.diagnostics == []
+    private = Environment()
+    problem = lower_to_up(result.tasks[0], private).problem
+    (quality,) = problem.quality_metrics
+    assert problem.environment is private and quality.environment is private
+    assert private is not get_environment()

@@ -1,6 +1,10 @@
 """Every pair of the shared competition corpus parses and checks with no error, and lowers
 to the same UP problem as UP 1.3's own PDDLReader builds (compared structurally).
 
+Ours are built in a private UP environment (`lower_to_up(task, Environment())`), so the
+Python API's environment argument is exercised on every construct of the corpus; PDDLReader
+builds its own in the default one.
+
 PDDLReader needs about a minute for the corpus, so the pairs are spread over one worker
 process per core. Skips where ../shared is absent, as on a user's machine.
 """
@@ -18,6 +22,7 @@ from corpus import SKIP_REASON, corpus_pairs, corpus_root
 
 def check_pair(pair: tuple[str, Path, Path]) -> list[str]:
     """Problems found for one pair, as readable lines (empty when it all matches)."""
+    from unified_planning.environment import Environment
     from unified_planning.io import PDDLReader
     from up_equivalence import compare_problems
 
@@ -30,7 +35,7 @@ def check_pair(pair: tuple[str, Path, Path]) -> list[str]:
               for d in result.diagnostics if d.is_error]
     if errors:
         return errors
-    ours = lower_to_up(result.tasks[0]).problem
+    ours = lower_to_up(result.tasks[0], Environment()).problem
     theirs = PDDLReader().parse_problem(str(domain), str(problem))
     return [f"{pair_id}: {line}" for line in compare_problems(ours, theirs)]
 

@@ -487,16 +487,17 @@ class UpLowerer:
             costs = {self.out.actions[name]: cost for name, action in self.task.actions.items()
                      if (cost := self.action_cost(action)) is not None}
             self.out.problem.add_quality_metric(
-                upm.metrics.MinimizeActionCosts(costs, default=self.em.Int(0)))
+                upm.metrics.MinimizeActionCosts(costs, default=self.em.Int(0),
+                                                environment=self.env))
             return
         expression = metric.expression
         if isinstance(expression, t.FluentTerm) and expression.function.name == "total-time" \
                 and not expression.args and metric.direction == "minimize":
-            self.out.problem.add_quality_metric(upm.metrics.MinimizeMakespan())
+            self.out.problem.add_quality_metric(upm.metrics.MinimizeMakespan(self.env))
             return
         build = (upm.metrics.MinimizeExpressionOnFinalState if metric.direction == "minimize"
                  else upm.metrics.MaximizeExpressionOnFinalState)
-        self.out.problem.add_quality_metric(build(self.term(expression, {})))
+        self.out.problem.add_quality_metric(build(self.term(expression, {}), self.env))
 
     def action_cost(self, action: t.Action):
         """The first amount by which the action increases total-cost; None when it does not."""
