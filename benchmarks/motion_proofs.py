@@ -2,7 +2,8 @@
 `tampddl solve` with `--motion-proofs on` and `off` (each in its own process, same limit),
 and every motion query of both runs is read back from the statistics file.
 
-Prints, per instance and task planner: the outcome and time of both runs and their ratio,
+Prints, per instance and task planner: the outcome and time of both runs (the solve's own
+"Total time", without the process's start-up and front end) and their ratio,
 the task-planner calls of both, the median time of a failed motion query in both, and the
 share of failed queries that a proof answered. Then the totals (solved counts, median
 ratio).
@@ -65,19 +66,18 @@ def instances(grid: bool, folder: Path) -> list[tuple[str, Path, Path]]:
 def solve(domain: Path, problem: Path, planner: str, proofs: str, timeout: float,
           seed: int, folder: Path) -> Run:
     stats = folder / f"stats-{planner}-{proofs}-{time.monotonic_ns()}.json"
-    began = time.perf_counter()
     subprocess.run([sys.executable, "-m", "tampddl", "solve", str(domain), str(problem),
                     "--planner", planner, "--motion-proofs", proofs, "--timeout", str(timeout),
                     "--seed", str(seed), "--stats-file", str(stats)],
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
-    seconds = time.perf_counter() - began
     if not stats.exists():
-        return Run("no statistics", seconds, 0, [], 0)
+        return Run("no statistics", timeout, 0, [], 0)
     document = json.loads(stats.read_text())
     answers = document.get("motion_answers", [])
     failed = [s for how, s in answers if how in ("proof", "failed")]
-    return Run(document["outcome"], seconds, document["task_planner_calls"], failed,
-               sum(how == "proof" for how, _ in answers))
+    # the solve's own time (what its "Total time" line says), not the process start-up
+    return Run(document["outcome"], document["total_time"], document["task_planner_calls"],
+               failed, sum(how == "proof" for how, _ in answers))
 
 
 def median_ms(values: list[float]) -> str:

@@ -243,3 +243,23 @@ def test_proofs_off_is_the_search_only() -> None:
     answer = answerer.answer(query(obstacles=[closed]), 0.3)
     assert answer.how == "failed" and not answer.result.proven
     assert answerer.stats.proof_attempts == 0
+
+
+def test_more_obstacles_than_mask_bits_stay_sound() -> None:
+    """70 obstacles: past the 62nd they share one bit, which only widens the free space;
+    every proof still holds in the exact disc space."""
+    rng = np.random.default_rng(8)
+    grid = random_rooms(rng, rows=80, cols=100)
+    prover = DiscProver(grid, ROBOT)
+    small = Geometry(footprint=box(0.5, 0.5))
+    stones = [Obstacle(f"o{k:02d}", small, random_pose(rng, grid)) for k in range(70)]
+    space = exact_disc_space(grid, prover.radius, stones)
+    proven = 0
+    for _ in range(200):
+        a, b = random_pose(rng, grid), random_pose(rng, grid)
+        separation = prover.prove(a, [b], stones)
+        if separation is not None:
+            proven += 1
+            assert not same_part(space, a, b)
+            assert not same_part(exact_disc_space(grid, prover.radius, separation.omega), a, b)
+    assert proven > 20

@@ -48,29 +48,121 @@ from tampddl.motion.types import Obstacle, Pose
 MARGIN = 0.2  # the cells' over-approximation of P stays within this fraction of r
 MIN_CELLS_FOR_PROOF = 1.0  # below this inscribed radius (map cells) nothing can be cut
 EIGHT = np.ones((3, 3), dtype=bool)  # 8-connectivity: closed cells sharing a corner touch
+SHARED_BIT = 62  # bits of an int64 mask available for obstacles (see Regions)
+PLACEMENTS_KEPT = 64  # obstacle placements whose regions are kept per prover
 
 
 @dataclass(frozen=True)
 class Separation:
     """A proof that segment `segment` of a query is impossible: with the fixed map and
     just the obstacles `omega` at their poses, its start and target lie in different
-    components of the disc's free space (`labels`, 0 = no point of the cell is free)."""
+    components of the disc's free space."""
 
     segment: int
     omega: tuple[Obstacle, ...]
-    labels: np.ndarray
-    start_label: int
-    prover: "DiscProver"
+    regions: "Regions"
+    components: np.ndarray  # region → component with only `omega` present (0: not free)
+    start_component: int
 
     def in_start_component(self, pose: Pose) -> bool:
         """Whether `pose`'s position lies in the start's component: every such pose
         reaches none of the poses outside it (with `omega` in place)."""
-        return self.prover.label_at(self.labels, pose) == self.start_label
+        return self.components[self.regions.region_at(pose)] == self.start_component
 
     def split(self, candidates: Mapping[str, Pose]) -> tuple[frozenset[str], frozenset[str]]:
         """(names inside the start's component, names outside it)."""
         inside = frozenset(n for n, pose in candidates.items() if self.in_start_component(pose))
         return inside, frozenset(candidates) - inside
+
+
+class Regions:
+    """The disc's free cells of the fixed map split into regions for one placement of the
+    obstacles: the cells no obstacle cuts, by 8-connected component, and the cut cells by
+    the set of obstacles cutting them (a bit mask) and component. Which obstacles are
+    present then only decides which regions are free, and connectivity under any subset
+    is a union-find over the regions' adjacency: one labelling per placement, not one per
+    subset tried."""
+
+    def __init__(self, prover: "DiscProver", obstacles: Sequence[Obstacle]) -> None:
+        self.prover, self.obstacles = prover, tuple(obstacles)
+        free = prover.free
+        masks = np.zeros(free.shape, dtype=np.int64)
+        boxes = []
+        # one bit per obstacle; past the 62nd, the rest share the last bit, which then
+        # counts as present only when all of them are (that only widens the free space)
+        self.bit = {id(o): min(k, SHARED_BIT) for k, o in enumerate(self.obstacles)}
+        self.shared = [o for o in self.obstacles if self.bit[id(o)] == SHARED_BIT]
+        for obstacle in self.obstacles:
+            bit = self.bit[id(obstacle)]
+            rows, cols, cut = prover._cut(obstacle)
+            masks[rows, cols] |= np.where(cut & free[rows, cols], np.int64(1) << bit, 0)
+            boxes.append((rows, cols))
+        self.ids = label(free & (masks == 0))  # regions 1..k: no obstacle cuts them
+        count = int(self.ids.max())
+        self.bits = [0] * (count + 1)  # region → the obstacles that cut it
+        values: set[int] = set()
+        for rows, cols in boxes:
+            values.update(int(v) for v in np.unique(masks[rows, cols]) if v)
+        for value in sorted(values):
+            # a value's cells lie inside the box of each obstacle it names: label there
+            low = (value & -value).bit_length() - 1
+            rows, cols = boxes[low] if low < SHARED_BIT else (slice(None), slice(None))
+            cells, found = ndimage.label(masks[rows, cols] == value, structure=EIGHT)
+            ids = self.ids[rows, cols]
+            ids[cells > 0] = cells[cells > 0] + count
+            self.bits += [value] * found
+            count += found
+        self.sizes = np.bincount(self.ids.ravel(), minlength=count + 1)
+        self.edges = self._adjacent(boxes)
+
+    def _adjacent(self, boxes: list[tuple[slice, slice]]) -> np.ndarray:
+        """Pairs of different regions with 8-adjacent cells. Two regions no obstacle cuts
+        are never adjacent (they would be one component), so only the cut boxes, grown
+        by a cell, are scanned."""
+        pairs = [np.zeros((0, 2), dtype=np.int64)]
+        rows_n, cols_n = self.ids.shape
+        for rows, cols in boxes:
+            if rows.stop <= rows.start or cols.stop <= cols.start:
+                continue
+            window = self.ids[max(0, rows.start - 1) : min(rows_n, rows.stop + 1),
+                              max(0, cols.start - 1) : min(cols_n, cols.stop + 1)]
+            for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+                a = window[: window.shape[0] - dr, max(0, -dc) : window.shape[1] - max(0, dc)]
+                b = window[dr:, max(0, dc) : window.shape[1] - max(0, -dc) or None]
+                b = b[:, : a.shape[1]]
+                both = (a != 0) & (b != 0) & (a != b)
+                pairs.append(np.column_stack([a[both], b[both]]))
+        edges = np.unique(np.sort(np.vstack(pairs), axis=1), axis=0)
+        return edges
+
+    def region_at(self, pose: Pose) -> int:
+        return self.prover.label_at(self.ids, pose)
+
+    def components(self, present: Sequence[Obstacle]) -> np.ndarray:
+        """Region → component id with just `present` in place (0 for cut regions)."""
+        mask = 0
+        for obstacle in present:
+            if self.bit[id(obstacle)] < SHARED_BIT:
+                mask |= 1 << self.bit[id(obstacle)]
+        if self.shared and {id(o) for o in self.shared} <= {id(o) for o in present}:
+            mask |= 1 << SHARED_BIT
+        open_ = np.array([(b & mask) == 0 for b in self.bits])
+        open_[0] = False
+        parent = np.arange(len(self.bits))
+        for a, b in self.edges:
+            if open_[a] and open_[b]:
+                ra, rb = _root(parent, a), _root(parent, b)
+                if ra != rb:
+                    parent[max(ra, rb)] = min(ra, rb)
+        roots = np.array([_root(parent, i) for i in range(len(parent))])
+        return np.where(open_, roots, 0)
+
+
+def _root(parent: np.ndarray, i: int) -> int:
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return int(i)
 
 
 class DiscProver:
@@ -89,74 +181,74 @@ class DiscProver:
         self.x0 = float(grid.origin[0]) - res
         self.y0 = float(grid.origin[1]) - res
         self._obstacle_cuts: dict[tuple, tuple[slice, slice, np.ndarray]] = {}
+        self._regions: dict[tuple, Regions] = {}
         if self.usable:
             self.free = _cached(grid, ("proof cells", self.m, self.radius), self._fixed_free)
-            self.fixed_labels = _cached(grid, ("proof labels", self.m, self.radius),
-                                        lambda: label(self.free))
 
     # -- the proof -----------------------------------------------------------------------
 
     def prove(self, start: Pose, waypoints: Sequence[Pose],
               obstacles: Sequence[Obstacle]) -> Separation | None:
-        """A separation of the first impossible segment, with a minimal set of obstacles
-        (greedily dropped while the separation holds); None when nothing is proven."""
+        """A separation of the first impossible segment, with a minimal set of obstacles;
+        None when nothing is proven."""
         if not self.usable:
             return None
+        regions = self.regions(obstacles)
+        everything = regions.components(regions.obstacles)
         points = (start, *waypoints)
-        labels = self.labels_with(obstacles)
         for segment, (a, b) in enumerate(zip(points, points[1:])):
-            la, lb = self.label_at(labels, a), self.label_at(labels, b)
-            if la == 0:
+            ca = everything[regions.region_at(a)]
+            if ca == 0:
                 return None  # the segment's start is in collision: the search says so itself
-            if la != lb:
-                return self.minimal(segment, a, b, obstacles, labels)
+            if ca != everything[regions.region_at(b)]:
+                return self.minimal(segment, a, b, regions)
         return None
 
-    def minimal(self, segment: int, a: Pose, b: Pose, obstacles: Sequence[Obstacle],
-                labels: np.ndarray) -> Separation:
+    def regions(self, obstacles: Sequence[Obstacle]) -> Regions:
+        """The regions of one placement (cached: many queries share a placement)."""
+        from tampddl.motion.collision2d import footprint_of
+
+        key = tuple((footprint_of(o.geometry), o.pose) for o in obstacles)
+        found = self._regions.get(key)
+        if found is None:
+            if len(self._regions) >= PLACEMENTS_KEPT:
+                self._regions.pop(next(iter(self._regions)))
+            found = self._regions[key] = Regions(self, obstacles)
+        return found
+
+    def minimal(self, segment: int, a: Pose, b: Pose, regions: Regions) -> Separation:
         """A minimal set of obstacles that keeps `a` and `b` apart, preferring the one that
         leaves `a` the smallest component (the most configurations proven unreachable):
         none if the fixed map separates them; else the best single obstacle; else obstacles
         dropped greedily, the farthest from `a` first."""
-        if self.separates(self.fixed_labels, a, b):
-            return self._separation(segment, (), self.fixed_labels, a)
-        relevant = [o for o in obstacles if self._cut(o)[2].any()]
-        best: tuple[int, Obstacle, np.ndarray] | None = None
-        for obstacle in relevant:
-            alone = self.labels_with([obstacle])
-            if self.separates(alone, a, b):
-                size = int(np.count_nonzero(alone == self.label_at(alone, a)))
+        ra, rb = regions.region_at(a), regions.region_at(b)
+
+        def apart(present) -> np.ndarray | None:
+            components = regions.components(present)
+            return components if components[ra] != 0 and components[ra] != components[rb] \
+                else None
+
+        found = apart(())
+        if found is not None:
+            return Separation(segment, (), regions, found, int(found[ra]))
+        best = None
+        for obstacle in regions.obstacles:
+            components = apart((obstacle,))
+            if components is not None:
+                size = int(regions.sizes[components == components[ra]].sum())
                 if best is None or size < best[0]:
-                    best = (size, obstacle, alone)
+                    best = (size, obstacle, components)
         if best is not None:
-            return self._separation(segment, (best[1],), best[2], a)
-        kept = sorted(relevant, key=lambda o: -math.dist(o.pose[:2], a[:2]))
+            return Separation(segment, (best[1],), regions, best[2], int(best[2][ra]))
+        kept = sorted(regions.obstacles, key=lambda o: -math.dist(o.pose[:2], a[:2]))
+        components = regions.components(kept)
         for obstacle in list(kept):
             trial = [o for o in kept if o is not obstacle]
-            trial_labels = self.labels_with(trial)
-            if self.separates(trial_labels, a, b):
-                kept, labels = trial, trial_labels
-        return self._separation(segment, tuple(sorted(kept, key=lambda o: o.name)), labels, a)
-
-    def _separation(self, segment: int, omega: tuple[Obstacle, ...], labels: np.ndarray,
-                    start: Pose) -> Separation:
-        return Separation(segment, omega, labels, self.label_at(labels, start), self)
-
-    def separates(self, labels: np.ndarray, a: Pose, b: Pose) -> bool:
-        la = self.label_at(labels, a)
-        return la != 0 and la != self.label_at(labels, b)
-
-    # -- components ----------------------------------------------------------------------
-
-    def labels_with(self, obstacles: Sequence[Obstacle]) -> np.ndarray:
-        """Component labels of the disc's free cells with `obstacles` in place."""
-        if not obstacles:
-            return self.fixed_labels
-        free = self.free.copy()
-        for obstacle in obstacles:
-            rows, cols, cut = self._cut(obstacle)
-            free[rows, cols] &= ~cut
-        return label(free)
+            found = apart(trial)
+            if found is not None:
+                kept, components = trial, found
+        omega = tuple(sorted(kept, key=lambda o: o.name))
+        return Separation(segment, omega, regions, components, int(components[ra]))
 
     def label_at(self, labels: np.ndarray, pose: Pose) -> int:
         """The label of the cell holding the pose's position (0 outside the padded grid)."""
