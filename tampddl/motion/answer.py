@@ -143,8 +143,7 @@ class MotionAnswerer:
 
 
 def is_clear(checker: CollisionChecker, path: list[Pose]) -> bool:
-    """Every state of a (dense) path is free with the checker's obstacles where they stand."""
-    batch = getattr(checker, "check_batch", None)
-    if batch is not None:
-        return bool(batch(path).free.all())
+    """Every state of a (dense) path is free with the checker's obstacles where they stand.
+    Pose by pose, stopping at the first collision: `check_batch` would build every table of
+    the footprint first (seconds, once), where a path needs a few of them."""
     return all(checker.is_free(pose) for pose in path)

@@ -32,6 +32,7 @@ not is "don't know". See docs/motion.md.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Mapping, Sequence
@@ -86,7 +87,8 @@ class Regions:
     def __init__(self, prover: "DiscProver", obstacles: Sequence[Obstacle]) -> None:
         self.prover, self.obstacles = prover, tuple(obstacles)
         free = prover.free
-        masks = np.zeros(free.shape, dtype=np.int64)
+        dtype = np.int32 if len(self.obstacles) <= 30 else np.int64  # halves the memory
+        masks = np.zeros(free.shape, dtype=dtype)
         boxes = []
         # one bit per obstacle; past the 62nd, the rest share the last bit, which then
         # counts as present only when all of them are (that only widens the free space)
@@ -95,7 +97,7 @@ class Regions:
         for obstacle in self.obstacles:
             bit = self.bit[id(obstacle)]
             rows, cols, cut = prover._cut(obstacle)
-            masks[rows, cols] |= np.where(cut & free[rows, cols], np.int64(1) << bit, 0)
+            masks[rows, cols] |= np.where(cut & free[rows, cols], dtype(1) << bit, 0)
             boxes.append((rows, cols))
         self.ids = label(free & (masks == 0))  # regions 1..k: no obstacle cuts them
         count = int(self.ids.max())
@@ -112,7 +114,7 @@ class Regions:
             ids[cells > 0] = cells[cells > 0] + count
             self.bits += [value] * found
             count += found
-        self.sizes = np.bincount(self.ids.ravel(), minlength=count + 1)
+        self.count = count
         self.edges = self._adjacent(boxes)
 
     def _adjacent(self, boxes: list[tuple[slice, slice]]) -> np.ndarray:
@@ -134,6 +136,11 @@ class Regions:
                 pairs.append(np.column_stack([a[both], b[both]]))
         edges = np.unique(np.sort(np.vstack(pairs), axis=1), axis=0)
         return edges
+
+    @functools.cached_property
+    def sizes(self) -> np.ndarray:
+        """Cells per region (only needed to compare separations)."""
+        return np.bincount(self.ids.ravel(), minlength=self.count + 1)
 
     def region_at(self, pose: Pose) -> int:
         return self.prover.label_at(self.ids, pose)
