@@ -5,7 +5,11 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import signal
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -81,6 +85,42 @@ def test_solve_never_replaces_a_file(capsys, tmp_path: Path) -> None:
     assert status == 2 and plan.read_text() == "mine\n"
 
 
+@pytest.mark.parametrize("option,target", [
+    ("--plan-file", "no-such-dir/plan.txt"), ("--paths-file", "a-file/paths.json"),
+    ("--stats-file", "."), ("--render", "a-file"), ("--stats-file", "plan.txt")])
+def test_every_output_is_checked_before_the_solve(capsys, tmp_path: Path, monkeypatch,
+                                                  option: str, target: str) -> None:
+    """A folder missing, a file as folder, a folder as file, an existing file, two outputs
+    on one file: an input error before any solving, and nothing written."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a-file").write_text("mine\n")
+    status = main(["solve", str(DOORS / "domain.pddl"), str(DOORS / "doors-1.pddl"),
+                   "--plan-file", "plan.txt", option, target])
+    captured = capsys.readouterr()
+    assert status == 2 and "Input error." in captured.out.splitlines(), captured
+    assert plan_steps(captured.out.splitlines()) == [] and f"{option} {target}:" in captured.err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
+    assert (tmp_path / "a-file").read_text() == "mine\n"
+
+
+def test_statistics_survive_a_child_that_overruns_its_limit() -> None:
+    """The child updates its figures and then hangs (as Tamer does past a time limit): the
+    report the parent makes at the limit carries the last figures sent."""
+    from tampddl.solve.meta import Outcome, Statistics
+    from tampddl.solve.run import run_in_child
+
+    def work(watch):
+        statistics = Statistics()
+        watch(statistics)
+        statistics.task_planner_calls, statistics.motion_queries = 17, 37
+        time.sleep(600)
+
+    report = run_in_child(work, 1.0)
+    assert report.outcome is Outcome.TIMEOUT
+    assert (report.statistics.task_planner_calls, report.statistics.motion_queries) == (17, 37)
+    assert processes_in_group(report.solver_pid) == []
+
+
 def test_same_seed_same_plan_and_paths(capsys, tmp_path: Path) -> None:
     outputs = []
     for run in range(2):
@@ -116,7 +156,8 @@ def walled_in_goal(tmp_path: Path) -> Path:
     return tmp_path
 
 
-def processes_in_group(group: int) -> list[int]:
+def live_processes() -> list[tuple[int, int, int]]:
+    """(pid, parent pid, process group) of every process that is not a zombie."""
     found = []
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
@@ -125,15 +166,27 @@ def processes_in_group(group: int) -> list[int]:
             fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
         except OSError:
             continue
-        if int(fields[2]) == group and fields[0] != "Z":
-            found.append(int(entry.name))
+        if fields[0] != "Z":
+            found.append((int(entry.name), int(fields[1]), int(fields[2])))
     return found
+
+
+def processes_in_group(group: int) -> list[int]:
+    return [pid for pid, _, pgrp in live_processes() if pgrp == group]
+
+
+def wait_until(condition, seconds: float) -> bool:
+    """Poll `condition` every 50 ms; whether it held within `seconds`."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.05)
+    return condition()
 
 
 def test_timeout_on_an_unsolvable_instance_kills_everything(capsys, tmp_path: Path,
                                                            monkeypatch) -> None:
-    import time
-
     import tampddl.solve.command as command
 
     reports = []
@@ -151,6 +204,53 @@ def test_timeout_on_an_unsolvable_instance_kills_everything(capsys, tmp_path: Pa
     (report,) = reports
     assert report.statistics.task_planner_calls >= 1  # it did try
     assert processes_in_group(report.solver_pid) == []  # ENHSP's Java went with the solver
+
+
+def solver_group(parent: int) -> int | None:
+    """The solver child of `parent`: the child that leads a process group of its own."""
+    for pid, ppid, pgrp in live_processes():
+        if ppid == parent and pgrp == pid:
+            return pid
+    return None
+
+
+def planner_of(solver: int) -> int | None:
+    """ENHSP's Java started by the solver (UP gives it a session of its own)."""
+    for pid, ppid, _ in live_processes():
+        try:
+            if ppid == solver and b"enhsp" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                return pid
+        except OSError:
+            pass
+    return None
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT,
+                                    signal.SIGKILL])
+def test_a_signal_to_solve_ends_the_solver_and_its_planner(tmp_path: Path, signum) -> None:
+    """ENHSP's Java is running when the signal comes; afterwards neither it nor anything of
+    the solver's group is left, and the exit status is 128 + the signal's number (SIGKILL:
+    the solver's guardian sees the parent gone and ends the rest)."""
+    folder = walled_in_goal(tmp_path)
+    run = subprocess.Popen([sys.executable, "-m", "tampddl", "solve", str(folder / "domain.pddl"),
+                            str(folder / "doors-1.pddl"), "--planner", "enhsp",
+                            "--timeout", "120"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        assert wait_until(lambda: solver_group(run.pid) is not None, 60)
+        group = solver_group(run.pid)
+        assert wait_until(lambda: planner_of(group) is not None, 60)
+        java = planner_of(group)
+        os.kill(run.pid, signum)
+        _, err = run.communicate(timeout=60)
+    finally:
+        run.kill()
+    expected = -signal.SIGKILL if signum == signal.SIGKILL else 128 + signum
+    assert run.returncode == expected, err
+    gone = lambda: processes_in_group(group) == [] and all(  # noqa: E731
+        pid != java for pid, _, _ in live_processes())
+    assert wait_until(gone, 10), (processes_in_group(group), java)
+    if signum != signal.SIGKILL:
+        assert f"stopped by {signal.Signals(signum).name}".encode() in err
 
 
 INSTANCES = [("doors", "doors-1"), ("doors", "doors-2"), ("doors", "doors-4"), ("maze", "problem")]

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from tampddl.solve import outputs
 from tampddl.solve.meta import Outcome
-from tampddl.solve.run import RunReport, run_in_child
+from tampddl.solve.run import Interrupted, RunReport, run_in_child
 
 SHORT_NAMES = {"enhsp", "fast-downward", "tamer", "enhsp-any", "enhsp-opt", "fast-downward-opt"}
 
@@ -27,11 +27,10 @@ def solve_command(args: argparse.Namespace) -> int:
     from tampddl.lower.up import LoweringError, lower_to_up
     from tampddl.report.formatters import format_text
 
-    clash = existing_outputs(args)
-    if clash:
-        print(f"tampddl: {clash} exists; solve never replaces a file (remove it first)",
-              file=sys.stderr)
-        return outputs.EXIT_INPUT_ERROR
+    unwritable = outputs_problem(args)
+    if unwritable:
+        print(f"tampddl: {unwritable}", file=sys.stderr)
+        return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
     result = load(args.domain, [args.problem])
     if result.diagnostics:
         sys.stderr.write(format_text(result.diagnostics))
@@ -47,15 +46,32 @@ def solve_command(args: argparse.Namespace) -> int:
     if planner is None:
         return outputs.EXIT_INPUT_ERROR
     workspace = task.manifest.workspace if task.manifest is not None else None
-    report = run_in_child(lambda: solve_in_child(lowered.problem, planner, workspace, args),
-                          args.timeout)
+    try:
+        report = run_in_child(lambda watch: solve_in_child(lowered.problem, planner, workspace,
+                                                           args, watch), args.timeout)
+    except Interrupted as signal:
+        print(f"tampddl: stopped by {signal}; the solver and its processes were killed "
+              f"(exit code {128 + signal.signum})", file=sys.stderr)
+        return 128 + signal.signum
     return report_and_write(args, task, lowered.problem, workspace, report)
 
 
-def existing_outputs(args) -> Path | None:
-    for path in (args.plan_file, args.paths_file, args.stats_file, args.render):
-        if path is not None and path.exists():
-            return path
+OUTPUT_OPTIONS = ("plan_file", "paths_file", "stats_file", "render")
+
+
+def outputs_problem(args) -> str | None:
+    """Why an output file cannot be written, checked before the solve starts; or None."""
+    seen: dict[Path, str] = {}
+    for option in OUTPUT_OPTIONS:
+        path, flag = getattr(args, option), "--" + option.replace("_", "-")
+        if path is None:
+            continue
+        problem = outputs.unwritable(path)
+        if problem is None and path.resolve() in seen:
+            problem = f"also given to {seen[path.resolve()]}"
+        if problem:
+            return f"{flag} {path}: {problem}"
+        seen[path.resolve()] = flag
     return None
 
 
@@ -85,7 +101,7 @@ def make_planner(args):
     return TaskPlanner(name)
 
 
-def solve_in_child(problem, planner, workspace, args) -> RunReport:
+def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
     from unified_planning.environment import get_environment
 
     from tampddl.solve.meta import meta_solve
@@ -97,13 +113,19 @@ def solve_in_child(problem, planner, workspace, args) -> RunReport:
     motion_planner = None if args.motion_planner == "auto" else args.motion_planner
     oracle = UpMotionOracle(problem, motion_planner, args.refinements, args.seed,
                             given_workspace=workspace)
-    from tampddl.solve.tampest import TampestPlanner, tampest_solve
+    from tampddl.solve.meta import Statistics
+    from tampddl.solve.tampest import TampestPlanner, TampestStatistics, tampest_solve
 
     if isinstance(planner, TampestPlanner):
+        statistics = TampestStatistics()
+        watch(statistics)
         result = tampest_solve(problem, oracle, args.timeout, args.motion_timeout,
-                               planner.horizon)
+                               planner.horizon, statistics)
     else:
-        result = meta_solve(problem, planner, oracle, args.timeout, args.motion_timeout)
+        statistics = Statistics()
+        watch(statistics)
+        result = meta_solve(problem, planner, oracle, args.timeout, args.motion_timeout,
+                            statistics)
     steps = [(a.action.name, tuple(str(p) for p in a.actual_parameters))
              for a in result.plan.actions] if result.plan is not None else []
     return RunReport(result.outcome, steps, result.paths, result.statistics, result.message)

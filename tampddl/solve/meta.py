@@ -85,9 +85,12 @@ class Budget:
 
 
 def meta_solve(problem: upm.Problem, planner: TaskPlanner, motion: MotionOracle,
-               timeout: float | None = None, motion_timeout: float = 1.0) -> SolveResult:
+               timeout: float | None = None, motion_timeout: float = 1.0,
+               statistics: Statistics | None = None) -> SolveResult:
+    """`statistics`, when given, is the object updated as the search goes (for a watcher)."""
     started = time.monotonic()
     solver = MetaSolver(problem, planner, motion, Budget(timeout), motion_timeout)
+    solver.stats = statistics if statistics is not None else solver.stats
     result = solver.run()
     result.statistics = solver.stats
     solver.stats.total_time = time.monotonic() - started

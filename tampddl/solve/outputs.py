@@ -4,6 +4,7 @@ statistics JSON; and the Fast Downward-style exit codes and summary lines."""
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import asdict
 from pathlib import Path
 
@@ -35,6 +36,23 @@ def plan_lines(steps: list[tuple[str, tuple[str, ...]]]) -> list[str]:
     """IPC format: one `(action arg ...)` per line, then the cost comment."""
     lines = ["(" + " ".join([name, *args]) + ")" for name, args in steps]
     return lines + [f"; cost = {len(steps)} (unit cost)"]
+
+
+def unwritable(path: Path) -> str | None:
+    """Why `path` cannot be created as a new file, or None; an existing file is never
+    replaced."""
+    folder = path.parent
+    if path.is_dir():
+        return "is a folder"
+    if path.exists():
+        return "exists; solve never replaces a file (remove it first)"
+    if not folder.exists():
+        return f"the folder `{folder}` does not exist"
+    if not folder.is_dir():
+        return f"`{folder}` is not a folder"
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return f"the folder `{folder}` is not writable"
+    return None
 
 
 def write_plan(path: Path, steps: list[tuple[str, tuple[str, ...]]]) -> None:

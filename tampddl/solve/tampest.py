@@ -55,9 +55,12 @@ class Unknown(Exception):
 
 
 def tampest_solve(problem: upm.Problem, oracle: MotionOracle, timeout: float | None = None,
-                  motion_timeout: float = 1.0, horizon: int = DEFAULT_HORIZON) -> SolveResult:
+                  motion_timeout: float = 1.0, horizon: int = DEFAULT_HORIZON,
+                  statistics: TampestStatistics | None = None) -> SolveResult:
+    """`statistics`, when given, is the object updated as the search goes (for a watcher)."""
     started = time.monotonic()
     solver = Tampest(problem, oracle, Budget(timeout), motion_timeout, horizon)
+    solver.stats = statistics if statistics is not None else solver.stats
     try:
         result = solver.run()
     except EncodingUnsupported as error:
