@@ -20,7 +20,7 @@ DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tampddl", description="Task-and-motion planning problems in PDDL with path "
-        "constraints: lint, convert, (soon) solve.")
+        "constraints: lint, convert, solve, validate, render.")
     parser.add_argument("--version", action="version", version=f"tampddl {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 

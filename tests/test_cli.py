@@ -182,6 +182,14 @@ def test_no_maps_skips_the_manifest(capsys, doors):
     assert lint(capsys, doors, "--no-maps") == (0, "no findings\n", "")
 
 
+def test_help_names_every_command_as_it_is(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert stop.value.code == 0 and "soon" not in out
+    assert all(command in out for command in ("lint", "convert", "solve", "validate", "render"))
+
+
 def test_version(capsys):
     with pytest.raises(SystemExit) as stop:
         main(["--version"])

@@ -396,6 +396,16 @@ BY_CODE: dict[str, Case] = {
 UNTRIGGERABLE: dict[str, str] = {}
 
 
+def test_one_geometry_finding_per_configuration_names_every_movable(workspace, monkeypatch):
+    """Three robots of one type whose goal is in a wall: one G001, not three."""
+    robots = (Replace(PROBLEM, "(:objects r1 - robot", "(:objects r1 r2 r3 - robot"),
+              Replace(MANIFEST, "types:\n", "types:\n  robot: {footprint: [[-1, -0.5], [1, -0.5], "
+                      "[1, 0.5], [-1, 0.5]]}\n"))
+    case = Case("G001", MANIFEST, 14, 3, robots + BY_CODE["G001"].edits)
+    (found,) = [d for d in check(case, workspace, monkeypatch) if d.code == "G001"]
+    assert all(f"`{name}`" in found.message for name in ("r1", "r2", "r3")), found.message
+
+
 @pytest.mark.parametrize("code", sorted(BY_CODE))
 def test_every_code_is_triggered_by_input(code, workspace, monkeypatch):
     case = BY_CODE[code]

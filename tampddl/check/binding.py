@@ -129,9 +129,11 @@ class Binder:
     # ------------------------------------------------------------ geometry
 
     def geometry_warnings(self) -> None:
+        """One G001/G002 per configuration, naming every movable it fits badly."""
         grid = self.manifest.workspace.grid
         if grid is None:
             return
+        found: dict[tuple[str, str], list[str]] = {}
         for conf_name, movable in self.placements():
             values = self.manifest.configurations.get(conf_name)
             geometry = self.manifest.geometry_for(movable.name, self.type_chain(movable))
@@ -140,16 +142,18 @@ class Binder:
                 continue
             polygon = place(geometry.footprint, values)
             if not all(grid.contains(x, y) for x, y in polygon):
-                self.at_manifest(("configurations", conf_name), "G002",
-                                 f"`{movable.name}` at `{conf_name}` reaches outside the map")
+                found.setdefault((conf_name, "G002"), []).append(movable.name)
             elif not grid.is_free_polygon(polygon):
-                self.at_manifest(("configurations", conf_name), "G001",
-                                 f"`{movable.name}` at `{conf_name}` overlaps fixed obstacles")
+                found.setdefault((conf_name, "G001"), []).append(movable.name)
+        for (conf_name, code), movables in found.items():
+            one, many = PLACEMENT_FINDINGS[code]
+            what = one if len(movables) == 1 else many
+            self.at_manifest(("configurations", conf_name), code,
+                             f"{name_list(movables)} at `{conf_name}` {what}")
 
     def placements(self) -> list[tuple[str, t.ObjectDecl]]:
         """(configuration, movable) pairs that can occur: a path or an obstacle places
-        movables of that type at configurations of that type. Each configuration is checked for one movable
-        of each such type, which is enough when movables of a type share a footprint."""
+        movables of that type at configurations of that type."""
         pairs: dict[tuple[str, str], None] = {}
         kinds = self.conf_movable_types()
         for conf in self.objects.values():
@@ -179,3 +183,16 @@ def place(footprint, pose: tuple[float, ...]) -> list[tuple[float, float]]:
     x, y, yaw = pose[:3]
     c, s = math.cos(yaw), math.sin(yaw)
     return [(x + c * px - s * py, y + s * px + c * py) for px, py in footprint]
+
+
+PLACEMENT_FINDINGS = {"G001": ("overlaps fixed obstacles", "overlap fixed obstacles"),
+                      "G002": ("reaches outside the map", "reach outside the map")}
+
+
+def name_list(names: list[str], shown: int = 8) -> str:
+    """`a`, `b` and `c`; past `shown` names, "and N more"."""
+    quoted = [f"`{n}`" for n in names[:shown]]
+    rest = len(names) - shown
+    if rest > 0:
+        return ", ".join(quoted) + f" and {rest} more"
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " and " + quoted[-1]
