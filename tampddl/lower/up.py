@@ -63,6 +63,8 @@ class UpLowerer:
         self.hierarchy = TypeHierarchy(task.types)
         self.sink = DiagnosticSink()
         self._action_costs: bool | None = None
+        self._partial_costs: set[str] | None = None
+        self.guards: dict[str, upm.Fluent] = {}  # partial cost function → "is it set" fluent
         name = task.problem_name or task.domain_name
         self.out = UpLowering(upm.Problem(name, env))
 
@@ -232,8 +234,11 @@ class UpLowerer:
             fluent = upm.Fluent(function.name, self.type_of(function.type, function.span),
                                 self.signature(function.parameters), self.env)
             self.out.fluents[function.name] = fluent
-            # no default: a numeric fluent without an initial value stays undefined
-            self.out.problem.add_fluent(fluent)
+            if function.name in self.partial_costs():
+                self.out.problem.add_fluent(fluent, default_initial_value=0)
+                self.add_guard(function)
+            else:  # no default: a numeric fluent without an initial value stays undefined
+                self.out.problem.add_fluent(fluent)
 
     def signature(self, parameters: tuple[t.Parameter, ...]) -> OrderedDict:
         return OrderedDict((p.name.lstrip("?"), self.type_of(p.type, p.span))
@@ -355,6 +360,10 @@ class UpLowerer:
         env = {v.name: up_action.parameter(v.name.lstrip("?")) for v in action.parameters}
         if action.precondition is not None:  # one expression, as written
             up_action.add_precondition(self.formula(action.precondition, env))
+        for term in self.guarded_cost_terms(action):
+            guard = self.guards[term.function.name]
+            up_action.add_precondition(self.em.FluentExp(guard, [self.term(a, env)
+                                                                 for a in term.args]))
         if action.effect is not None:
             self.effect(up_action, action.effect, env, self.em.TRUE(), ())
         for constraint in action.motion:
@@ -442,6 +451,11 @@ class UpLowerer:
                       and self.metric_is_action_costs()):
                 target = self.term(value.target, {})
                 self.out.problem.set_initial_value(target, self.term(value.value, {}))
+                guard = self.guards.get(value.target.function.name)
+                if guard is not None:
+                    args = [self.term(a, {}) for a in value.target.args]
+                    self.out.problem.set_initial_value(self.em.FluentExp(guard, args),
+                                                       self.em.TRUE())
 
     def metric_is_action_costs(self) -> bool:
         """`(:metric minimize (total-cost))` where total-cost starts at 0 and is only ever
@@ -478,6 +492,62 @@ class UpLowerer:
                         and not mentions_total_cost(effect.value)):
                     return True
         return False
+
+    def partial_costs(self) -> set[str]:
+        """Static functions in action costs whose value is set for some arguments only, as
+        in most competition cost domains (`(dist a b)` given, `(dist b a)` never set)."""
+        if self._partial_costs is None:
+            self._partial_costs = set()
+            if self.metric_is_action_costs():
+                used = {term.function.name for action in self.task.actions.values()
+                        for term in self.cost_terms(action)}
+                self._partial_costs = {name for name in used if self.is_partial(name)}
+        return self._partial_costs
+
+    def is_partial(self, name: str) -> bool:
+        function = self.task.functions[name]
+        if any(isinstance(e, t.AssignEff) and e.fluent.function.name == name
+               for a in self.task.actions.values() for e, _ in all_effects(a.effect)):
+            return False  # not static: its value in a state is not the initial one
+        combinations = 1
+        for parameter in function.parameters:
+            combinations *= sum(self.hierarchy.fits(o.type, parameter.type)
+                                for o in self.task.all_objects.values())
+        given = {v.target.args for v in self.task.init
+                 if isinstance(v.target, t.FluentTerm) and v.target.function.name == name}
+        return len(given) < combinations
+
+    def add_guard(self, function: t.Function) -> None:
+        """An action whose cost is undefined cannot be applied (PDDL; Fast Downward's
+        translator stops on one it reaches): each such action requires `F-defined`, true
+        where F is set; F itself gets the default 0, as UP wants every number defined."""
+        name = f"{function.name}-defined"
+        while self.name_taken(name):
+            name += "-"
+        guard = upm.Fluent(name, self.tm.BoolType(), self.signature(function.parameters),
+                           self.env)
+        self.guards[function.name] = guard
+        self.out.problem.add_fluent(guard, default_initial_value=False)
+
+    def name_taken(self, name: str) -> bool:
+        task = self.task
+        return any(name in names for names in (task.types, task.predicates, task.functions,
+                                               task.actions, task.all_objects))
+
+    def cost_terms(self, action: t.Action) -> list[t.FluentTerm]:
+        """The function applications in the amounts the action adds to total-cost."""
+        found: list[t.FluentTerm] = []
+        for effect in flat_effects(action.effect):
+            if (isinstance(effect, t.AssignEff) and effect.op == "increase"
+                    and effect.fluent.function.name == "total-cost"):
+                found += fluent_terms(effect.value)
+        return found
+
+    def guarded_cost_terms(self, action: t.Action) -> list[t.FluentTerm]:
+        if not self.partial_costs():
+            return []
+        return [term for term in self.cost_terms(action)
+                if term.function.name in self.guards]
 
     def set_metric(self) -> None:
         metric = self.task.metric
@@ -531,6 +601,15 @@ def mentions_total_cost(node) -> bool:
     if hasattr(node, "__dataclass_fields__") and not isinstance(node, (t.Function, t.Predicate)):
         return any(mentions_total_cost(getattr(node, f)) for f in node.__dataclass_fields__)
     return False
+
+
+def fluent_terms(term) -> list[t.FluentTerm]:
+    """Every function application in a numeric term, outermost first."""
+    if isinstance(term, t.FluentTerm):
+        return [term] + [inner for arg in term.args for inner in fluent_terms(arg)]
+    if isinstance(term, t.Arith):
+        return [inner for arg in term.args for inner in fluent_terms(arg)]
+    return []
 
 
 def all_effects(effect: t.Effect | None, top_level: bool = True):

@@ -15,6 +15,7 @@ from typing import Iterable
 import unified_planning.model as upm
 from unified_planning.model.effect import EffectKind
 
+from tampddl.solve.grounding import ground_problem
 from tampddl.solve.refinements import GroundExplanation, refinement
 
 
@@ -161,12 +162,3 @@ class Abstraction:
         ground, map_back = self.ground
         return map_back(ActionInstance(ground.action(instance.action.name),
                                        instance.actual_parameters))
-
-
-def ground_problem(problem: upm.Problem):
-    from unified_planning.engines import CompilationKind
-    from unified_planning.shortcuts import Compiler
-
-    with Compiler(name="up_grounder") as grounder:
-        result = grounder.compile(problem, CompilationKind.GROUNDING)
-    return result.problem, result.map_back_action_instance

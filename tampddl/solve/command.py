@@ -8,10 +8,14 @@ import sys
 import warnings
 from pathlib import Path
 
+from unified_planning.model.problem_kind import FEATURES
+
 from tampddl.solve import outputs
 from tampddl.solve.meta import Outcome
 from tampddl.solve.run import Interrupted, RunReport, run_in_child
 
+# a planner that ignores the metric still finds valid plans (Tamer ignores action costs)
+METRIC_FEATURES = set(FEATURES["QUALITY_METRICS"]) | set(FEATURES["ACTIONS_COST_KIND"])
 SHORT_NAMES = {"enhsp", "fast-downward", "tamer", "enhsp-any", "enhsp-opt", "fast-downward-opt"}
 
 
@@ -45,6 +49,10 @@ def solve_command(args: argparse.Namespace) -> int:
     planner = make_planner(args)
     if planner is None:
         return outputs.EXIT_INPUT_ERROR
+    refused = refusal(planner, lowered.problem)
+    if refused:
+        print(f"tampddl: {refused}", file=sys.stderr)
+        return finish(RunReport(Outcome.UNSUPPORTED), outputs.EXIT_INPUT_ERROR)
     workspace = task.manifest.workspace if task.manifest is not None else None
     try:
         report = run_in_child(lambda watch: solve_in_child(lowered.problem, planner, workspace,
@@ -101,6 +109,57 @@ def make_planner(args):
     return TaskPlanner(name)
 
 
+def refusal(planner, problem) -> str | None:
+    """Why a UP task planner cannot take the problem, in one line, with the installed
+    planners that can; None when it can (or is not a UP planner)."""
+    from tampddl.solve.abstraction import Refinements, abstract_problem
+    from tampddl.solve.task_planner import TaskPlanner
+
+    if not isinstance(planner, TaskPlanner):
+        return None
+    kinds = PlannerKinds(abstract_problem(problem, Refinements()))
+    missing = kinds.missing(planner.name)
+    if not missing:
+        return None
+    from unified_planning.environment import get_environment
+
+    installed = SHORT_NAMES & set(get_environment().factory.engines)
+    able = [name for name in sorted(installed) if not kinds.missing(name)]
+    return (f"{planner.name} cannot take this problem: it does not support "
+            f"{', '.join(missing)}; " + (f"planners that can: {', '.join(able)}" if able
+                                         else "no installed planner can"))
+
+
+class PlannerKinds:
+    """The abstract problem's kind, and its kind once object fluents are compiled away (as
+    TaskPlanner does for planners without them), computed once."""
+
+    def __init__(self, abstract):
+        self.abstract = abstract
+        self._compiled = None
+
+    def compiled(self):
+        if self._compiled is None:
+            from unified_planning.exceptions import UPException
+
+            from tampddl.solve.task_planner import TaskPlanner
+
+            try:
+                self._compiled = TaskPlanner("").compile(self.abstract)[0].kind
+            except UPException:
+                self._compiled = self.abstract.kind
+        return self._compiled
+
+    def missing(self, name: str) -> list[str]:
+        from unified_planning.environment import get_environment
+
+        engine = get_environment().factory.engine(name)
+        if engine.supports(self.abstract.kind) or engine.supports(self.compiled()):
+            return []
+        return sorted(self.compiled().features - engine.supported_kind().features
+                      - METRIC_FEATURES)
+
+
 def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
     from unified_planning.environment import get_environment
 
@@ -132,6 +191,7 @@ def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
 
 
 def report_and_write(args, task, problem, workspace, report: RunReport) -> int:
+    from tampddl.solve.metric import plan_metric
     from tampddl.validate import validate
 
     code = outputs.EXIT_CODES[report.outcome]
@@ -143,7 +203,8 @@ def report_and_write(args, task, problem, workspace, report: RunReport) -> int:
             report = RunReport(Outcome.ERROR, statistics=report.statistics,
                                message="the plan found failed validation")
             return finish(report, outputs.EXIT_INTERNAL_ERROR)
-        for line in outputs.plan_lines(report.steps):
+        report.metric = plan_metric(problem, report.steps)
+        for line in outputs.plan_lines(report.steps, report.metric):
             print(line)
         write_files(args, task, report)
     elif report.message:
@@ -157,7 +218,7 @@ def report_and_write(args, task, problem, workspace, report: RunReport) -> int:
 
 def write_files(args, task, report: RunReport) -> None:
     if args.plan_file is not None:
-        outputs.write_plan(args.plan_file, report.steps)
+        outputs.write_plan(args.plan_file, report.steps, report.metric)
     if args.paths_file is not None:
         outputs.write_json(args.paths_file, outputs.paths_document(report.steps, report.paths))
     if args.render is not None:
@@ -175,7 +236,7 @@ def finish(report: RunReport, code: int) -> int:
     print(summary)
     if report.outcome is Outcome.SOLVED:
         print(f"Plan length: {len(report.steps)} step(s).")
-        print(f"Plan cost: {len(report.steps)}")
+        print(f"Plan cost: {len(report.steps) if report.metric is None else report.metric}")
     print(f"Task planner calls: {stats.task_planner_calls}")
     print(f"Refinements learned: {stats.refinements_learned}")
     print(f"Total time: {stats.total_time:.2f}s")

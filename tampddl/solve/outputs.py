@@ -32,10 +32,17 @@ SUMMARY = {Outcome.SOLVED: "Solution found.",
            Outcome.ERROR: "Planner error."}
 
 
-def plan_lines(steps: list[tuple[str, tuple[str, ...]]]) -> list[str]:
-    """IPC format: one `(action arg ...)` per line, then the cost comment."""
+def plan_lines(steps: list[tuple[str, tuple[str, ...]]], metric=None) -> list[str]:
+    """IPC format: one `(action arg ...)` per line, then the cost comment, as Fast Downward
+    writes it: the metric's value where the problem has one, else the number of steps."""
     lines = ["(" + " ".join([name, *args]) + ")" for name, args in steps]
-    return lines + [f"; cost = {len(steps)} (unit cost)"]
+    if metric is None:
+        return lines + [f"; cost = {len(steps)} (unit cost)"]
+    return lines + [f"; cost = {metric} (general cost)", f"; steps = {len(steps)}"]
+
+
+def write_plan(path: Path, steps: list[tuple[str, tuple[str, ...]]], metric=None) -> None:
+    path.write_text("\n".join(plan_lines(steps, metric)) + "\n", encoding="utf-8")
 
 
 def unwritable(path: Path) -> str | None:
@@ -53,10 +60,6 @@ def unwritable(path: Path) -> str | None:
     if not os.access(folder, os.W_OK | os.X_OK):
         return f"the folder `{folder}` is not writable"
     return None
-
-
-def write_plan(path: Path, steps: list[tuple[str, tuple[str, ...]]]) -> None:
-    path.write_text("\n".join(plan_lines(steps)) + "\n", encoding="utf-8")
 
 
 def paths_document(steps, paths: dict[int, list[list[tuple[float, ...]]]]) -> dict:
