@@ -104,10 +104,12 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def run_lint(args: argparse.Namespace) -> int:
-    from tampddl.frontend import load
+    from tampddl.frontend import load, lowering_diagnostics
 
     result = load(args.domain, args.problems, bind_maps=not args.no_maps)
     diagnostics = result.diagnostics
+    if not args.no_maps:  # lowering needs the geometry the manifest gives
+        diagnostics = sorted(diagnostics + lowering_diagnostics(result), key=Diagnostic.sort_key)
     sys.stdout.write(FORMATTERS[args.format](diagnostics, SourceCache()))
     if args.format == "text":
         print(summary(diagnostics) if diagnostics else "no findings")

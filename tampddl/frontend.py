@@ -72,3 +72,20 @@ def bind_map(task: Task, problem: ast.Problem, sink: DiagnosticSink) -> None:
     from tampddl.check.binding import bind_manifest
 
     bind_manifest(task, problem, sink)
+
+
+def lowering_diagnostics(result: FrontEndResult) -> list[Diagnostic]:
+    """What lowering to UP (which `solve` and `convert` do) reports on an input the checker
+    accepted, so that `lint` reports it first; each finding once."""
+    if result.has_errors:
+        return []
+    from tampddl.lower.up import LoweringError, lower_to_up
+
+    found: dict[tuple, Diagnostic] = {}
+    for task in result.tasks or ([result.domain] if result.domain else []):
+        try:
+            lower_to_up(task)
+        except LoweringError as error:
+            for d in error.sink.items:
+                found.setdefault((d.file, d.span, d.code, d.message), d)
+    return list(found.values())

@@ -568,3 +568,48 @@ def test_each_documented_section_has_an_example_and_a_fix():
         code = section[1:5].upper()
         assert "```" in section, f"{code}: no example"
         assert re.search(r"\*\*Fix", section), f"{code}: no fix"
+
+
+# ------------------------------------------------------------------ lint reports what solve rejects
+
+
+def solve_rejections(result) -> set[tuple]:
+    """What `solve` and `convert --to up` stop on after a clean front end: lowering to UP."""
+    if result.has_errors or not result.tasks:
+        return set()
+    try:
+        lower_to_up(result.tasks[0])
+    except LoweringError as error:
+        return {(d.code, *place(d)) for d in error.sink.items}
+    return set()
+
+
+@pytest.mark.parametrize("case", [unwrap(c) for c in ALL_CASES.values()], ids=ALL_CASES.keys())
+def test_lint_reports_first_what_solve_rejects(case, workspace, monkeypatch, capsys):
+    """Every example, every broken variant: each input error lowering finds, `lint` has
+    already reported with the same code and position."""
+    import json
+
+    from tampddl.cli import main
+
+    if case.setup is not None:
+        case.setup(monkeypatch)
+    ws = workspace.copy(case.example)
+    for change in case.edits:
+        change.apply(ws)
+    files = [str(ws.path(n)) for n in (case.files or DEFAULT_FILES[case.example])]
+    rejected = solve_rejections(ws.load(*(case.files or DEFAULT_FILES[case.example])))
+    capsys.readouterr()
+    main(["lint", "--format", "json", *files])
+    linted = {(d["code"], Path(d["file"]).name, d["line"], d["column"])
+              for d in json.loads(capsys.readouterr().out)}
+    assert rejected <= linted, (rejected, linted)
+
+
+@pytest.mark.parametrize("example,files", [("doors", (DOMAIN, "doors-2.pddl")),
+                                           ("doors", (DOMAIN, "doors-4.pddl")),
+                                           ("maze", (DOMAIN, MAZE_PROBLEM)), ("design", (DESIGN,))])
+def test_examples_lint_clean_and_lower(example, files, workspace):
+    ws = workspace.copy(example)
+    result = ws.load(*files)
+    assert not result.diagnostics and solve_rejections(result) == set()

@@ -76,7 +76,9 @@ class UpLowerer:
     def run(self) -> UpLowering:
         if self.task.derived:
             first = next(iter(self.task.derived.values()))
-            self.unsupported(first.span, "UP 1.3 has no derived predicates (axioms)")
+            self.unsupported(first.span, "UP 1.3 has no derived predicates (axioms), so "
+                             "`solve` and `convert` cannot take them; planners that read "
+                             "PDDL axioms, such as Fast Downward, take this file as it is")
         self.check_names()
         if self.sink.items:
             raise LoweringError(self.sink)
