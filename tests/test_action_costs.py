@@ -101,3 +101,26 @@ def test_a_planner_that_cannot_take_a_problem_says_so_in_one_line(capsys,
     (line,) = captured.err.splitlines()
     assert "fast-downward cannot take this problem" in line and "enhsp" in line
     assert "Unsupported problem." in captured.out.splitlines()
+
+
+LIGHTS = """(define (domain lights)
+  (:predicates (on ?l) (light ?l))
+  (:action switch :parameters (?l) :precondition (light ?l) :effect (on ?l)))
+"""
+TWO_LIGHTS = """(define (problem lights-2)
+  (:domain lights)
+  (:objects l1 l2)
+  (:init (light l1) (light l2))
+  (:goal (and (on l1) (on l2)))
+  (:metric minimize (total-time)))
+"""
+
+
+def test_total_time_in_a_metric_is_pddl_2_1s_built_in(capsys, tmp_path: Path) -> None:
+    (tmp_path / "d.pddl").write_text(LIGHTS)
+    (tmp_path / "p.pddl").write_text(TWO_LIGHTS)
+    files = [str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")]
+    assert main(["lint", *files]) == 0
+    capsys.readouterr()
+    assert main(["solve", *files, "--planner", "enhsp"]) == 0
+    assert "Plan cost: 2" in capsys.readouterr().out.splitlines()

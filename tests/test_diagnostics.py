@@ -248,8 +248,9 @@ DUPLICATES = {
     "object-shadowing-constant": Case(
         "N005", PROBLEM, 5, 13,
         edit(DOMAIN, "  (:types robot", "  (:constants r1 - robot)\n  (:types robot")),
-    "type": Case(
-        "N005", DOMAIN, 6, 22, edit(DOMAIN, "(:types robot door", "(:types robot door robot")),
+    "type": Case(  # below two unrelated parents; below `object` and another is fine
+        "N005", DOMAIN, 7, 32, edit(DOMAIN, "door-conf - configuration",
+                                    "door-conf robot - configuration")),
     "function": Case(
         "N005", DOMAIN, 12, 35,
         edit(DOMAIN, "(button ?d - door) - robot-conf)", "(button ?d - door) (pose ?x) - robot-conf)")),

@@ -79,7 +79,7 @@ class DomainChecker:
         for item in self.domain.types:
             key = item.name.key
             if key in declared_here:
-                self.error(item.name.span, "N005", f"type `{item.name.text}` is declared twice")
+                self.redeclared_type(types, item)
                 continue
             if key in builtin:
                 self.error(item.name.span, "N008", f"`{item.name.text}` is a built-in type")
@@ -89,6 +89,18 @@ class DomainChecker:
         self.declare_parents(types)
         self.cut_cycles(types)
         return types
+
+    def redeclared_type(self, types: dict[str, t.TypeDecl], item: ast.Typed) -> None:
+        """A type declared again is fine where one declaration refines the other (`area -
+        object` on one line, `area - surface` on another, as IPC 2006 storage does, and Fast
+        Downward reads): the parent other than `object` wins. Two other parents clash."""
+        earlier, again = types[item.name.key], self.type_decl(item)
+        if again.either_parents or earlier.either_parents or (
+                earlier.parent not in (t.OBJECT, again.parent) and again.parent != t.OBJECT):
+            self.error(item.name.span, "N005", f"type `{item.name.text}` is declared twice, "
+                       f"below `{earlier.parent}` and below `{again.parent}`")
+        elif earlier.parent == t.OBJECT:
+            types[item.name.key] = t.TypeDecl(earlier.name, again.parent, earlier.span)
 
     def type_decl(self, item: ast.Typed) -> t.TypeDecl:
         if item.type is None:
@@ -379,7 +391,8 @@ class ProblemChecker:
         node = self.problem.metric
         if node is None:
             return None
-        expression = resolver.numeric(node.expression, {})
+        expression = total_time(node.expression, resolver) or resolver.numeric(
+            node.expression, {})
         return None if expression is None else t.MetricSpec(node.direction, expression,
                                                            node.span)
 
@@ -391,3 +404,11 @@ class ProblemChecker:
                            "so the problem needs `(:map \"FILE.yaml\")`")
             return None
         return str((Path(self.file).parent / ref.path).resolve())
+
+
+def total_time(node, resolver: Resolver) -> t.FluentTerm | None:
+    """PDDL 2.1's built-in `(total-time)` in a metric, unless the domain declares its own."""
+    if (isinstance(node, ast.FunctionTerm) and node.name.key == "total-time" and not node.args
+            and "total-time" not in resolver.functions):
+        return t.FluentTerm(t.Function("total-time", (), (t.NUMBER,)), (), node.span)
+    return None

@@ -22,6 +22,8 @@ def plan_metric(problem: upm.Problem, steps) -> int | float | None:
     from tampddl.validate import plan_from_steps
 
     metric = problem.quality_metrics[0]
+    if metric.is_minimize_makespan():  # `total-time`: one time step per action here
+        return len(steps)
     abstract = abstract_problem(problem, Refinements())
     evaluator = StateEvaluator(abstract)
     with SequentialSimulator(problem=abstract) as simulator:
