@@ -64,18 +64,23 @@ def test_costs_set_for_some_pairs_only_are_solved(capsys, tmp_path: Path, roads,
         assert cost == 2
 
 
-def test_a_complete_cost_table_is_lowered_as_written(tmp_path: Path) -> None:
-    """Only a partial table gets the `dist-defined` guard; a complete one lowers as UP's
-    reader lowers it."""
+def test_only_solving_guards_a_partial_cost_table(tmp_path: Path) -> None:
+    """The guard `dist-defined` is added for solving and only to a partial table; plain
+    lowering (lint, convert --to up) builds the problem UP's reader builds."""
     every = {(a, b): ROADS.get((a, b), 9) for a in "abcd" for b in "abcd"}
     (tmp_path / "domain.pddl").write_text(DOMAIN)
     for name, table in (("partial", ROADS), ("full", every)):
         (tmp_path / f"{name}.pddl").write_text(problem(table))
-    lowered = {name: lower_to_up(load(tmp_path / "domain.pddl", [tmp_path / f"{name}.pddl"])
-                                 .tasks[0]).problem for name in ("partial", "full")}
-    assert lowered["partial"].has_fluent("dist-defined")
-    assert not lowered["full"].has_fluent("dist-defined")
-    assert "UNDEFINED_INITIAL_NUMERIC" not in lowered["partial"].kind.features
+
+    def lowered(name: str, define_costs: bool):
+        task = load(tmp_path / "domain.pddl", [tmp_path / f"{name}.pddl"]).tasks[0]
+        return lower_to_up(task, define_costs=define_costs).problem
+
+    guarded = lowered("partial", True)
+    assert guarded.has_fluent("dist-defined")
+    assert "UNDEFINED_INITIAL_NUMERIC" not in guarded.kind.features
+    assert not lowered("full", True).has_fluent("dist-defined")
+    assert not lowered("partial", False).has_fluent("dist-defined")
 
 
 COUNTER = """(define (domain counter)

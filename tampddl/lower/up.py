@@ -49,14 +49,20 @@ class UpLowering:
     actions: dict[str, upm.InstantaneousAction] = field(default_factory=dict)
 
 
-def lower_to_up(task: t.Task, environment: Environment | None = None) -> UpLowering:
-    """Raises LoweringError (with L001 diagnostics) for constructs UP cannot hold."""
-    return UpLowerer(task, get_environment(environment)).run()
+def lower_to_up(task: t.Task, environment: Environment | None = None,
+                define_costs: bool = False) -> UpLowering:
+    """Raises LoweringError (with L001 diagnostics) for constructs UP cannot hold.
+
+    `define_costs` (for solving): a static cost function set for some arguments only gets
+    a guard, so that planners can take it (`UpLowerer.add_guard`); without it the problem is
+    the one UP's reader builds, with those values undefined."""
+    return UpLowerer(task, get_environment(environment), define_costs).run()
 
 
 class UpLowerer:
-    def __init__(self, task: t.Task, env: Environment):
+    def __init__(self, task: t.Task, env: Environment, define_costs: bool = False):
         self.task = task
+        self.define_costs = define_costs
         self.env = env
         self.em = env.expression_manager
         self.tm = env.type_manager
@@ -500,7 +506,7 @@ class UpLowerer:
         in most competition cost domains (`(dist a b)` given, `(dist b a)` never set)."""
         if self._partial_costs is None:
             self._partial_costs = set()
-            if self.metric_is_action_costs():
+            if self.define_costs and self.metric_is_action_costs():
                 used = {term.function.name for action in self.task.actions.values()
                         for term in self.cost_terms(action)}
                 self._partial_costs = {name for name in used if self.is_partial(name)}

@@ -42,7 +42,7 @@ def solve_command(args: argparse.Namespace) -> int:
         return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
     task = result.tasks[0]
     try:
-        lowered = lower_to_up(task)
+        lowered = lower_to_up(task, define_costs=True)
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
@@ -257,7 +257,7 @@ def validate_command(args: argparse.Namespace) -> int:
     if result.has_errors or not result.tasks:
         return outputs.EXIT_INPUT_ERROR
     try:
-        problem = lower_to_up(result.tasks[0]).problem
+        problem = lower_to_up(result.tasks[0], define_costs=True).problem
         steps = outputs.read_plan(args.plan)
         paths = outputs.read_paths(args.paths) if args.paths else None
     except LoweringError as error:
