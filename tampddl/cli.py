@@ -22,7 +22,7 @@ DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tampddl", description="Task-and-motion planning problems in PDDL with path "
-        "constraints: lint, convert, (soon) solve.")
+        "constraints: lint, convert, solve, validate, render.")
     parser.add_argument("--version", action="version", version=f"tampddl {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -113,10 +113,12 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def run_lint(args: argparse.Namespace) -> int:
-    from tampddl.frontend import load
+    from tampddl.frontend import load, lowering_diagnostics
 
     result = load(args.domain, args.problems, bind_maps=not args.no_maps)
     diagnostics = result.diagnostics
+    if not args.no_maps:  # lowering needs the geometry the manifest gives
+        diagnostics = sorted(diagnostics + lowering_diagnostics(result), key=Diagnostic.sort_key)
     sys.stdout.write(format_capped(diagnostics, args.format, max(0, args.max_findings),
                                    SourceCache()))
     if args.format == "text":

@@ -8,10 +8,14 @@ import sys
 import warnings
 from pathlib import Path
 
+from unified_planning.model.problem_kind import FEATURES
+
 from tampddl.solve import outputs
 from tampddl.solve.meta import Outcome
-from tampddl.solve.run import RunReport, run_in_child
+from tampddl.solve.run import Interrupted, RunReport, run_in_child
 
+# a planner that ignores the metric still finds valid plans (Tamer ignores action costs)
+METRIC_FEATURES = set(FEATURES["QUALITY_METRICS"]) | set(FEATURES["ACTIONS_COST_KIND"])
 SHORT_NAMES = {"enhsp", "fast-downward", "tamer", "enhsp-any", "enhsp-opt", "fast-downward-opt"}
 
 
@@ -27,11 +31,10 @@ def solve_command(args: argparse.Namespace) -> int:
     from tampddl.lower.up import LoweringError, lower_to_up
     from tampddl.report.formatters import format_text
 
-    clash = existing_outputs(args)
-    if clash:
-        print(f"tampddl: {clash} exists; solve never replaces a file (remove it first)",
-              file=sys.stderr)
-        return outputs.EXIT_INPUT_ERROR
+    unwritable = outputs_problem(args)
+    if unwritable:
+        print(f"tampddl: {unwritable}", file=sys.stderr)
+        return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
     result = load(args.domain, [args.problem])
     if result.diagnostics:
         sys.stderr.write(format_text(result.diagnostics))
@@ -39,23 +42,44 @@ def solve_command(args: argparse.Namespace) -> int:
         return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
     task = result.tasks[0]
     try:
-        lowered = lower_to_up(task)
+        lowered = lower_to_up(task, define_costs=True)
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
     planner = make_planner(args)
     if planner is None:
         return outputs.EXIT_INPUT_ERROR
+    refused = refusal(planner, lowered.problem)
+    if refused:
+        print(f"tampddl: {refused}", file=sys.stderr)
+        return finish(RunReport(Outcome.UNSUPPORTED), outputs.EXIT_INPUT_ERROR)
     workspace = task.manifest.workspace if task.manifest is not None else None
-    report = run_in_child(lambda: solve_in_child(lowered.problem, planner, workspace, args),
-                          args.timeout)
+    try:
+        report = run_in_child(lambda watch: solve_in_child(lowered.problem, planner, workspace,
+                                                           args, watch), args.timeout)
+    except Interrupted as signal:
+        print(f"tampddl: stopped by {signal}; the solver and its processes were killed "
+              f"(exit code {128 + signal.signum})", file=sys.stderr)
+        return 128 + signal.signum
     return report_and_write(args, task, lowered.problem, workspace, report)
 
 
-def existing_outputs(args) -> Path | None:
-    for path in (args.plan_file, args.paths_file, args.stats_file, args.render):
-        if path is not None and path.exists():
-            return path
+OUTPUT_OPTIONS = ("plan_file", "paths_file", "stats_file", "render")
+
+
+def outputs_problem(args) -> str | None:
+    """Why an output file cannot be written, checked before the solve starts; or None."""
+    seen: dict[Path, str] = {}
+    for option in OUTPUT_OPTIONS:
+        path, flag = getattr(args, option), "--" + option.replace("_", "-")
+        if path is None:
+            continue
+        problem = outputs.unwritable(path)
+        if problem is None and path.resolve() in seen:
+            problem = f"also given to {seen[path.resolve()]}"
+        if problem:
+            return f"{flag} {path}: {problem}"
+        seen[path.resolve()] = flag
     return None
 
 
@@ -85,7 +109,58 @@ def make_planner(args):
     return TaskPlanner(name)
 
 
-def solve_in_child(problem, planner, workspace, args) -> RunReport:
+def refusal(planner, problem) -> str | None:
+    """Why a UP task planner cannot take the problem, in one line, with the installed
+    planners that can; None when it can (or is not a UP planner)."""
+    from tampddl.solve.abstraction import Refinements, abstract_problem
+    from tampddl.solve.task_planner import TaskPlanner
+
+    if not isinstance(planner, TaskPlanner):
+        return None
+    kinds = PlannerKinds(abstract_problem(problem, Refinements()))
+    missing = kinds.missing(planner.name)
+    if not missing:
+        return None
+    from unified_planning.environment import get_environment
+
+    installed = SHORT_NAMES & set(get_environment().factory.engines)
+    able = [name for name in sorted(installed) if not kinds.missing(name)]
+    return (f"{planner.name} cannot take this problem: it does not support "
+            f"{', '.join(missing)}; " + (f"planners that can: {', '.join(able)}" if able
+                                         else "no installed planner can"))
+
+
+class PlannerKinds:
+    """The abstract problem's kind, and its kind once object fluents are compiled away (as
+    TaskPlanner does for planners without them), computed once."""
+
+    def __init__(self, abstract):
+        self.abstract = abstract
+        self._compiled = None
+
+    def compiled(self):
+        if self._compiled is None:
+            from unified_planning.exceptions import UPException
+
+            from tampddl.solve.task_planner import TaskPlanner
+
+            try:
+                self._compiled = TaskPlanner("").compile(self.abstract)[0].kind
+            except UPException:
+                self._compiled = self.abstract.kind
+        return self._compiled
+
+    def missing(self, name: str) -> list[str]:
+        from unified_planning.environment import get_environment
+
+        engine = get_environment().factory.engine(name)
+        if engine.supports(self.abstract.kind) or engine.supports(self.compiled()):
+            return []
+        return sorted(self.compiled().features - engine.supported_kind().features
+                      - METRIC_FEATURES)
+
+
+def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
     from unified_planning.environment import get_environment
 
     from tampddl.solve.meta import meta_solve
@@ -98,19 +173,26 @@ def solve_in_child(problem, planner, workspace, args) -> RunReport:
     oracle = UpMotionOracle(problem, motion_planner, args.refinements, args.seed,
                             given_workspace=workspace,
                             proofs=getattr(args, "motion_proofs", "on") == "on")
-    from tampddl.solve.tampest import TampestPlanner, tampest_solve
+    from tampddl.solve.meta import Statistics
+    from tampddl.solve.tampest import TampestPlanner, TampestStatistics, tampest_solve
 
     if isinstance(planner, TampestPlanner):
+        statistics = TampestStatistics()
+        watch(statistics)
         result = tampest_solve(problem, oracle, args.timeout, args.motion_timeout,
-                               planner.horizon)
+                               planner.horizon, statistics)
     else:
-        result = meta_solve(problem, planner, oracle, args.timeout, args.motion_timeout)
+        statistics = Statistics()
+        watch(statistics)
+        result = meta_solve(problem, planner, oracle, args.timeout, args.motion_timeout,
+                            statistics)
     steps = [(a.action.name, tuple(str(p) for p in a.actual_parameters))
              for a in result.plan.actions] if result.plan is not None else []
     return RunReport(result.outcome, steps, result.paths, result.statistics, result.message)
 
 
 def report_and_write(args, task, problem, workspace, report: RunReport) -> int:
+    from tampddl.solve.metric import plan_metric
     from tampddl.validate import validate
 
     code = outputs.EXIT_CODES[report.outcome]
@@ -122,7 +204,8 @@ def report_and_write(args, task, problem, workspace, report: RunReport) -> int:
             report = RunReport(Outcome.ERROR, statistics=report.statistics,
                                message="the plan found failed validation")
             return finish(report, outputs.EXIT_INTERNAL_ERROR)
-        for line in outputs.plan_lines(report.steps):
+        report.metric = plan_metric(problem, report.steps)
+        for line in outputs.plan_lines(report.steps, report.metric):
             print(line)
         write_files(args, task, report)
     elif report.message:
@@ -136,7 +219,7 @@ def report_and_write(args, task, problem, workspace, report: RunReport) -> int:
 
 def write_files(args, task, report: RunReport) -> None:
     if args.plan_file is not None:
-        outputs.write_plan(args.plan_file, report.steps)
+        outputs.write_plan(args.plan_file, report.steps, report.metric)
     if args.paths_file is not None:
         outputs.write_json(args.paths_file, outputs.paths_document(report.steps, report.paths))
     if args.render is not None:
@@ -154,7 +237,7 @@ def finish(report: RunReport, code: int) -> int:
     print(summary)
     if report.outcome is Outcome.SOLVED:
         print(f"Plan length: {len(report.steps)} step(s).")
-        print(f"Plan cost: {len(report.steps)}")
+        print(f"Plan cost: {len(report.steps) if report.metric is None else report.metric}")
     print(f"Task planner calls: {stats.task_planner_calls}")
     print(f"Refinements learned: {stats.refinements_learned}")
     print(f"Motion queries: {stats.motion_queries} ({stats.motion_proofs} proven impossible, "
@@ -177,7 +260,7 @@ def validate_command(args: argparse.Namespace) -> int:
     if result.has_errors or not result.tasks:
         return outputs.EXIT_INPUT_ERROR
     try:
-        problem = lower_to_up(result.tasks[0]).problem
+        problem = lower_to_up(result.tasks[0], define_costs=True).problem
         steps = outputs.read_plan(args.plan)
         paths = outputs.read_paths(args.paths) if args.paths else None
     except LoweringError as error:
