@@ -101,6 +101,16 @@ class GroundBinding:
     substitution: dict
 
 
+@dataclass(frozen=True)
+class GroundConstraint:
+    """A motion constraint's expressions on one ground action (what `refinement` reads)."""
+
+    movable: upm.FNode
+    starting: upm.FNode
+    waypoints: list
+    obstacles: dict
+
+
 class Abstraction:
     """The task planner's problem in each iteration, lifted or grounded.
 
@@ -119,6 +129,7 @@ class Abstraction:
         self._bindings: dict[str, GroundBinding] = {}
         # (ground action, explanation) → condition: explanations accumulate over iterations
         self._conditions: dict[tuple[str, GroundExplanation], upm.FNode] = {}
+        self._constraints: dict[str, list[GroundConstraint]] = {}
 
     def for_planner(self, refinements: Refinements):
         """The problem to plan, and the map from its plans' actions back to the lifted ones."""
@@ -152,14 +163,31 @@ class Abstraction:
         the literals it reduces to there."""
         key = (ground_action.name, explanation)
         if key not in self._conditions:
-            binding = self.binding(ground_action)
             parts = []
-            for constraint in motion_constraints(binding.original):
+            for constraint in self.ground_constraints(ground_action):
                 condition = refinement(constraint, explanation, self.em)
                 if condition is not None:
-                    parts.append(condition.substitute(binding.substitution).simplify())
+                    parts.append(condition)
             self._conditions[key] = self.em.And(*parts).simplify()
         return self._conditions[key]
+
+    def ground_constraints(self, ground_action) -> list["GroundConstraint"]:
+        """The lifted action's motion constraints with this ground action's arguments
+        substituted once (substituting every refinement instead was most of the time)."""
+        found = self._constraints.get(ground_action.name)
+        if found is None:
+            binding = self.binding(ground_action)
+
+            def ground(expression):
+                promoted = self.em.auto_promote(expression)[0]
+                return promoted.substitute(binding.substitution).simplify()
+
+            found = self._constraints[ground_action.name] = [
+                GroundConstraint(ground(c.movable), ground(c.starting),
+                                 [ground(w) for w in c.waypoints],
+                                 {o: ground(pose) for o, pose in (c.obstacles or {}).items()})
+                for c in motion_constraints(binding.original)]
+        return found
 
     def map_back_by_name(self, instance):
         """The grounder's map knows its own action objects; refined copies differ only in

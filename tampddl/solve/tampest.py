@@ -110,22 +110,20 @@ class Tampest:
             solver.add(*encoding.step())
             for explanation in learned.explanations:
                 self.add_lemmas(solver, encoding, explanation, h)
-            solver.push()
-            solver.add(encoding.goal(h))
-            while self.check(solver):
+            # the goal at h under an assumption, not push/pop: what z3 learns while
+            # refuting one plan (and the lemmas) carries over to the next check
+            goal = z3.Bool(f"goal_{h}")
+            solver.add(z3.Implies(goal, encoding.goal(h)))
+            while self.check(solver, goal):
                 plan = self.extract(solver.model(), encoding, h)
                 result, new = self.check_motions(plan, learned)
                 if result is not None:
                     return result
                 if not new:
                     return None  # nothing new to learn: motions need more time
-                solver.pop()
                 for explanation in new:
                     for step in range(1, h + 1):
                         self.add_lemmas(solver, encoding, explanation, step)
-                solver.push()
-                solver.add(encoding.goal(h))
-            solver.pop()
             if self.budget.expired:
                 return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
         if not learned.explanations:
@@ -137,12 +135,12 @@ class Tampest:
                                "map (raise --horizon)")
         return None
 
-    def check(self, solver: z3.Solver) -> bool:
+    def check(self, solver: z3.Solver, goal: z3.BoolRef) -> bool:
         left = self.budget.left()
         if left is not None:
             solver.set("timeout", max(1, int(left * 1000)))
         started = time.monotonic()
-        answer = solver.check()
+        answer = solver.check(goal)
         self.stats.solver_checks += 1
         self.stats.task_planner_calls += 1
         self.stats.task_planning_time += time.monotonic() - started

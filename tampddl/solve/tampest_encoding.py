@@ -113,10 +113,12 @@ class Encoding:
         result = [z3.Implies(changed, z3.Or(*writers))]
         if len(writers) > 1:
             result.append(z3.AtMost(*writers, 1))
-        written = z3.Or(*writers)
-        # a reader next to a writer could see either value: keep them in different steps
-        result += [z3.Implies(self.chosen[t][r.name], z3.Not(written))
-                   for r in self.readers[fluent]]
+        readers = [self.chosen[t][r.name] for r in self.readers[fluent]]
+        if readers:
+            # a reader next to a writer could see either value: keep them in different
+            # steps (one clause-set per fluent, not one implication per reader: a move
+            # reads every door's pose, so there are thousands of readers)
+            result.append(z3.Implies(z3.Or(*writers), z3.Not(z3.Or(*readers))))
         return result
 
     def goal(self, t: int) -> z3.BoolRef:
