@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import enum
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Iterator, Protocol
 
 import unified_planning.model as upm
 from unified_planning.engines import PlanGenerationResultStatus as Status
@@ -73,6 +74,11 @@ class Statistics:
     motion_search_time: float = 0.0
     motion_failed_searches: int = 0
     motion_failed_search_time: float = 0.0
+    # where the rest goes: grounding the abstract problem (once), building each
+    # iteration's abstract problem with its refinements, simulating plans to ground motions
+    grounding_time: float = 0.0
+    abstraction_time: float = 0.0
+    simulation_time: float = 0.0
     total_time: float = 0.0
     # every query answered by the motion layer (not the cache), in order: [how, seconds]
     motion_answers: list[list] = field(default_factory=list)
@@ -88,6 +94,16 @@ class Statistics:
             count, seconds = fields
             setattr(self, count, getattr(self, count) + 1)
             setattr(self, seconds, getattr(self, seconds) + outcome.planning_time)
+
+
+@contextmanager
+def timed(statistics: Statistics, name: str) -> Iterator[None]:
+    """Add the time the block takes to `statistics.<name>`."""
+    began = time.monotonic()
+    try:
+        yield
+    finally:
+        setattr(statistics, name, getattr(statistics, name) + time.monotonic() - began)
 
 
 MOTION_FIELDS = {"proof": ("motion_proofs", "motion_proof_time"),
@@ -145,12 +161,16 @@ class MetaSolver:
         self.budget, self.motion_timeout = budget, motion_timeout
         self.refinements = Refinements()
         self.stats = Statistics()
+        began = time.monotonic()
         self.abstraction = Abstraction(problem, getattr(planner, "grounded", False))
+        self.grounding_time = time.monotonic() - began
 
     def run(self) -> SolveResult:
+        self.stats.grounding_time = self.grounding_time
         while not self.budget.expired:
             self.stats.iterations += 1
-            abstract, map_back = self.abstraction.for_planner(self.refinements)
+            with timed(self.stats, "abstraction_time"):
+                abstract, map_back = self.abstraction.for_planner(self.refinements)
             planned = self.planner.solve(abstract, self.budget.left())
             self.stats.task_planner_calls += 1
             self.stats.task_planning_time += planned.time
@@ -191,7 +211,9 @@ class MetaSolver:
         result when each one is realisable, else None after refining."""
         paths: dict[int, list[list[Pose]]] = {}
         failed = learned = False
-        for motion in ground_motions(self.problem, abstract, plan):
+        with timed(self.stats, "simulation_time"):
+            motions = ground_motions(self.problem, abstract, plan)
+        for motion in motions:
             if self.budget.expired:
                 return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
             outcome = self.motion.check(motion, self.motion_limit())

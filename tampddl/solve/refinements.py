@@ -51,7 +51,7 @@ def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | N
     index = len(explanation.reached)
     if index >= len(waypoints) or not can_denote(constraint.movable, explanation.movable):
         return None  # no grounding of this constraint is the motion explained
-    escape = [em.Not(em.Equals(constraint.movable, em.ObjectExp(explanation.movable)))]
+    escape = [none_of(constraint.movable, {explanation.movable}, em)]
     if explanation.proven:
         origin = ([constraint.starting] + waypoints)[index]
         starts = [q for q in explanation.starts if can_denote(origin, q)]
@@ -61,16 +61,18 @@ def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | N
     else:
         if not can_denote(constraint.starting, explanation.start):
             return None
-        escape.append(em.Not(em.Equals(constraint.starting, em.ObjectExp(explanation.start))))
-        escape += [em.Not(em.Equals(expr, em.ObjectExp(obj)))
-                   for expr, obj in zip(waypoints, explanation.reached)]
+        escape.append(none_of(constraint.starting, {explanation.start}, em))
+        escape += [none_of(expr, {obj}, em) for expr, obj in zip(waypoints, explanation.reached)]
     escape.append(none_of(waypoints[index], explanation.sigma, em))
     escape.append(obstacles_moved(constraint, explanation, em))
     return em.Or(*escape).simplify()
 
 
 def none_of(expression, objects, em) -> "upm.FNode":
-    """`expression` is none of `objects`."""
+    """`expression` is none of `objects` (decided at once for a constant, as on a ground
+    action: building and simplifying the conjunction was most of the grounding time)."""
+    if expression.is_object_exp():
+        return em.Bool(expression.object() not in objects)
     return em.And(*[em.Not(em.Equals(expression, em.ObjectExp(q)))
                     for q in sorted(objects, key=str)])
 

@@ -26,7 +26,7 @@ from unified_planning.plans import ActionInstance, SequentialPlan
 
 from tampddl.motion.types import Pose
 from tampddl.solve.abstraction import Abstraction, GroundBinding, Refinements, motion_constraints
-from tampddl.solve.meta import Budget, MotionOracle, Outcome, SolveResult, Statistics
+from tampddl.solve.meta import Budget, MotionOracle, Outcome, SolveResult, Statistics, timed
 from tampddl.solve.refinements import GroundExplanation
 from tampddl.solve.simulate import PlanInvalid, ground_motions
 from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
@@ -40,6 +40,8 @@ class TampestStatistics(Statistics):
     solver_checks: int = 0
     horizon: int = 0  # the bound of the last encoding
     lemmas: int = 0
+    encoding_time: float = 0.0  # building the steps' z3 terms and asserting them
+    lemma_time: float = 0.0  # instantiating refinements as lemmas and asserting them
 
 
 @dataclass(frozen=True)
@@ -81,15 +83,18 @@ class Tampest:
         self.motion_timeout, self.h_max = motion_timeout, h_max
         self.stats = TampestStatistics()
         self.em = problem.environment.expression_manager
+        began = time.monotonic()
         self.abstraction = Abstraction(problem, grounded=True)
         self.ground = self.abstraction.ground[0]
         self.motion_reads = {a.name: self.reads_of_motions(self.abstraction.binding(a))
                              for a in self.ground.actions}
         self.conditions: dict[GroundExplanation, dict[str, upm.FNode]] = {}
         self.proven = Refinements()  # facts at every motion time limit: kept across rounds
+        self.grounding_time = time.monotonic() - began
 
     # ------------------------------------------------------------------ Algorithm 3
     def run(self) -> SolveResult:
+        self.stats.grounding_time = self.grounding_time
         while not self.budget.expired:
             result = self.round()
             if result is not None:
@@ -102,18 +107,22 @@ class Tampest:
         """One motion time limit; None to retry with a longer one."""
         self.stats.iterations += 1
         self.stats.solver_instances += 1
-        solver, encoding = z3.Solver(), Encoding(self.ground, self.motion_reads)
-        solver.add(*encoding.initial())
+        encoding = Encoding(self.ground, self.motion_reads)
+        solver = z3.SolverFor("QF_FD") if encoding.finite else z3.Solver()
+        with timed(self.stats, "encoding_time"):
+            solver.add(*encoding.initial())
         learned = Refinements(list(self.proven.explanations))
         for h in range(1, self.h_max + 1):
             self.stats.horizon = h
-            solver.add(*encoding.step())
+            with timed(self.stats, "encoding_time"):
+                solver.add(*encoding.step())
             for explanation in learned.explanations:
                 self.add_lemmas(solver, encoding, explanation, h)
             # the goal at h under an assumption, not push/pop: what z3 learns while
             # refuting one plan (and the lemmas) carries over to the next check
             goal = z3.Bool(f"goal_{h}")
-            solver.add(z3.Implies(goal, encoding.goal(h)))
+            with timed(self.stats, "encoding_time"):
+                solver.add(z3.Implies(goal, encoding.goal(h)))
             while self.check(solver, goal):
                 plan = self.extract(solver.model(), encoding, h)
                 result, new = self.check_motions(plan, learned)
@@ -161,7 +170,9 @@ class Tampest:
         (None, the explanations new to `learned`)."""
         paths: dict[int, list[list[Pose]]] = {}
         failed, new = False, []
-        for motion in ground_motions(self.problem, self.abstraction.lifted, plan):
+        with timed(self.stats, "simulation_time"):
+            motions = ground_motions(self.problem, self.abstraction.lifted, plan)
+        for motion in motions:
             if self.budget.expired:
                 return SolveResult(Outcome.TIMEOUT, message="the time limit ran out"), []
             outcome = self.oracle.check(motion, self.motion_limit())
@@ -186,13 +197,14 @@ class Tampest:
     # ------------------------------------------------------------------ lemmas
     def add_lemmas(self, solver: z3.Solver, encoding: Encoding,
                    explanation: GroundExplanation, step: int) -> None:
-        for name, condition in self.ground_conditions(explanation).items():
-            do = encoding.chosen[step][name]
-            if condition.is_false():
-                solver.add(z3.Not(do))
-            else:
-                solver.add(z3.Implies(do, encoding.expression(condition, step - 1)))
-            self.stats.lemmas += 1
+        with timed(self.stats, "lemma_time"):
+            for name, condition in self.ground_conditions(explanation).items():
+                do = encoding.chosen[step][name]
+                if condition.is_false():
+                    solver.add(z3.Not(do))
+                else:
+                    solver.add(z3.Implies(do, encoding.expression(condition, step - 1)))
+                self.stats.lemmas += 1
 
     def ground_conditions(self, explanation: GroundExplanation) -> dict[str, upm.FNode]:
         """Ground action name → the explanation's refinement there (only non-trivial ones)."""

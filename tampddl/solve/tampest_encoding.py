@@ -52,6 +52,7 @@ class Encoding:
                         for f in self.mutable}
         self.states: list[dict[upm.FNode, z3.ExprRef]] = []
         self.chosen: list[dict[str, z3.BoolRef]] = [{}]  # step 0 has no actions
+        self._translated: dict[tuple[upm.FNode, int], z3.ExprRef] = {}
 
     # ------------------------------------------------------------------ structure
     def describe(self, action, motion_reads: set[upm.FNode]) -> GroundAction:
@@ -68,6 +69,12 @@ class Encoding:
             described.reads |= self.fve.get(effect.value)
             described.reads |= set(self.fve.get(effect.fluent)) - {effect.fluent}
         return described
+
+    @property
+    def finite(self) -> bool:
+        """Only Booleans and object indices (bounded) change: z3's finite-domain solver
+        (QF_FD, bit-blasting to SAT) takes it, several times faster than its SMT core."""
+        return all(f.type.is_bool_type() or f.type.is_user_type() for f in self.mutable)
 
     def horizon(self) -> int:
         return len(self.states) - 1
@@ -110,7 +117,8 @@ class Encoding:
     def frame_and_mutex(self, fluent: upm.FNode, t: int) -> list[z3.BoolRef]:
         writers = [self.chosen[t][a.name] for a in self.writers[fluent]]
         changed = self.states[t][fluent] != self.states[t - 1][fluent]
-        result = [z3.Implies(changed, z3.Or(*writers))]
+        written = any_of(writers)
+        result = [z3.Implies(changed, written)]
         if len(writers) > 1:
             result.append(z3.AtMost(*writers, 1))
         readers = [self.chosen[t][r.name] for r in self.readers[fluent]]
@@ -118,7 +126,7 @@ class Encoding:
             # a reader next to a writer could see either value: keep them in different
             # steps (one clause-set per fluent, not one implication per reader: a move
             # reads every door's pose, so there are thousands of readers)
-            result.append(z3.Implies(z3.Or(*writers), z3.Not(z3.Or(*readers))))
+            result.append(z3.Implies(written, z3.Not(any_of(readers))))
         return result
 
     def goal(self, t: int) -> z3.BoolRef:
@@ -168,7 +176,16 @@ class Encoding:
 
     # ------------------------------------------------------------------ expressions
     def expression(self, node: upm.FNode, t: int) -> z3.ExprRef:
-        """`node` evaluated in state t."""
+        """`node` evaluated in state t, translated once per state: UP's expressions are
+        shared (hash-consed), and one condition such as `(= (pose r1) s)` or a lemma's
+        `door-pose(d0) != c0` appears in hundreds of ground actions."""
+        key = (node, t)
+        found = self._translated.get(key)
+        if found is None:
+            found = self._translated[key] = self._translate(node, t)
+        return found
+
+    def _translate(self, node: upm.FNode, t: int) -> z3.ExprRef:
         kind = node.node_type
         if kind == Op.FLUENT_EXP:
             state = self.states[t]
@@ -199,6 +216,15 @@ class Encoding:
             return z3.IntVal(value)
         value = Fraction(value)
         return z3.Q(value.numerator, value.denominator)
+
+
+def any_of(literals: list[z3.BoolRef]) -> z3.BoolRef:
+    """z3.Or of many Booleans through the C API: z3.Or checks and coerces every argument
+    in Python, milliseconds for the thousand move actions that read a door's pose."""
+    if not literals:
+        return z3.BoolVal(False)
+    array, size = z3.z3._to_ast_array(literals)
+    return z3.BoolRef(z3.z3.Z3_mk_or(literals[0].ctx.ref(), size, array), literals[0].ctx)
 
 
 SIMPLE = {
