@@ -65,6 +65,25 @@ def test_injected_refinements_change_the_plan(tmp_path: Path) -> None:
     assert "open(r1, d0)" in plan and "move(r1, s, g)" not in plan
 
 
+PROVEN = [{"movable": "r1", "start": "s", "reached": [], "sigma": ["b1", "g"],
+           "omega": [["d0", "c0"]], "starts": ["b0", "s"]}]
+
+
+def test_a_proven_refinement_from_a_file_covers_both_starts(tmp_path: Path) -> None:
+    """One proven refinement (the form `solve` learns from a disconnection proof) does what
+    the two sampled ones of BLOCKED do."""
+    problem = doors_problem()
+    refinements = Refinements()
+    for explanation in explanations_from_json(PROVEN, problem):
+        refinements.add(explanation)
+    plain = lower_to_pddl(problem, refinements)
+    plain.write(tmp_path)
+    plan = steps(plain.read_plan(fast_downward(tmp_path)))
+    assert "move(r1, s, g)" not in plan
+    to_goal = next(i for i, step in enumerate(plan) if step.endswith(", g)"))
+    assert "open(r1, d0)" in plan[:to_goal]  # from s or b0, only once d0 is open
+
+
 def test_convert_to_pddl_command_writes_three_files_once(tmp_path: Path, capsys) -> None:
     refinements = tmp_path / "refinements.json"
     refinements.write_text(json.dumps(BLOCKED))
