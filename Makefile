@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench lint-examples clean
+.PHONY: demo test test-slow bench lint-examples clean pddlstream
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,19 @@ test-slow: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/parse_corpus.py
 	$(BIN)/python benchmarks/collision.py
+
+# PDDLStream (not on the package index): `make pddlstream` builds it with its Fast Downward
+# fork into PDDLSTREAM_HOME, outside the source tree; export the same PDDLSTREAM_HOME for
+# tampddl. The sources may be a local copy: make pddlstream PDDLSTREAM_REPO=/path/to/git ...
+PDDLSTREAM_HOME     ?= $(HOME)/.local/share/tampddl/pddlstream
+PDDLSTREAM_REPO     ?= https://github.com/caelan/pddlstream.git
+PDDLSTREAM_COMMIT   ?= 2c7d6f5
+DOWNWARD_REPO       ?= https://github.com/caelan/downward.git
+DOWNWARD_COMMIT     ?= 11e98c5
+
+pddlstream:
+	sh scripts/build_pddlstream.sh '$(PDDLSTREAM_HOME)' '$(PDDLSTREAM_REPO)' \
+	  '$(PDDLSTREAM_COMMIT)' '$(DOWNWARD_REPO)' '$(DOWNWARD_COMMIT)'
 
 clean:
 	rm -rf $(VENV) out

@@ -44,6 +44,9 @@ def build_parser() -> argparse.ArgumentParser:
                          help="replace output files that already exist")
     convert.add_argument("--refinements", type=Path,
                          help="JSON file of learned refinements to inject (--to pddl)")
+    convert.add_argument("--encoding", choices=["derived", "fluent"], default="derived",
+                         help="--to pddlstream: how paths avoid movable obstacles "
+                         "(default: derived; docs/pddlstream.md)")
     convert.set_defaults(run=run_convert)
 
     solve = commands.add_parser("solve", help="find a plan whose every motion is realisable")
@@ -51,7 +54,9 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("problem", type=Path)
     solve.add_argument("--planner", default=DEFAULT_PLANNER,
                        help="task planner: tamer, enhsp, fast-downward, any tamp[ENGINE], or "
-                       "tampest (the incremental SMT planner) "
+                       "tampest (the incremental SMT planner), or pddlstream[:ALGORITHM] "
+                       "(PDDLStream on the converted problem; adaptive, incremental, focused, "
+                       "binding; docs/pddlstream.md) "
                        f"(default: {DEFAULT_PLANNER})")
     solve.add_argument("--planner-cmd", help="an IPC planner binary instead: "
                        "'PLANNER {domain} {problem} {plan}'")
@@ -133,8 +138,7 @@ def run_convert(args: argparse.Namespace) -> int:
             print("tampddl: no problem given (pass a problem file)", file=sys.stderr)
         return EXIT_INPUT_ERROR
     if args.to == "pddlstream":
-        print("tampddl: convert --to pddlstream is not implemented yet", file=sys.stderr)
-        return EXIT_INPUT_ERROR
+        return convert_to_pddlstream(args, result.tasks[0])
     from tampddl.lower.up import LoweringError, describe_motion, lower_to_up
 
     try:
@@ -222,6 +226,28 @@ def convert_to_pddl(args: argparse.Namespace, problem) -> int:
         return EXIT_INPUT_ERROR
     try:
         written = plain.write(args.output, force=args.force)
+    except FileExistsError as error:
+        print(f"tampddl: {error} exists; pass --force to replace it", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    print("wrote " + ", ".join(str(p) for p in written))
+    return EXIT_CLEAN
+
+
+def convert_to_pddlstream(args: argparse.Namespace, task) -> int:
+    from tampddl.lower.pddlstream import lower_to_pddlstream
+    from tampddl.lower.up import LoweringError
+
+    if args.output is None:
+        print("tampddl: --to pddlstream writes a folder; pass -o DIR", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    if args.output.exists() and not args.output.is_dir():
+        print(f"tampddl: {args.output} exists and is not a folder", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    try:
+        written = lower_to_pddlstream(task, args.encoding).write(args.output, args.force)
+    except LoweringError as error:
+        report_to_stderr(error.sink.items)
+        return EXIT_INPUT_ERROR
     except FileExistsError as error:
         print(f"tampddl: {error} exists; pass --force to replace it", file=sys.stderr)
         return EXIT_INPUT_ERROR

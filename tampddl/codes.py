@@ -78,6 +78,7 @@ CODES: dict[str, CodeInfo] = {
     "G002": CodeInfo(W, "configuration leaves the map"),
     # lowering
     "L001": CodeInfo(E, "construct cannot be expressed in the target"),
+    "L002": CodeInfo(E, "construct PDDLStream cannot express"),
     # tool
     "X001": CodeInfo(E, "input file cannot be read"),
     "X002": CodeInfo(E, "refinements file cannot be used"),

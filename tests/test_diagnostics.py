@@ -21,6 +21,7 @@ import pytest
 
 from tampddl.codes import CODES
 from tampddl.diagnostics import Diagnostic, DiagnosticSink, Severity
+from tampddl.lower.pddlstream import lower_to_pddlstream
 from tampddl.lower.up import LoweringError, lower_to_up
 from tampddl.solve.refinements import load_refinements
 
@@ -68,7 +69,7 @@ class Case:
 
     `files` are the domain and problems given to the front end (default: the example's own);
     `line` and `column` are None only for file-level codes (X001). `stage="lower"` also lowers
-    the task to UP, for L001.
+    the task to UP, for L001; `stage="pddlstream"` to PDDLStream, for L002.
     """
 
     code: str
@@ -107,10 +108,11 @@ def diagnostics_of(case: Case, workspace, monkeypatch) -> list[Diagnostic]:
         sink = DiagnosticSink()
         assert load_refinements(ws.path("refinements.json"), problem, sink) is None
         diagnostics += sink.items
-    if case.stage == "lower":
+    if case.stage in ("lower", "pddlstream"):
         assert not result.has_errors, render(diagnostics)
+        lower = lower_to_up if case.stage == "lower" else lower_to_pddlstream
         try:
-            lower_to_up(result.tasks[0])
+            lower(result.tasks[0])
         except LoweringError as error:
             diagnostics += error.sink.items
     return diagnostics
@@ -304,6 +306,9 @@ def stub_trimesh(monkeypatch) -> None:
 
 
 MESH_WORKSPACE = "  mesh: world.stl\n  bounds: [[0, 0, 0], [30, 30, 3]]"
+BATTERY = edit(DOMAIN, "(button ?d - door) - robot-conf)",
+               "(button ?d - door) - robot-conf\n              (battery ?r - robot) - number)")
+
 EITHER_OBJECT = (
     Replace(PROBLEM, "c0 o0 - door-conf)", "c0 o0 - door-conf  x - (either robot door))"),
     Replace(MANIFEST, "objects:\n", "objects:\n  x: {footprint: [[0, 0], [1, 0], [1, 1]]}\n"),
@@ -385,6 +390,7 @@ BY_CODE: dict[str, Case] = {
     "G002": Case("G002", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [-5, 26, 0]")),
     # lowering
     "L001": Case("L001", PROBLEM, 6, 53, EITHER_OBJECT, stage="lower"),
+    "L002": Case("L002", DOMAIN, 13, 16, BATTERY, stage="pddlstream"),
     # tool
     "X001": Case("X001", "missing.pddl", None, None, files=("missing.pddl", PROBLEM)),
     "X002": Case("X002", "refinements.json", 2, 16, (

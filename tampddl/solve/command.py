@@ -10,6 +10,7 @@ from pathlib import Path
 
 from tampddl.solve import outputs
 from tampddl.solve.meta import Outcome
+from tampddl.solve.pddlstream_run import parse_planner
 from tampddl.solve.run import RunReport, run_in_child
 
 SHORT_NAMES = {"enhsp", "fast-downward", "tamer", "enhsp-any", "enhsp-opt", "fast-downward-opt"}
@@ -43,6 +44,9 @@ def solve_command(args: argparse.Namespace) -> int:
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+    algorithm = None if args.planner_cmd else parse_planner(args.planner)
+    if algorithm is not None:
+        return solve_with_pddlstream(args, task, lowered.problem, algorithm)
     planner = make_planner(args)
     if planner is None:
         return outputs.EXIT_INPUT_ERROR
@@ -50,6 +54,32 @@ def solve_command(args: argparse.Namespace) -> int:
     report = run_in_child(lambda: solve_in_child(lowered.problem, planner, workspace, args),
                           args.timeout)
     return report_and_write(args, task, lowered.problem, workspace, report)
+
+
+def solve_with_pddlstream(args, task, problem, algorithm: str) -> int:
+    """`--planner pddlstream[:ALGORITHM]`: the converted problem in a process of its own."""
+    from tampddl.lower.pddlstream import lower_to_pddlstream
+    from tampddl.lower.up import LoweringError
+    from tampddl.report.formatters import format_text
+    from tampddl.solve import pddlstream_run
+
+    failure = None
+    if algorithm and algorithm not in pddlstream_run.ALGORITHMS:
+        failure = (f"unknown PDDLStream algorithm `{algorithm}`; one of "
+                   + ", ".join(pddlstream_run.ALGORITHMS))
+    failure = failure or pddlstream_run.missing_pddlstream()
+    if failure:
+        return finish(RunReport(Outcome.ERROR, message=failure), outputs.EXIT_INPUT_ERROR,
+                      f"tampddl: {failure}")
+    try:
+        converted = lower_to_pddlstream(task)
+    except LoweringError as error:
+        sys.stderr.write(format_text(error.sink.items))
+        return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+    report = pddlstream_run.run_pddlstream(converted, algorithm, args.timeout,
+                                           args.motion_timeout, args.seed)
+    workspace = task.manifest.workspace if task.manifest is not None else None
+    return report_and_write(args, task, problem, workspace, report)
 
 
 def existing_outputs(args) -> Path | None:
@@ -145,8 +175,10 @@ def write_files(args, task, report: RunReport) -> None:
         render_problem(task, args.render, report.steps, report.paths)
 
 
-def finish(report: RunReport, code: int) -> int:
-    """Fast Downward's summary lines, then ours."""
+def finish(report: RunReport, code: int, reason: str = "") -> int:
+    """Fast Downward's summary lines, then ours (after `reason`, on standard error)."""
+    if reason:
+        print(reason, file=sys.stderr)
     stats = report.statistics
     summary = outputs.SUMMARY.get(report.outcome, "")
     if report.outcome is Outcome.ERROR and code == outputs.EXIT_INPUT_ERROR:
