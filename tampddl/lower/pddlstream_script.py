@@ -18,8 +18,9 @@ Needs tampddl (its motion layer plans the paths) and PDDLStream (`make pddlstrea
 tampddl's source tree builds it). This folder holds everything else: domain.pddl,
 stream.pddl, this file, and {map_files} (copies of the problem's map).
 Each run works in a fresh temporary folder (PDDLStream writes temp/ and statistics/ into its
-working directory and reuses them across runs). Exit status: 0 plan found, 12 none found in
---max-time (not a proof), 2 PDDLStream not importable.
+working directory and reuses them across runs). Exit status: 0 plan found, 23 none found
+before --max-time ran out, 12 PDDLStream gave up earlier (not a proof of unsolvability),
+2 PDDLStream not importable.
 """
 '''
 
@@ -289,8 +290,9 @@ def main(argv=None) -> int:
             {"solved": plan is not None, "algorithm": args.algorithm, "encoding": ENCODING,
              "solve_time": time.perf_counter() - began, **COUNTS}, indent=2) + "\n")
     if plan is None:
-        print(f"no plan found ({args.algorithm}, {args.max_time:g} s)")
-        return 12
+        spent = time.perf_counter() - began
+        print(f"no plan found ({args.algorithm}, {spent:.1f} s of {args.max_time:g} s)")
+        return 23 if spent >= args.max_time else 12
     steps, paths = steps_and_paths(plan)
     write_outputs(args, steps, paths)
     return 0

@@ -25,7 +25,8 @@ DEFAULT_ALGORITHM = {"derived": "incremental", "fluent": "adaptive"}  # docs/pdd
 DEFAULT_HOME = Path.home() / ".local" / "share" / "tampddl" / "pddlstream"
 INSTALL_HINT = ("build it with `make pddlstream` in tampddl's source tree (docs/pddlstream.md) "
                 "and set PDDLSTREAM_HOME to the folder it was built in")
-EXIT_NO_PLAN = 12  # problem.py: none found within --max-time
+EXIT_NO_PLAN = 12  # problem.py: PDDLStream gave up before --max-time
+EXIT_OUT_OF_TIME = 23  # problem.py: --max-time ran out
 
 
 def pddlstream_home() -> Path:
@@ -109,12 +110,12 @@ def read_report(folder: Path, status: int | None, log: str) -> RunReport:
         statistics.motion_searches = counts["motion_calls"] - counts["motion_failures"]
         statistics.motion_failed_searches = counts["motion_failures"]
         statistics.motion_planning_time = counts["motion_time"] + counts["test_time"]
-    if status is None:
+    if status is None or status == EXIT_OUT_OF_TIME:
         return RunReport(Outcome.TIMEOUT, statistics=statistics,
                          message="the time limit ran out")
     if status == EXIT_NO_PLAN:
         return RunReport(Outcome.UNSOLVED, statistics=statistics,
-                         message="PDDLStream found no plan within the time limit (not a proof)")
+                         message="PDDLStream gave up without a plan (not a proof)")
     if status != 0 or not (folder / "plan").is_file():
         tail = " | ".join(log.strip().splitlines()[-3:])
         return RunReport(Outcome.ERROR, statistics=statistics,
