@@ -157,7 +157,7 @@ def test_timeout_on_a_walled_in_goal_kills_everything(tmp_path: Path, capsys,
     folder = walled_in_goal(tmp_path)
     started = time.monotonic()
     status = main(["solve", str(folder / "domain.pddl"), str(folder / "doors-1.pddl"),
-                   "--planner", "pddlstream", "--timeout", "5"])
+                   "--planner", "pddlstream", "--timeout", "5", "--motion-proofs", "off"])
     assert time.monotonic() - started < 7
     lines = capsys.readouterr().out.splitlines()
     assert status == 23, lines

@@ -24,6 +24,7 @@ What PDDLStream cannot express is an L002 diagnostic at its source.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import shutil
 from dataclasses import dataclass, field
@@ -57,6 +58,7 @@ class Motion:
     blocked: str  # derived predicate (derived encoding)
     tests: list[tuple[str, str, str]] = field(default_factory=list)  # (test, movable, conf type)
     fluents: list[str] = field(default_factory=list)  # pose predicates (fluent encoding)
+    domain: list[list] = field(default_factory=list)  # static atoms over the stream's inputs
     obstacles: list[dict] = field(default_factory=list)  # fluent encoding: how to read them
 
 
@@ -346,6 +348,7 @@ class PddlStreamLowerer:
                         self.names.take(f"motion-{stem}"), self.names.take(f"traj-{stem}"),
                         self.names.take(f"blocked-{stem}"))
         self.motions.append(motion)
+        motion.domain = self.static_domain(action, constraint)
         pre: list = [[motion.stream, *terms, trajectory]]
         if self.encoding == "fluent":
             self.fluent_obstacles(motion, constraint)
@@ -358,6 +361,57 @@ class PddlStreamLowerer:
             self.blocked_parts.append((motion, [trajectory, free, parts]))
             pre.append(["not", [motion.blocked, trajectory, *free]])
         return pre
+
+    def static_domain(self, action: t.Action, constraint: t.MotionConstraint) -> list[list]:
+        """Static atoms of the action's precondition over the path's own variables: the
+        motion stream is needed only where they hold (the maze's `(= (open-pose ?d) ?to)`
+        keeps a door's motions to its open pose), so they join the stream's domain."""
+        inputs = {}
+        for position, term in enumerate((constraint.movable, constraint.start,
+                                         *constraint.waypoints)):
+            if not isinstance(term, t.Var):
+                return []
+            inputs.setdefault(term.name, "?m" if position == 0 else f"?q{position - 1}")
+        pre = action.precondition
+        parts = pre.parts if isinstance(pre, t.AndF) else (pre,) if pre is not None else ()
+        found = []
+        for part in parts:
+            atom = self.static_atom(part)
+            if atom and all(a in inputs for a in atom[1:]):
+                found.append([atom[0], *[inputs[a] for a in atom[1:]]])
+        return found
+
+    def static_atom(self, part) -> list | None:
+        """`(p ?x ..)` or `(= (f ?x ..) ?y)` over variables, when p or f never changes."""
+        if isinstance(part, t.PredAtom) and part.predicate.name not in self.changing:
+            args = part.args
+            head = self.preds[part.predicate.name]
+        elif isinstance(part, t.Equals) and isinstance(part.left, t.FluentTerm) and \
+                part.left.function.name not in self.changing:
+            args = (*part.left.args, part.right)
+            head = self.preds[part.left.function.name]
+        else:
+            return None
+        if not all(isinstance(a, t.Var) for a in args):
+            return None
+        return [head, *[a.name for a in args]]
+
+    @functools.cached_property
+    def changing(self) -> set[str]:
+        """Predicates and fluents some effect writes, and derived predicates."""
+        names = set(self.task.derived)
+        stack = [a.effect for a in self.task.actions.values()]
+        while stack:
+            effect = stack.pop()
+            if isinstance(effect, (t.AddEff, t.DelEff)):
+                names.add(effect.atom.predicate.name)
+            elif isinstance(effect, t.AssignEff):
+                names.add(effect.fluent.function.name)
+            elif isinstance(effect, t.AndEff):
+                stack.extend(effect.parts)
+            elif isinstance(effect, (t.ForallEff, t.WhenEff)):
+                stack.append(effect.body)
+        return names
 
     def obstacle_part(self, motion: Motion, j: int, spec: t.ObstacleSpec, trajectory: str):
         """`(exists (vars ?p) (and types (pose ?o ?p) (not (cfree ?t ?o ?p))))`."""
@@ -603,7 +657,8 @@ class PddlStreamLowerer:
         for m in self.motions:
             qs = [f"?q{i}" for i in range(m.waypoints + 1)]
             domain = [f"({self.type_preds[m.movable_type]} ?m)",
-                      *[f"({self.type_preds[m.conf_type]} {q})" for q in qs]]
+                      *[f"({self.type_preds[m.conf_type]} {q})" for q in qs],
+                      *[render(atom) for atom in m.domain]]
             fluents = f"\n    :fluents ({' '.join(m.fluents)})" if m.fluents else ""
             lines.append(f"  (:stream {m.stream}\n    :inputs (?m {' '.join(qs)})\n"
                          f"    :domain (and {' '.join(domain)}){fluents}\n    :outputs (?t)\n"

@@ -49,6 +49,9 @@ class Trajectory(NamedTuple):
     movable: str
     poses: tuple
 
+    def __repr__(self) -> str:  # PDDLStream prints plans; a path has hundreds of poses
+        return f"path({self.movable}, {len(self.poses)} poses)"
+
 
 # ---------------------------------------------------------------- geometry
 
@@ -117,11 +120,29 @@ def plan_motion(movable: str, confs: tuple, obstacles: tuple, time_limit: float,
     return Trajectory(movable, tuple(map(tuple, result.path))) if result.solved else None
 
 
-def motion_candidates(time_limit: float, seed: int):
+@functools.lru_cache(maxsize=None)
+def prover():
+    from tampddl.motion.answer import MotionAnswerer
+
+    return MotionAnswerer(workspace())
+
+
+def proven_impossible(movable: str, confs: tuple) -> bool:
+    """tampddl's disconnection proof (2D maps): no path exists even on the fixed map."""
+    from tampddl.motion.types import MotionQuery
+
+    query = MotionQuery(movable, geometry(movable), pose(confs[0]),
+                        tuple(pose(c) for c in confs[1:]))
+    return prover().prove(query) is not None
+
+
+def motion_candidates(time_limit: float, seed: int, proofs: bool):
     """Derived encoding: paths on the fixed map alone, a new seed for each candidate; after
-    a failure the time limit doubles."""
+    a failure the time limit doubles. A motion proven impossible has no candidates."""
 
     def candidates(movable, *confs):
+        if proofs and proven_impossible(movable, confs):
+            return
         limit, attempt = time_limit, 0
         while True:
             found = plan_motion(movable, confs, (), limit, seed + attempt)
@@ -181,7 +202,7 @@ def stream_map(args):
                 fluent_motion(motion, args.motion_timeout, args.seed))
         else:
             streams[motion["stream"]] = from_gen_fn(
-                motion_candidates(args.motion_timeout, args.seed))
+                motion_candidates(args.motion_timeout, args.seed, args.motion_proofs == "on"))
         for test, _, _ in motion["tests"]:
             streams[test] = from_test(clear_of)
     return streams
@@ -253,6 +274,8 @@ def parse(argv):
     parser.add_argument("--motion-timeout", type=float, default=1.0,
                         help="first time limit of one motion query in seconds")
     parser.add_argument("--seed", type=int, default=0, help="seed of the motion planner")
+    parser.add_argument("--motion-proofs", choices=["on", "off"], default="on",
+                        help="skip motions tampddl proves impossible on the fixed map")
     parser.add_argument("--plan-file", type=Path)
     parser.add_argument("--paths-file", type=Path)
     parser.add_argument("--stats-file", type=Path)

@@ -77,7 +77,8 @@ def solve_with_pddlstream(args, task, problem, algorithm: str) -> int:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
     report = pddlstream_run.run_pddlstream(converted, algorithm, args.timeout,
-                                           args.motion_timeout, args.seed)
+                                           args.motion_timeout, args.seed,
+                                           getattr(args, "motion_proofs", "on"))
     workspace = task.manifest.workspace if task.manifest is not None else None
     return report_and_write(args, task, problem, workspace, report)
 

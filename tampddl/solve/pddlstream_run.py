@@ -55,7 +55,7 @@ def parse_planner(name: str) -> str | None:
 
 
 def run_pddlstream(converted, algorithm: str, timeout: float, motion_timeout: float,
-                   seed: int) -> RunReport:
+                   seed: int, proofs: str = "on") -> RunReport:
     """Write the converted problem (a `PddlStreamProblem`) to a scratch folder, run its
     problem.py there under `timeout`, and read back the results."""
     started = time.monotonic()
@@ -66,7 +66,7 @@ def run_pddlstream(converted, algorithm: str, timeout: float, motion_timeout: fl
         command = [sys.executable, str(folder / "problem" / "problem.py"),
                    "--algorithm", algorithm or DEFAULT_ALGORITHM[encoding],
                    "--max-time", f"{timeout:g}", "--motion-timeout", f"{motion_timeout:g}",
-                   "--seed", str(seed), "--plan-file", str(folder / "plan"),
+                   "--seed", str(seed), "--motion-proofs", proofs, "--plan-file", str(folder / "plan"),
                    "--paths-file", str(folder / "paths.json"),
                    "--stats-file", str(folder / "stats.json")]
         status, pid, log = run_killed_at(command, folder, timeout + GRACE, seed)
