@@ -164,3 +164,41 @@ def test_timeout_on_a_walled_in_goal_kills_everything(tmp_path: Path, capsys,
     assert not [line for line in lines if line.startswith("(")]
     (report,) = reports
     assert processes_in_group(report.solver_pid) == []
+
+
+BLOCKS_DOMAIN = """(define (domain blocks)
+  (:requirements :strips :typing :negative-preconditions :equality :conditional-effects
+                 :object-fluents)
+  (:types block - object place)
+  (:constants table - place)
+  (:predicates (on ?x - block ?y - block) (clear ?x - block) (ontable ?x - block)
+               (placed ?x - block))
+  (:functions (where ?b - block) - place)
+  (:action stack :parameters (?x ?y - block)
+    :precondition (and (clear ?x) (clear ?y) (ontable ?x) (not (= ?x ?y)) (= (where ?x) table))
+    :effect (and (on ?x ?y) (not (clear ?y)) (not (ontable ?x))
+                 (forall (?z - block) (when (on ?z ?x) (when (clear ?z) (placed ?z)))))))
+"""
+BLOCKS_PROBLEM = """(define (problem b3) (:domain blocks) (:objects a b c - block)
+  (:init (clear a) (clear b) (clear c) (ontable a) (ontable b) (ontable c)
+         (= (where a) table) (= (where b) table) (= (where c) table))
+  (:goal (and (on a b) (exists (?z - block) (on b ?z)))))
+"""
+
+
+@needs_pddlstream
+def test_a_problem_without_motion_with_constants_and_conditional_effects(tmp_path: Path,
+                                                                         capsys) -> None:
+    domain, problem = tmp_path / "domain.pddl", tmp_path / "problem.pddl"
+    domain.write_text(BLOCKS_DOMAIN)
+    problem.write_text(BLOCKS_PROBLEM)
+    folder = tmp_path / "ps"
+    assert convert(domain, problem, folder) == 0
+    text = (folder / "domain.pddl").read_text()
+    assert text.count("(when ") == 1 and "(clear ?z)))) (placed ?z))" in text  # not nested
+    assert "(:constants table)" in text
+    plan = tmp_path / "plan"
+    done = run_problem(folder, "--plan-file", str(plan))
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert plan.read_text().splitlines()[:2] == ["(stack b c)", "(stack a b)"]
+    assert main(["validate", str(domain), str(problem), str(plan)]) == 0

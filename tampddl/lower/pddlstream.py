@@ -497,8 +497,7 @@ class PddlStreamLowerer:
             body = self.effect(effect, local, olds, top=True)
             if not local:
                 return body
-            return ["forall", [v for v, _ in local], ["when", ["and", *[a for _, a in local]],
-                                                      body]]
+            return ["forall", [v for v, _ in local], when([a for _, a in local], body)]
         if isinstance(effect, t.AddEff):
             return [self.preds[effect.atom.predicate.name],
                     *[self.term(a, reads) for a in effect.atom.args]]
@@ -513,10 +512,10 @@ class PddlStreamLowerer:
             names = [v.name for v in effect.variables]
             types = [c for v in effect.variables if (c := self.type_condition(v.name, v.type))]
             body = self.effect(effect.body, reads, olds, top=False)
-            return ["forall", names, ["when", ["and", *types], body] if types else body]
+            return ["forall", names, when(types, body) if types else body]
         if isinstance(effect, t.WhenEff):
-            return ["when", self.formula(effect.condition),
-                    self.effect(effect.body, reads, olds, top=False)]
+            return when([self.formula(effect.condition)],
+                        self.effect(effect.body, reads, olds, top=False))
         return ["and"]
 
     def assign(self, effect: t.AssignEff, reads: list, olds: dict) -> Sexp:
@@ -670,6 +669,15 @@ class PddlStreamLowerer:
                     f"({self.type_preds[conf_type]} ?p))\n"
                     f"    :certified ({test} ?t ?o ?p))")
         return "\n".join(lines) + ")\n"
+
+
+def when(conditions: list, body: Sexp) -> Sexp:
+    """`(when (and c..) body)`, one level: PDDL has no `when` inside a `when`."""
+    if body and body[0] == "when":
+        return ["when", ["and", *conditions, body[1]], body[2]]
+    if body and body[0] == "forall" and body[2] and body[2][0] == "when":
+        return ["forall", body[1], when(conditions, body[2])]
+    return ["when", ["and", *conditions], body]
 
 
 def render(node) -> str:
