@@ -217,14 +217,13 @@ def test_convert_to_up_prints_the_problem(capsys, doors):
     assert re.search(r"waypoints\(r, from, \[to\]\)", out)
 
 
-@pytest.mark.parametrize("target", ["pddlstream"])
-def test_convert_to_unimplemented_targets_exits_2(capsys, doors, tmp_path, target):
+def test_convert_to_pddlstream_needs_a_folder_and_writes_one(capsys, doors, tmp_path):
+    status, out, err = convert(capsys, doors, "--to", "pddlstream")
+    assert status == 2 and out == "" and "pass -o DIR" in err
     out_dir = tmp_path / "out"
-    status, out, err = convert(capsys, doors, "--to", target, "-o", out_dir)
-    assert status == 2
-    assert out == ""
-    assert f"--to {target} is not implemented yet" in err
-    assert not out_dir.exists()
+    status, out, err = convert(capsys, doors, "--to", "pddlstream", "-o", out_dir)
+    assert status == 0 and out.startswith("wrote ")
+    assert (out_dir / "problem.py").is_file() and (out_dir / "stream.pddl").is_file()
 
 
 def test_convert_broken_input_exits_2_with_diagnostics(capsys, broken):
