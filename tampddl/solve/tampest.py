@@ -32,6 +32,8 @@ from tampddl.solve.simulate import PlanInvalid, ground_motions
 from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
 
 DEFAULT_HORIZON = 30
+FIRST_PATIENCE = 1.0  # seconds a check below the largest horizon may take at first
+PATIENCE_FACTOR = 3.0  # ... and then at most this times the slowest check answered
 
 
 @dataclass
@@ -42,6 +44,7 @@ class TampestStatistics(Statistics):
     lemmas: int = 0
     encoding_time: float = 0.0  # building the steps' z3 terms and asserting them
     lemma_time: float = 0.0  # instantiating refinements as lemmas and asserting them
+    horizons_skipped: int = 0  # horizons given up on after `patience`, not proven impossible
 
 
 @dataclass(frozen=True)
@@ -81,6 +84,7 @@ class Tampest:
                  motion_timeout: float, h_max: int):
         self.problem, self.oracle, self.budget = problem, oracle, budget
         self.motion_timeout, self.h_max = motion_timeout, h_max
+        self.patience = FIRST_PATIENCE  # seconds a check below h_max may take
         self.stats = TampestStatistics()
         self.em = problem.environment.expression_manager
         began = time.monotonic()
@@ -123,7 +127,7 @@ class Tampest:
             goal = z3.Bool(f"goal_{h}")
             with timed(self.stats, "encoding_time"):
                 solver.add(z3.Implies(goal, encoding.goal(h)))
-            while self.check(solver, goal):
+            while self.check(solver, goal, last=h == self.h_max):
                 plan = self.extract(solver.model(), encoding, h)
                 result, new = self.check_motions(plan, learned)
                 if result is not None:
@@ -144,17 +148,28 @@ class Tampest:
                                "map (raise --horizon)")
         return None
 
-    def check(self, solver: z3.Solver, goal: z3.BoolRef) -> bool:
+    def check(self, solver: z3.Solver, goal: z3.BoolRef, last: bool) -> bool:
+        """Whether the goal is reachable at this horizon. Below the largest horizon, a
+        check that outlasts `patience` gives up on the horizon (False): a plan found at a larger horizon is as good (steps may be empty), and
+        proving short horizons impossible can be far harder than planning at a longer one
+        (ten places to visit in nine steps is a pigeonhole problem for the SAT solver)."""
         left = self.budget.left()
-        if left is not None:
-            solver.set("timeout", max(1, int(left * 1000)))
+        limit = left if last or left is None else min(left, self.patience)
+        if limit is not None:
+            solver.set("timeout", max(1, int(limit * 1000)))
         started = time.monotonic()
         answer = solver.check(goal)
         self.stats.solver_checks += 1
         self.stats.task_planner_calls += 1
         self.stats.task_planning_time += time.monotonic() - started
         if answer == z3.unknown:
-            raise Unknown(solver.reason_unknown())
+            if last or self.budget.expired:
+                raise Unknown(solver.reason_unknown())
+            self.stats.horizons_skipped += 1
+            return False
+        # patience follows the slowest answered check, so that big problems, whose every
+        # check is slow, do not skip the horizons they can answer
+        self.patience = max(self.patience, PATIENCE_FACTOR * (time.monotonic() - started))
         return answer == z3.sat
 
     def extract(self, model: z3.ModelRef, encoding: Encoding, h: int) -> SequentialPlan:
