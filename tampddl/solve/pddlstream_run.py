@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from tampddl.solve.meta import Outcome, Statistics
-from tampddl.solve.run import GRACE, RunReport, kill_group
+from tampddl.solve.run import GRACE, RunReport, kill_tree
 
 ALGORITHMS = ("adaptive", "incremental", "focused", "binding")
 DEFAULT_ALGORITHM = {"derived": "incremental", "fluent": "adaptive"}  # docs/pddlstream.md
@@ -92,7 +92,7 @@ def run_killed_at(command: list[str], folder: Path, limit: float,
         except subprocess.TimeoutExpired:
             status = None
         finally:
-            kill_group(process.pid)  # Fast Downward and anything else it left behind
+            kill_tree(process.pid)  # Fast Downward and anything else it left behind
             process.wait()
     return status, process.pid, log_path.read_text(encoding="utf-8", errors="replace")
 
