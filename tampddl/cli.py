@@ -22,7 +22,7 @@ DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tampddl", description="Task-and-motion planning problems in PDDL with path "
-        "constraints: lint, convert, solve, validate, render.")
+        "constraints: lint, convert, solve, validate, render, fmt.")
     parser.add_argument("--version", action="version", version=f"tampddl {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -97,6 +97,19 @@ def build_parser() -> argparse.ArgumentParser:
                         help="FILE.png (where the plan ends) or FILE.gif (one frame per step)")
     render.add_argument("--force", action="store_true", help="replace FILE if it exists")
     render.set_defaults(run=run_render)
+
+    fmt = commands.add_parser("fmt", help="canonical layout of PDDL files, comments kept "
+                              "(prints the result; --write replaces the files)")
+    fmt.add_argument("files", type=Path, nargs="+", metavar="FILE",
+                     help="PDDL files; - reads standard input")
+    action = fmt.add_mutually_exclusive_group()
+    action.add_argument("--check", action="store_true",
+                        help="change nothing; exit status 1 if a file would change")
+    action.add_argument("-w", "--write", action="store_true",
+                        help="replace each file that changes by its formatted text")
+    fmt.add_argument("--diff", action="store_true",
+                     help="print a unified diff instead of the formatted text")
+    fmt.set_defaults(run=run_fmt)
     return parser
 
 
@@ -204,6 +217,12 @@ def run_render(args: argparse.Namespace) -> int:
         print(f"tampddl: {error}", file=sys.stderr)
         return EXIT_INPUT_ERROR
     return EXIT_CLEAN
+
+
+def run_fmt(args: argparse.Namespace) -> int:
+    from tampddl.format.command import run_fmt as format_files
+
+    return format_files(args)
 
 
 def convert_to_pddl(args: argparse.Namespace, problem) -> int:
