@@ -110,6 +110,9 @@ def build_parser() -> argparse.ArgumentParser:
     fmt.add_argument("--diff", action="store_true",
                      help="print a unified diff instead of the formatted text")
     fmt.set_defaults(run=run_fmt)
+
+    lsp = commands.add_parser("lsp", help="language server for editors (LSP over stdio)")
+    lsp.set_defaults(run=run_lsp)
     return parser
 
 
@@ -223,6 +226,12 @@ def run_fmt(args: argparse.Namespace) -> int:
     from tampddl.format.command import run_fmt as format_files
 
     return format_files(args)
+
+
+def run_lsp(args: argparse.Namespace) -> int:
+    from tampddl.lsp.server import serve
+
+    return serve()
 
 
 def convert_to_pddl(args: argparse.Namespace, problem) -> int:

@@ -20,6 +20,7 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from tampddl.diagnostics import DiagnosticSink, Note, Span
+from tampddl.sources import buffered_text
 
 NodePath = tuple[Union[str, int], ...]
 
@@ -111,6 +112,9 @@ def read_yaml_file(
     user sees the line that names it.
     """
     where_file, where_span = referenced_from or (str(path), None)
+    buffered = buffered_text(path)  # an editor's unsaved text (tampddl lsp)
+    if buffered is not None:
+        return parse_yaml(buffered, str(path), sink)
     try:
         data = path.read_bytes()
     except (FileNotFoundError, IsADirectoryError, NotADirectoryError):

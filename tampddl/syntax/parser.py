@@ -16,6 +16,7 @@ import lark
 from lark import Lark, Token, Transformer, v_args
 
 from tampddl.diagnostics import DiagnosticSink, Span
+from tampddl.sources import buffered_text
 from tampddl.syntax import ast
 from tampddl.syntax.scan import scan_code
 from tampddl.syntax.unsupported import cut_unsupported
@@ -51,6 +52,9 @@ def parse_file(path: Path, sink: DiagnosticSink) -> list[Definition]:
 
 
 def read_source(path: Path, sink: DiagnosticSink) -> str | None:
+    buffered = buffered_text(path)  # an editor's unsaved text (tampddl lsp)
+    if buffered is not None:
+        return buffered
     try:
         return path.read_text(encoding="utf-8-sig")  # editors on Windows write a BOM
     except FileNotFoundError:

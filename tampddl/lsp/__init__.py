@@ -1,0 +1,1 @@
+"""`tampddl lsp`: the language server (analysis, navigation, the LSP wiring)."""

@@ -1,0 +1,119 @@
+"""What the language server knows about one open document: its diagnostics (exactly what
+`tampddl lint` reports for the files it belongs to) and the checked Task for navigation.
+
+A document is a domain (a file holding `(define (domain`), a problem, or a map manifest
+(YAML). A problem is checked with its domain: the file set in the server's `domain`
+setting, else the `.pddl` file beside it that defines the domain its `(:domain NAME)`
+names (`domain.pddl` first), else `domain.pddl`. A manifest is checked through each problem
+beside it whose `(:map "...")` names it. Open buffers are read instead of their files.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tampddl.check.task import Task
+from tampddl.diagnostics import Diagnostic, Severity, Span
+from tampddl.frontend import load, lowering_diagnostics
+from tampddl.sources import editor_buffers
+
+DOMAIN_DEFINITION = re.compile(r"\(\s*define\s*\(\s*domain\s+([^\s()]+)", re.I)
+PROBLEM_DOMAIN = re.compile(r"\(\s*:domain\s+([^\s()]+)", re.I)
+MAP_REFERENCE = re.compile(r"\(\s*:map\s+\"([^\"\n]*)\"", re.I)
+YAML_SUFFIXES = (".yaml", ".yml")
+
+
+@dataclass
+class Analysis:
+    """The findings for one document and, when it checked, the Task it belongs to."""
+
+    path: Path
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+    task: Task | None = None
+    domain_file: Path | None = None
+
+
+def is_manifest(path: Path) -> bool:
+    return path.suffix.lower() in YAML_SUFFIXES
+
+
+def analyse(path: Path, buffers: dict[Path, str], domain_setting: Path | None = None
+            ) -> Analysis:
+    """Lint the files `path` belongs to, reading `buffers` instead of their files."""
+    path = path.resolve()
+    with editor_buffers(buffers):
+        if is_manifest(path):
+            return analyse_manifest(path, buffers)
+        text = buffers.get(path) or read_or_empty(path)
+        if DOMAIN_DEFINITION.search(text):
+            return linted(path, path, [])
+        domain = domain_setting or domain_for(path, text, buffers)
+        if domain is None:
+            note = Diagnostic(str(path), Span.point(1, 1), "", Severity.NOTE,
+                               "no domain found for this problem: put its domain beside it "
+                               "(domain.pddl) or set the `domain` setting of tampddl")
+            return Analysis(path, [note])
+        return linted(path, domain.resolve(), [path])
+
+
+def linted(path: Path, domain: Path, problems: list[Path]) -> Analysis:
+    result = load(domain, problems)
+    diagnostics = sorted(result.diagnostics + lowering_diagnostics(result),
+                         key=Diagnostic.sort_key)
+    mine = [d for d in diagnostics if same_file(d.file, path)]
+    task = result.tasks[0] if problems and result.tasks else result.domain
+    return Analysis(path, mine, task, domain)
+
+
+def analyse_manifest(path: Path, buffers: dict[Path, str]) -> Analysis:
+    """The manifest's findings, through every problem beside it that names it."""
+    found: dict[tuple, Diagnostic] = {}
+    task = None
+    for problem, text in pddl_files(path.parent, buffers):
+        if not any(same_file(path.parent / m, path) for m in MAP_REFERENCE.findall(text)):
+            continue
+        domain = domain_for(problem, text, buffers)
+        if domain is None:
+            continue
+        analysis = linted(path, domain, [problem])
+        task = task or analysis.task
+        for d in analysis.diagnostics:
+            found.setdefault((d.span, d.code, d.message), d)
+    return Analysis(path, sorted(found.values(), key=Diagnostic.sort_key), task)
+
+
+def domain_for(problem: Path, text: str, buffers: dict[Path, str]) -> Path | None:
+    """The domain file beside `problem` that defines the domain it names."""
+    named = PROBLEM_DOMAIN.search(text)
+    wanted = named.group(1).lower() if named else None
+    candidates = sorted(pddl_files(problem.parent, buffers),
+                        key=lambda item: (item[0].name != "domain.pddl", item[0].name))
+    for candidate, candidate_text in candidates:
+        defined = DOMAIN_DEFINITION.search(candidate_text)
+        if defined and (wanted is None or defined.group(1).lower() == wanted):
+            return candidate
+    fallback = problem.parent / "domain.pddl"
+    return fallback if fallback.is_file() else None
+
+
+def pddl_files(folder: Path, buffers: dict[Path, str]) -> list[tuple[Path, str]]:
+    """Each `.pddl` file in `folder` with its text (an open buffer's where there is one)."""
+    paths = {p.resolve() for p in folder.glob("*.pddl")}
+    paths |= {p for p in buffers if p.parent == folder.resolve() and p.suffix == ".pddl"}
+    return [(p, buffers.get(p) or read_or_empty(p)) for p in sorted(paths)]
+
+
+def read_or_empty(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError):
+        return ""
+
+
+def same_file(file: str | Path, path: Path) -> bool:
+    try:
+        return Path(file).resolve() == path
+    except OSError:
+        return False

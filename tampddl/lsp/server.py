@@ -1,0 +1,200 @@
+"""`tampddl lsp`: a Language Server Protocol server over standard input and output.
+
+Diagnostics are published when a document opens and, debounced, after the user stops
+typing; every open document is re-checked then, since a change to a domain changes its
+problems' findings. Hover, definition, completion and symbols use the last Task that
+checked for the document, so they keep working while a line is half typed.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from pathlib import Path
+
+from lsprotocol import types as lsp
+from pygls.lsp.server import LanguageServer
+from pygls.uris import from_fs_path, to_fs_path
+
+from tampddl import __version__
+from tampddl.check.task import Task
+from tampddl.diagnostics import Diagnostic, Severity, Span
+from tampddl.lsp.analysis import Analysis, analyse
+from tampddl.lsp.navigation import Found, completions, find, symbols
+
+DEBOUNCE_SECONDS = 0.3
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "diagnostics.md"
+SEVERITIES = {Severity.ERROR: lsp.DiagnosticSeverity.Error,
+              Severity.WARNING: lsp.DiagnosticSeverity.Warning,
+              Severity.NOTE: lsp.DiagnosticSeverity.Information}
+KINDS = {"predicate": lsp.SymbolKind.Boolean, "function": lsp.SymbolKind.Function,
+         "action": lsp.SymbolKind.Method, "type": lsp.SymbolKind.Class,
+         "object": lsp.SymbolKind.Constant, "parameter": lsp.SymbolKind.Variable}
+COMPLETION_KINDS = {"predicate": lsp.CompletionItemKind.Interface,
+                    "function": lsp.CompletionItemKind.Function,
+                    "type": lsp.CompletionItemKind.Class,
+                    "object": lsp.CompletionItemKind.Constant,
+                    "parameter": lsp.CompletionItemKind.Variable}
+
+
+class TampddlServer(LanguageServer):
+    def __init__(self) -> None:
+        super().__init__("tampddl", __version__)
+        self.tasks: dict[str, Task] = {}  # uri -> last Task that checked
+        self.domain_setting: Path | None = None
+        self.pending: asyncio.TimerHandle | None = None
+
+    def buffers(self) -> dict[Path, str]:
+        return {Path(to_fs_path(uri)).resolve(): doc.source
+                for uri, doc in self.workspace.text_documents.items()}
+
+    def check(self, uri: str) -> Analysis:
+        analysis = analyse(Path(to_fs_path(uri)), self.buffers(), self.domain_setting)
+        if analysis.task is not None:
+            self.tasks[uri] = analysis.task
+        self.text_document_publish_diagnostics(lsp.PublishDiagnosticsParams(
+            uri=uri, diagnostics=[to_lsp(d) for d in analysis.diagnostics]))
+        return analysis
+
+    def check_all(self) -> None:
+        self.pending = None
+        for uri in list(self.workspace.text_documents):
+            self.check(uri)
+
+    def check_later(self) -> None:
+        if self.pending is not None:
+            self.pending.cancel()
+        self.pending = asyncio.get_running_loop().call_later(DEBOUNCE_SECONDS, self.check_all)
+
+    def lookup(self, uri: str, position: lsp.Position) -> Found | None:
+        task = self.tasks.get(uri)
+        line = self.line(uri, position.line)
+        return None if task is None or line is None else \
+            find(task, line, position.line, position.character)
+
+    def line(self, uri: str, number: int) -> str | None:
+        lines = self.workspace.get_text_document(uri).lines
+        return lines[number].rstrip("\r\n") if number < len(lines) else None
+
+
+server = TampddlServer()
+
+
+@server.feature(lsp.INITIALIZE)
+def initialize(ls: TampddlServer, params: lsp.InitializeParams) -> None:
+    options = params.initialization_options or {}
+    domain = options.get("domain") if isinstance(options, dict) else None
+    if domain:
+        root = Path(to_fs_path(params.root_uri)) if params.root_uri else Path.cwd()
+        ls.domain_setting = (root / domain).resolve()
+
+
+@server.feature(lsp.TEXT_DOCUMENT_DID_OPEN)
+def did_open(ls: TampddlServer, params: lsp.DidOpenTextDocumentParams) -> None:
+    ls.check(params.text_document.uri)
+
+
+@server.feature(lsp.TEXT_DOCUMENT_DID_CHANGE)
+def did_change(ls: TampddlServer, params: lsp.DidChangeTextDocumentParams) -> None:
+    ls.check_later()
+
+
+@server.feature(lsp.TEXT_DOCUMENT_DID_SAVE)
+def did_save(ls: TampddlServer, params: lsp.DidSaveTextDocumentParams) -> None:
+    ls.check_later()
+
+
+@server.feature(lsp.TEXT_DOCUMENT_DID_CLOSE)
+def did_close(ls: TampddlServer, params: lsp.DidCloseTextDocumentParams) -> None:
+    ls.tasks.pop(params.text_document.uri, None)
+    ls.text_document_publish_diagnostics(lsp.PublishDiagnosticsParams(
+        uri=params.text_document.uri, diagnostics=[]))
+
+
+@server.feature(lsp.TEXT_DOCUMENT_HOVER)
+def hover(ls: TampddlServer, params: lsp.HoverParams) -> lsp.Hover | None:
+    found = ls.lookup(params.text_document.uri, params.position)
+    if found is None:
+        return None
+    text = f"```pddl\n{found.detail}\n```"
+    if found.geometry:
+        text += "\n\n" + found.geometry.replace("\n", "  \n")
+    return lsp.Hover(contents=lsp.MarkupContent(kind=lsp.MarkupKind.Markdown, value=text))
+
+
+@server.feature(lsp.TEXT_DOCUMENT_DEFINITION)
+def definition(ls: TampddlServer, params: lsp.DefinitionParams) -> list[lsp.Location]:
+    found = ls.lookup(params.text_document.uri, params.position)
+    if found is None:
+        return []
+    places = [p for p in (found.location, found.manifest) if p is not None and p.span]
+    return [lsp.Location(uri=from_fs_path(str(p.file)), range=to_range(p.span)) for p in places]
+
+
+@server.feature(lsp.TEXT_DOCUMENT_COMPLETION,
+                lsp.CompletionOptions(trigger_characters=["(", "?", "-", " "]))
+def completion(ls: TampddlServer, params: lsp.CompletionParams) -> lsp.CompletionList:
+    uri, position = params.text_document.uri, params.position
+    task, line = ls.tasks.get(uri), ls.line(uri, position.line)
+    if task is None or line is None:
+        return lsp.CompletionList(is_incomplete=False, items=[])
+    items = [lsp.CompletionItem(label=f.name, kind=COMPLETION_KINDS.get(f.kind), detail=f.detail)
+             for f in completions(task, line, position.character, position.line)]
+    return lsp.CompletionList(is_incomplete=False, items=items)
+
+
+@server.feature(lsp.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
+def document_symbols(ls: TampddlServer, params: lsp.DocumentSymbolParams
+                     ) -> list[lsp.DocumentSymbol]:
+    uri = params.text_document.uri
+    task = ls.tasks.get(uri)
+    if task is None:
+        return []
+    path = Path(to_fs_path(uri)).resolve()
+    return [lsp.DocumentSymbol(name=f.name, detail=f.detail, kind=KINDS[f.kind],
+                               range=to_range(f.location.span),
+                               selection_range=to_range(f.location.span))
+            for f in symbols(task, path)]
+
+
+@server.feature(lsp.TEXT_DOCUMENT_FORMATTING)
+def formatting(ls: TampddlServer, params: lsp.DocumentFormattingParams) -> list[lsp.TextEdit]:
+    """The whole document in `tampddl fmt`'s layout; nothing when it has a syntax error."""
+    from tampddl.format.command import format_source
+
+    document = ls.workspace.get_text_document(params.text_document.uri)
+    if not document.uri.endswith(".pddl"):
+        return []
+    formatted, _errors = format_source(document.source, document.path)
+    if formatted is None or not formatted.changed:
+        return []
+    end = lsp.Position(line=len(document.lines), character=0)
+    return [lsp.TextEdit(range=lsp.Range(start=lsp.Position(line=0, character=0), end=end),
+                         new_text=formatted.text)]
+
+
+def to_range(span: Span | None) -> lsp.Range:
+    """Our 1-based, end-exclusive spans as LSP's 0-based ranges; a whole-file finding at the
+    start. Columns count characters; LSP counts UTF-16 units, which differ only for
+    characters outside the Basic Multilingual Plane."""
+    if span is None:
+        return lsp.Range(start=lsp.Position(line=0, character=0),
+                         end=lsp.Position(line=0, character=0))
+    return lsp.Range(start=lsp.Position(line=span.line - 1, character=span.column - 1),
+                     end=lsp.Position(line=span.end_line - 1, character=span.end_column - 1))
+
+
+def to_lsp(diagnostic: Diagnostic) -> lsp.Diagnostic:
+    link = None
+    if diagnostic.code and DOCS.is_file():
+        link = lsp.CodeDescription(href=f"{DOCS.as_uri()}#{diagnostic.code.lower()}")
+    notes = [note.message for note in diagnostic.notes]
+    return lsp.Diagnostic(range=to_range(diagnostic.span),
+                          message="\n".join([diagnostic.message, *notes]),
+                          severity=SEVERITIES[diagnostic.severity],
+                          code=diagnostic.code or None, code_description=link,
+                          source="tampddl")
+
+
+def serve() -> int:
+    server.start_io()
+    return 0
