@@ -42,8 +42,8 @@ from scipy import ndimage
 
 from tampddl.manifest.model import Footprint
 from tampddl.manifest.rosmap import OccupancyGrid
-from tampddl.motion.collision2d import _cached, _inner_radius, convex_pieces, pieces_distance
-from tampddl.motion.collision2d import rotation
+from tampddl.motion.collision2d import (convex_pieces, footprint_of, grid_cached, inner_radius,
+                                        pieces_distance, rotation)
 from tampddl.motion.types import Obstacle, Pose
 
 MARGIN = 0.2  # the cells' over-approximation of P stays within this fraction of r
@@ -178,7 +178,7 @@ class DiscProver:
 
     def __init__(self, grid: OccupancyGrid, footprint: Footprint) -> None:
         self.grid = grid
-        self.radius = _inner_radius(footprint)  # metres
+        self.radius = inner_radius(footprint)  # metres
         res = float(grid.resolution)
         self.usable = self.radius / res > MIN_CELLS_FOR_PROOF
         self.m = _cell_multiple(self.radius / res) if self.usable else 1
@@ -190,7 +190,7 @@ class DiscProver:
         self._obstacle_cuts: dict[tuple, tuple[slice, slice, np.ndarray]] = {}
         self._regions: dict[tuple, Regions] = {}
         if self.usable:
-            self.free = _cached(grid, ("proof cells", self.m, self.radius), self._fixed_free)
+            self.free = grid_cached(grid, ("proof cells", self.m, self.radius), self._fixed_free)
 
     # -- the proof -----------------------------------------------------------------------
 
@@ -213,8 +213,6 @@ class DiscProver:
 
     def regions(self, obstacles: Sequence[Obstacle]) -> Regions:
         """The regions of one placement (cached: many queries share a placement)."""
-        from tampddl.motion.collision2d import footprint_of
-
         key = tuple((footprint_of(o.geometry), o.pose) for o in obstacles)
         found = self._regions.get(key)
         if found is None:
@@ -268,8 +266,6 @@ class DiscProver:
     def _cut(self, obstacle: Obstacle) -> tuple[slice, slice, np.ndarray]:
         """The cells an obstacle removes from the disc's free space: those whose centre is
         nearer to its polygon than r - slack (cached per obstacle pose)."""
-        from tampddl.motion.collision2d import footprint_of
-
         footprint = footprint_of(obstacle.geometry)
         key = (footprint, obstacle.pose)
         if key not in self._obstacle_cuts:
