@@ -33,7 +33,7 @@ from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
 
 DEFAULT_HORIZON = 30
 FIRST_PATIENCE = 1.0  # seconds a check below the largest horizon may take at first
-PATIENCE_FACTOR = 3.0  # ... and then at most this times the slowest check answered
+PATIENCE_FACTOR = 3.0  # ... and then at most this times the slowest plan found
 
 
 @dataclass
@@ -167,9 +167,11 @@ class Tampest:
                 raise Unknown(solver.reason_unknown())
             self.stats.horizons_skipped += 1
             return False
-        # patience follows the slowest answered check, so that big problems, whose every
-        # check is slow, do not skip the horizons they can answer
-        self.patience = max(self.patience, PATIENCE_FACTOR * (time.monotonic() - started))
+        if answer == z3.sat:
+            # patience follows the slowest plan found, so that big problems, where finding
+            # a plan is slow too, do not skip the horizons they can answer; proving a
+            # horizon impossible gets no more than that
+            self.patience = max(self.patience, PATIENCE_FACTOR * (time.monotonic() - started))
         return answer == z3.sat
 
     def extract(self, model: z3.ModelRef, encoding: Encoding, h: int) -> SequentialPlan:
