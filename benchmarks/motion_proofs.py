@@ -13,7 +13,7 @@ paper's Doors maps with 6, 8 and 10 doors; `--grid` runs the paper's whole Doors
 (24 instances, benchmarks/doors_grid.py) instead.
 
 Usage: python benchmarks/motion_proofs.py [--grid] [--planners tamer,tampest]
-                                          [--timeout 60] [--seed 0]
+                                          [--timeout 60] [--seed 0] [--on-only]
 """
 
 from __future__ import annotations
@@ -85,7 +85,7 @@ def median_ms(values: list[float]) -> str:
 
 
 def row(name: str, planner: str, off: Run, on: Run) -> str:
-    ratio = f"{off.seconds / on.seconds:.1f}x" if on.solved else "-"
+    ratio = f"{off.seconds / on.seconds:.1f}x" if on.solved and off.seconds else "-"
     share = f"{on.proven}/{len(on.failed)}" if on.failed else "-"
     return (f"| {name} | {planner} | {off.outcome} | {off.seconds:.1f} | {off.calls} | "
             f"{median_ms(off.failed)} | {on.outcome} | {on.seconds:.1f} | {on.calls} | "
@@ -99,6 +99,8 @@ def main() -> int:
     parser.add_argument("--planners", default="tamer,tampest")
     parser.add_argument("--timeout", type=float, default=60.0)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--on-only", action="store_true",
+                        help="proofs on only (no comparison): a planner's solved count")
     args = parser.parse_args()
     print("| instance | planner | off: outcome | time (s) | calls | failed query median (ms) "
           "| on: outcome | time (s) | calls | failed query median (ms) | proven / failed "
@@ -109,7 +111,8 @@ def main() -> int:
         folder = Path(scratch)
         for name, domain, problem in instances(args.grid, folder):
             for planner in args.planners.split(","):
-                off = solve(domain, problem, planner, "off", args.timeout, args.seed, folder)
+                off = Run("not run", 0.0, 0, [], 0) if args.on_only else \
+                    solve(domain, problem, planner, "off", args.timeout, args.seed, folder)
                 on = solve(domain, problem, planner, "on", args.timeout, args.seed, folder)
                 runs.append((off, on))
                 print(row(name, planner, off, on), flush=True)
@@ -118,7 +121,7 @@ def main() -> int:
     failed_off = [s for off, _ in runs for s in off.failed]
     failed_on = [s for _, on in runs for s in on.failed]
     proven = sum(on.proven for _, on in runs)
-    ratios = [off.seconds / on.seconds for off, on in runs if on.solved]
+    ratios = [off.seconds / on.seconds for off, on in runs if on.solved and off.seconds]
     print()
     print(f"solved: proofs off {solved_off}/{len(runs)}, on {solved_on}/{len(runs)} "
           f"(limit {args.timeout:.0f} s)")
