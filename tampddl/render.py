@@ -98,8 +98,8 @@ def plan_states(task: t.Task, steps) -> list[dict[str, str]]:
 
     lowered = lower_to_up(task)
     abstract = abstract_problem(lowered.problem, Refinements())
-    plan = plan_from_steps(abstract, steps)
-    fluents = [abstract.fluent(name) for name in pose_fluents(task)]
+    plan = plan_from_steps(abstract, steps, lowered.up_step)  # steps name the task's actions
+    fluents = [abstract.fluent(lowered.fluents[name].name) for name in pose_fluents(task)]
     em = abstract.environment.expression_manager
     with SequentialSimulator(problem=abstract) as simulator:
         state = simulator.get_initial_state()

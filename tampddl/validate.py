@@ -40,11 +40,17 @@ class Validation:
         return not self.problems
 
 
-def plan_from_steps(problem: upm.Problem, steps) -> SequentialPlan:
+def plan_from_steps(problem: upm.Problem, steps, to_up=None) -> SequentialPlan:
     """Names to UP: `[("move", ("r1", "s", "g")), ...]`; ValueError saying which step is
-    wrong for unknown names, a wrong number of arguments or arguments of the wrong type."""
+    wrong for unknown names, a wrong number of arguments or arguments of the wrong type.
+    `to_up` maps a step of the task's actions to UP's (`UpLowering.up_step`)."""
     actions = []
     for number, (name, args) in enumerate(steps, 1):
+        if to_up is not None:
+            try:
+                name, args = to_up(name, tuple(args))
+            except ValueError as error:
+                raise ValueError(f"step {number}: {error}") from None
         if not problem.has_action(name):
             raise ValueError(f"step {number}: no action `{name}`")
         action = problem.action(name)
@@ -63,11 +69,12 @@ def plan_from_steps(problem: upm.Problem, steps) -> SequentialPlan:
 
 
 def validate(problem: upm.Problem, steps, paths: dict[int, list[list[Pose]]] | None,
-             workspace) -> Validation:
+             workspace, to_up=None) -> Validation:
+    """`steps` over UP's actions, or over the task's with `to_up` (see `plan_from_steps`)."""
     report = Validation()
     abstract = abstract_problem(problem, Refinements())
     try:
-        plan = plan_from_steps(abstract, steps)
+        plan = plan_from_steps(abstract, steps, to_up)
         motions = ground_motions(problem, abstract, plan)
     except (KeyError, ValueError, PlanInvalid) as error:
         report.problems.append(f"task plan: {error}")

@@ -477,20 +477,6 @@ LOWERING = {
         "L001", DOMAIN, 6, 32, edit(DOMAIN, "(:types robot door - movable",
                                     "(:types robot door - movable thing - (either robot door)"),
         stage="lower"),
-    "object-named-like-a-type": Case(
-        "L001", PROBLEM, 6, 52, edit(PROBLEM, "c0 o0 - door-conf)", "c0 o0 - door-conf door-conf)"),
-        stage="lower"),
-    "object-named-like-a-predicate": Case(
-        "L001", PROBLEM, 6, 52, edit(PROBLEM, "c0 o0 - door-conf)", "c0 o0 - door-conf visited)"),
-        stage="lower"),
-    "object-named-like-an-action": Case(
-        "L001", PROBLEM, 6, 52, edit(PROBLEM, "c0 o0 - door-conf)", "c0 o0 - door-conf move)"),
-        stage="lower"),
-    "type-named-like-a-predicate": Case(
-        "L001", DOMAIN, 8, 17, edit(DOMAIN, "(:types robot door", "(:types robot visited door"),
-        stage="lower"),
-    "action-named-like-a-function": Case(
-        "L001", DOMAIN, 13, 12, edit(DOMAIN, "(:action move", "(:action pose"), stage="lower"),
 }
 
 

@@ -33,3 +33,164 @@ def test_a_type_declared_below_object_and_below_another_type(capsys, tmp_path: P
     result = load(tmp_path / "d.pddl", [tmp_path / "p.pddl"])
     problem = lower_to_up(result.tasks[0]).problem
     assert problem.user_type("area").father == problem.user_type("surface")
+
+
+# -- names and types UP cannot hold as written: renamed in the lowering, mapped back ------
+
+
+def solved_plan(capsys, folder: Path, domain: str, problem: str, *options: str) -> list[str]:
+    """Lint is clean, and `solve` prints these plan steps (exit 0)."""
+    files = [str(folder / "d.pddl"), str(folder / "p.pddl")]
+    (folder / "d.pddl").write_text(domain)
+    (folder / "p.pddl").write_text(problem)
+    assert main(["lint", *files]) == 0, capsys.readouterr().out
+    capsys.readouterr()
+    status = main(["solve", *files, "--timeout", "120", *options])
+    lines = capsys.readouterr().out.splitlines()
+    assert status == 0, lines
+    return [line for line in lines if line.startswith("(")]
+
+
+def lowered(folder: Path):
+    result = load(folder / "d.pddl", [folder / "p.pddl"])
+    return lower_to_up(result.tasks[0])
+
+
+COUNTER = """(define (domain counter)
+  (:requirements :typing :numeric-fluents)
+  (:types number)
+  (:predicates (inc ?a ?b - number) (at ?a - number))
+  (:functions (steps) - number)
+  (:action step :parameters (?a ?b - number)
+    :precondition (and (at ?a) (inc ?a ?b))
+    :effect (and (at ?b) (not (at ?a)))))
+"""
+COUNTER_PROBLEM = """(define (problem count-2) (:domain counter)
+  (:objects n0 n1 n2 - number)
+  (:init (at n0) (inc n0 n1) (inc n1 n2) (= (steps) 0))
+  (:goal (at n2)))
+"""
+
+
+def test_a_type_named_number(capsys, tmp_path: Path) -> None:
+    """A declared type `number` is an object type (UP: "fluent parameters must have finite
+    domains" when it became the reals); a function's value `number` stays numeric."""
+    steps = solved_plan(capsys, tmp_path, COUNTER, COUNTER_PROBLEM)
+    assert steps == ["(step n0 n1)", "(step n1 n2)"]
+    problem = lowered(tmp_path).problem
+    assert problem.fluent("inc").signature[0].type == problem.user_type("number")
+    assert problem.fluent("steps").type.is_real_type()
+
+
+UNION = """(define (domain union)
+  (:requirements :typing :universal-preconditions)
+  (:types a b - c  d - object)
+  (:predicates (p ?x - (either a b)) (q ?x - (either a b d)) (r ?y - b))
+  (:action go :parameters (?x - (either a b)) :precondition (p ?x) :effect (q ?x))
+  (:action mark :parameters (?y - b) :precondition (p ?y) :effect (r ?y)))
+"""
+UNION_PROBLEM = """(define (problem union-1) (:domain union)
+  (:objects x - b w - a)
+  (:init (p x) (p w))
+  (:goal (and (r x) (forall (?z - (either a b)) (q ?z)))))
+"""
+
+
+def test_either_types_in_signatures_parameters_and_quantifiers(capsys, tmp_path: Path) -> None:
+    """`(either a b)`: a signature takes the closest common type (here c; with d, object),
+    an action one copy per member, a quantifier one part per member; the plan names `go`."""
+    steps = solved_plan(capsys, tmp_path, UNION, UNION_PROBLEM, "--planner", "fast-downward")
+    assert sorted(steps) == ["(go w)", "(go x)", "(mark x)"]
+    result = lowered(tmp_path)
+    problem = result.problem
+    assert problem.fluent("p").signature[0].type == problem.user_type("c")
+    assert problem.fluent("q").signature[0].type == problem.user_type("object")
+    assert sorted(a.name for a in problem.actions) == ["go-a", "go-b", "mark"]
+    assert result.up_step("go", ("x",)) == ("go-b", ("x",))
+    assert result.task_step("go-a", ("w",)) == ("go", ("w",))
+
+
+ZENO_LIKE = """(define (domain zeno-like)
+  (:requirements :typing)
+  (:types aircraft person city)
+  (:predicates (at ?x - (either person aircraft) ?c - city) (in ?p - person ?a - aircraft))
+  (:action board :parameters (?p - person ?a - aircraft ?c - city)
+    :precondition (and (at ?p ?c) (at ?a ?c))
+    :effect (and (in ?p ?a) (not (at ?p ?c))))
+  (:action fly :parameters (?a - aircraft ?from ?to - city)
+    :precondition (at ?a ?from)
+    :effect (and (at ?a ?to) (not (at ?a ?from)))))
+"""
+ZENO_PROBLEM = """(define (problem zeno-1) (:domain zeno-like)
+  (:objects plane - aircraft ann - person home away - city)
+  (:init (at plane home) (at ann away))
+  (:goal (in ann plane)))
+"""
+ZENO_UNTYPED = """(define (domain zeno-untyped)
+  (:requirements :strips)
+  (:predicates (at ?x ?c) (in ?p ?a) (aircraft ?x) (person ?x) (city ?x))
+  (:action board :parameters (?p ?a ?c)
+    :precondition (and (person ?p) (aircraft ?a) (city ?c) (at ?p ?c) (at ?a ?c))
+    :effect (and (in ?p ?a) (not (at ?p ?c))))
+  (:action fly :parameters (?a ?from ?to)
+    :precondition (and (aircraft ?a) (city ?to) (at ?a ?from))
+    :effect (and (at ?a ?to) (not (at ?a ?from)))))
+"""
+ZENO_UNTYPED_PROBLEM = """(define (problem zeno-2) (:domain zeno-untyped)
+  (:objects plane ann home away)
+  (:init (aircraft plane) (person ann) (city home) (city away) (at plane home) (at ann away))
+  (:goal (in ann plane)))
+"""
+
+
+def test_zenotravel_like_domains(capsys, tmp_path: Path) -> None:
+    """IPC 2002 Zenotravel's `(at ?x - (either person aircraft) ...)` with `(at ?a ?c)` for
+    an aircraft (UP: "The expression 'at(a, c)' is not well-formed"); and the untyped form."""
+    expected = ["(fly plane home away)", "(board ann plane away)"]
+    fast_downward = ("--planner", "fast-downward")  # Tamer takes no type hierarchy
+    assert solved_plan(capsys, tmp_path, ZENO_LIKE, ZENO_PROBLEM, *fast_downward) == expected
+    assert solved_plan(capsys, tmp_path, ZENO_UNTYPED, ZENO_UNTYPED_PROBLEM) == expected
+
+
+TILES = """(define (domain tiles)
+  (:requirements :typing)
+  (:types tile cart)
+  (:predicates (up ?x ?y - tile) (robot-at ?x - tile) (cart-at ?c - cart ?x - tile))
+  (:action up :parameters (?from ?to - tile)
+    :precondition (and (robot-at ?from) (up ?to ?from))
+    :effect (and (robot-at ?to) (not (robot-at ?from))))
+  (:action push :parameters (?c - cart ?from ?to - tile)
+    :precondition (and (robot-at ?from) (cart-at ?c ?from) (up ?to ?from))
+    :effect (and (cart-at ?c ?to) (not (cart-at ?c ?from)))))
+"""
+TILES_PROBLEM = """(define (problem tiles-1) (:domain tiles)
+  (:objects t0 t1 t2 - tile cart - cart)
+  (:init (robot-at t0) (cart-at cart t0) (up t1 t0) (up t2 t1))
+  (:goal (and (robot-at t2) (cart-at cart t1))))
+"""
+
+
+def test_a_predicate_and_an_action_or_a_type_and_an_object_sharing_a_name(
+        capsys, tmp_path: Path) -> None:
+    """IPC floortile's predicate and action `up`, tidybot's type and object `cart`: legal
+    PDDL. UP needs distinct names, so the predicate and the type are renamed; the plan
+    names the action and the object as written."""
+    steps = solved_plan(capsys, tmp_path, TILES, TILES_PROBLEM)
+    assert steps == ["(push cart t0 t1)", "(up t0 t1)", "(up t1 t2)"]
+    problem = lowered(tmp_path).problem
+    assert problem.has_action("up") and problem.has_fluent("up-predicate")
+    assert problem.has_object("cart") and problem.object("cart").type.name == "cart-type"
+
+
+def test_an_object_named_like_an_action(capsys, tmp_path: Path) -> None:
+    """The object keeps its name and the action is renamed in UP; plans and `validate`
+    use the action's own name."""
+    problem = TILES_PROBLEM.replace("t0 t1 t2 - tile", "t0 t1 up - tile").replace(
+        "t2", "up")
+    steps = solved_plan(capsys, tmp_path, TILES, problem)
+    assert steps == ["(push cart t0 t1)", "(up t0 t1)", "(up t1 up)"]
+    plan = tmp_path / "plan"
+    plan.write_text("\n".join(steps) + "\n")
+    assert main(["validate", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"),
+                 str(plan)]) == 0
+    assert lowered(tmp_path).origins["up-action"].action == "up"

@@ -9,6 +9,7 @@ Waypoints whose obstacles are grounded over the problem's objects.
 
 from __future__ import annotations
 
+import itertools
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -28,6 +29,7 @@ MOTION_MODELS = {
     "se2": tamp.MotionModels.SE2,
     "se3": tamp.MotionModels.SE3,
 }
+MAX_COPIES = 10_000  # copies of one action (per obstacle value, per `either` member)
 
 
 class LoweringError(Exception):
@@ -43,10 +45,62 @@ class UpLowering:
     """The Problem and the name maps from the Task to it (for plans mapped back)."""
 
     problem: upm.Problem
-    types: dict[str, upm.Type] = field(default_factory=dict)
+    types: dict[str, upm.Type] = field(default_factory=dict)  # by the task's names
     objects: dict[str, upm.Object] = field(default_factory=dict)
     fluents: dict[str, upm.Fluent] = field(default_factory=dict)
-    actions: dict[str, upm.InstantaneousAction] = field(default_factory=dict)
+    actions: dict[str, upm.InstantaneousAction] = field(default_factory=dict)  # by UP name
+    # UP actions that are not the task's action as written: renamed or specialised copies
+    origins: dict[str, ActionOrigin] = field(default_factory=dict)
+
+    def task_step(self, name: str, args: tuple[str, ...]) -> tuple[str, tuple[str, ...]]:
+        """A plan step over UP's actions as the task's action with all its arguments."""
+        origin = self.origins.get(name)
+        if origin is None:
+            return name, args
+        full = list(args)
+        for position, value in origin.fixed:
+            full.insert(position, value)
+        return origin.action, tuple(full)
+
+    def up_step(self, name: str, args: tuple[str, ...]) -> tuple[str, tuple[str, ...]]:
+        """The inverse of `task_step`; ValueError when no copy of the action takes `args`.
+        Names that are already UP's (a plan for the exported PDDL) pass unchanged."""
+        copies = [(up_name, o) for up_name, o in self.origins.items() if o.action == name]
+        if not copies:
+            return name, args
+        for up_name, origin in copies:
+            if origin.takes(args, self.objects):
+                fixed = {position for position, _ in origin.fixed}
+                return up_name, tuple(a for k, a in enumerate(args) if k not in fixed)
+        arity = copies[0][1].arity
+        if len(args) != arity:
+            raise ValueError(f"`{name}` takes {arity} arguments, given {len(args)}")
+        unknown = [a for a in args if a not in self.objects]
+        if unknown:
+            raise ValueError(f"no object `{unknown[0]}`")
+        raise ValueError(f"`{name}` does not take ({' '.join(args)}): an argument has the "
+                         "wrong type")
+
+
+@dataclass(frozen=True)
+class ActionOrigin:
+    """Which task action a UP action stands for: the copy for some values of its
+    parameters (an obstacle's movable, `fixed` by position), or of one member of each
+    `(either ...)` parameter type (`types`: UP's types of the copy's parameters)."""
+
+    action: str
+    arity: int
+    fixed: tuple[tuple[int, str], ...] = ()
+    types: tuple[upm.Type, ...] = ()
+
+    def takes(self, args: tuple[str, ...], objects: dict[str, upm.Object]) -> bool:
+        if len(args) != self.arity or any(a not in objects for a in args):
+            return False
+        if any(args[position] != value for position, value in self.fixed):
+            return False
+        fixed = {position for position, _ in self.fixed}
+        free = [a for k, a in enumerate(args) if k not in fixed]
+        return all(type_.is_compatible(objects[a].type) for type_, a in zip(self.types, free))
 
 
 def lower_to_up(task: t.Task, environment: Environment | None = None,
@@ -71,6 +125,9 @@ class UpLowerer:
         self._action_costs: bool | None = None
         self._partial_costs: set[str] | None = None
         self.guards: dict[str, upm.Fluent] = {}  # partial cost function → "is it set" fluent
+        self.names: dict[tuple[str, str], str] = {}  # (kind, task name) → UP name
+        self.taken: set[str] = set()  # UP names given so far
+        self.copies: dict[str, list[tuple[upm.Action, dict]]] = {}  # task action → UP copies
         name = task.problem_name or task.domain_name
         self.out = UpLowering(upm.Problem(name, env))
 
@@ -85,7 +142,7 @@ class UpLowerer:
             self.unsupported(first.span, "UP 1.3 has no derived predicates (axioms), so "
                              "`solve` and `convert` cannot take them; planners that read "
                              "PDDL axioms, such as Fast Downward, take this file as it is")
-        self.check_names()
+        self.choose_names()
         if self.sink.items:
             raise LoweringError(self.sink)
         self.declare_types()
@@ -101,26 +158,27 @@ class UpLowerer:
             raise LoweringError(self.sink)
         return self.out
 
-    def check_names(self) -> None:
+    def choose_names(self) -> None:
         """PDDL keeps types, predicates, functions, actions and objects apart; UP gives
-        them one namespace, so a name used twice cannot be lowered."""
+        them one namespace. A name used twice stays with the object, else the action (both
+        appear in plans), else the predicate, the function; the later kinds get a fresh
+        name (`up-predicate`). Plans never name the renamed kinds, or map back (`origins`)."""
         task = self.task
-        kinds = [("type", {n: d.span for n, d in task.types.items()
-                           if n not in t.BUILTIN_TYPES}, False),
-                 ("predicate", {n: p.span for n, p in task.predicates.items()}, False),
-                 ("function", {n: f.span for n, f in task.functions.items()}, False),
-                 ("action", {n: a.name_span for n, a in task.actions.items()}, False),
-                 ("constant", {n: o.span for n, o in task.constants.items()}, False),
-                 ("object", {n: o.span for n, o in task.objects.items()}, True)]
-        owner: dict[str, str] = {}
-        for kind, names, in_problem in kinds:
-            for name, span in names.items():
-                if name in owner:
-                    self.unsupported(span, f"`{name}` names both {with_article(owner[name])} "
-                                     f"and {with_article(kind)}; UP needs distinct names",
-                                     in_problem)
-                else:
-                    owner[name] = kind
+        kinds = [("object", task.all_objects), ("action", task.actions),
+                 ("predicate", task.predicates), ("function", task.functions),
+                 ("type", [n for n in task.types if n not in t.BUILTIN_TYPES])]
+        for kind, names in kinds:
+            for name in names:
+                self.names[(kind, name)] = (name if name not in self.taken
+                                            else self.fresh(f"{name}-{kind}"))
+                self.taken.add(self.names[(kind, name)])
+
+    def fresh(self, base: str) -> str:
+        """`base`, or `base-`, `base--`...: a name neither the task nor UP uses yet."""
+        while base in self.taken or self.name_taken(base):
+            base += "-"
+        self.taken.add(base)
+        return base
 
     # ------------------------------------------------------------ types
 
@@ -135,8 +193,9 @@ class UpLowerer:
 
     def object_type_needed(self) -> bool:
         """As UP's reader decides: a domain signature or constant typed `object` (or
-        untyped) makes `object` a real type, the father of every root type."""
-        return any(t.OBJECT in expr for expr in self.declared_types())
+        untyped) makes `object` a real type, the father of every root type; so does an
+        `(either ...)` whose members have no other common type."""
+        return any(t.OBJECT in self.joined(expr) for expr in self.declared_types())
 
     def declared_types(self) -> list[t.TypeExpr]:
         task = self.task
@@ -183,14 +242,15 @@ class UpLowerer:
         father = self.out.types.get(parent) if parent else None
         if father is None and decl.parent == t.OBJECT:
             father = self.out.types.get(t.OBJECT)  # present only when needed, as UP does
+        up_name = self.names[("type", name)]
         if self.is_tamp_type(name, t.MOVABLE):
-            return self.tm.MovableType(name, father or self.movable_root())
+            return self.tm.MovableType(up_name, father or self.movable_root())
         if self.is_tamp_type(name, t.CONFIGURATION):
             if father is not None:
                 self.unsupported(decl.span, f"configuration type `{name}` derives from "
                                  f"`{parent}`; UP configuration types have no parent")
-            return self.tm.ConfigurationType(name, self.occupancy_map(), self.dimension())
-        return self.tm.UserType(name, father)
+            return self.tm.ConfigurationType(up_name, self.occupancy_map(), self.dimension())
+        return self.tm.UserType(up_name, father)
 
     def is_tamp_type(self, name: str, builtin: str) -> bool:
         return builtin in self.task.types and builtin in self.hierarchy.ancestors(name)
@@ -207,11 +267,11 @@ class UpLowerer:
 
     def type_of(self, expr: t.TypeExpr, span=None, in_problem: bool = False) -> upm.Type:
         if len(expr) > 1:
-            self.unsupported(span, "UP has no union types: `(either ...)` cannot be lowered",
-                             in_problem)
+            self.unsupported(span, "UP has no union types: an object typed `(either ...)` "
+                             "cannot be lowered", in_problem)
         name = expr[0]
-        if name == t.NUMBER:
-            return self.tm.RealType()
+        if name == t.NUMBER and t.NUMBER not in self.task.types:
+            return self.tm.RealType()  # a declared type `number` is an object type
         if name == t.MOVABLE and self.movable_root() is not None:
             return self.movable_root()
         if name == t.CONFIGURATION and t.CONFIGURATION in self.task.types:
@@ -228,18 +288,35 @@ class UpLowerer:
             self.out.types["object"] = self.tm.UserType("object")
         return self.out.types["object"]
 
+    def joined(self, expr: t.TypeExpr) -> t.TypeExpr:
+        """`(either a b)` in a signature as the most specific type above a and b: the
+        checker keeps every argument to a member, so the wider domain changes nothing."""
+        if len(expr) == 1:
+            return expr
+        common = frozenset.intersection(*(self.hierarchy.ancestors(n) for n in expr))
+        common = common or frozenset({t.OBJECT})
+        return (max(sorted(common), key=lambda n: len(self.hierarchy.ancestors(n))),)
+
+    def member_choices(self, variables: tuple[t.Var, ...]) -> list[tuple[t.Var, ...]]:
+        """Each way to give every `(either ...)`-typed variable one member type: an
+        action or quantifier over a union is one copy per member (UP has no unions)."""
+        options = [[t.Var(v.name, (member,), v.span) for member in v.type] for v in variables]
+        return list(itertools.product(*options))
+
     # ------------------------------------------------------------ fluents and objects
 
     def declare_fluents(self) -> None:
         for predicate in self.task.predicates.values():
-            fluent = upm.Fluent(predicate.name, self.tm.BoolType(),
+            fluent = upm.Fluent(self.names[("predicate", predicate.name)], self.tm.BoolType(),
                                 self.signature(predicate.parameters), self.env)
             self.out.fluents[predicate.name] = fluent
             self.out.problem.add_fluent(fluent, default_initial_value=False)
         for function in self.task.functions.values():
             if function.name == "total-cost" and self.metric_is_action_costs():
                 continue
-            fluent = upm.Fluent(function.name, self.type_of(function.type, function.span),
+            value = (self.tm.RealType() if function.is_numeric
+                     else self.type_of(function.type, function.span))
+            fluent = upm.Fluent(self.names[("function", function.name)], value,
                                 self.signature(function.parameters), self.env)
             self.out.fluents[function.name] = fluent
             if function.name in self.partial_costs():
@@ -249,7 +326,7 @@ class UpLowerer:
                 self.out.problem.add_fluent(fluent)
 
     def signature(self, parameters: tuple[t.Parameter, ...]) -> OrderedDict:
-        return OrderedDict((p.name.lstrip("?"), self.type_of(p.type, p.span))
+        return OrderedDict((p.name.lstrip("?"), self.type_of(self.joined(p.type), p.span))
                            for p in parameters)
 
     def declare_objects(self) -> None:
@@ -348,10 +425,15 @@ class UpLowerer:
         if isinstance(node, t.ImplyF):
             return em.Implies(self.formula(node.left, env), self.formula(node.right, env))
         if isinstance(node, t.QuantF):
-            variables = self.variables(node.variables)
-            body = self.formula(node.body, {**env, **variables})
             build = em.Forall if node.kind == "forall" else em.Exists
-            return build(body, *variables.values())
+            parts = []
+            for choice in self.member_choices(node.variables):
+                variables = self.variables(choice)
+                parts.append(build(self.formula(node.body, {**env, **variables}),
+                                   *variables.values()))
+            if len(parts) == 1:
+                return parts[0]
+            return em.And(*parts) if node.kind == "forall" else em.Or(*parts)
         raise TypeError(f"unexpected formula {node!r}")
 
     def variables(self, variables: tuple[t.Var, ...]) -> dict:
@@ -361,11 +443,40 @@ class UpLowerer:
     # ------------------------------------------------------------ actions
 
     def declare_action(self, action: t.Action) -> None:
-        parameters = OrderedDict((v.name.lstrip("?"), self.type_of(v.type, v.span))
-                                 for v in action.parameters)
+        """One UP action, or one copy per value of each parameter that is an obstacle's
+        movable (UP keys obstacles by object) and per member of each `(either ...)`
+        parameter type; `origins` maps plans over the copies back."""
+        fixed = obstacle_parameters(action)
+        free = tuple(v for v in action.parameters if v not in fixed)
+        copies = [(binding, choice) for binding in self.groundings(fixed)
+                  for choice in self.member_choices(free)]
+        if len(copies) > MAX_COPIES:
+            self.unsupported(action.name_span, f"`{action.name}` would become {len(copies)} "
+                             f"actions in UP (more than {MAX_COPIES}): one per value of an "
+                             "obstacle's movable parameter and per `either` member")
+            return
+        base = self.names[("action", action.name)]
+        for binding, choice in copies:
+            suffix = [o.name for o in binding.values()]
+            suffix += [w.type[0] for v, w in zip(free, choice) if len(v.type) > 1]
+            name = self.fresh("-".join([base, *suffix])) if suffix else base
+            up_action = self.declare_copy(action, name, binding, choice)
+            if name != action.name:
+                self.out.origins[name] = ActionOrigin(
+                    action.name, len(action.parameters),
+                    tuple((k, binding[v.name].name) for k, v in enumerate(action.parameters)
+                          if v.name in binding),
+                    tuple(p.type for p in up_action.parameters))
+
+    def declare_copy(self, action: t.Action, name: str, fixed: dict[str, t.Obj],
+                     parameters: tuple[t.Var, ...]) -> upm.Action:
+        """The UP action for `action` with the parameters in `fixed` replaced by objects."""
+        signature = OrderedDict((v.name.lstrip("?"), self.type_of(v.type, v.span))
+                                for v in parameters)
         kind = tamp.InstantaneousMotionAction if action.motion else upm.InstantaneousAction
-        up_action = kind(action.name, parameters, self.env)
-        env = {v.name: up_action.parameter(v.name.lstrip("?")) for v in action.parameters}
+        up_action = kind(name, signature, self.env)
+        env = {v.name: up_action.parameter(v.name.lstrip("?")) for v in parameters}
+        env.update({n: self.em.ObjectExp(self.out.objects[o.name]) for n, o in fixed.items()})
         if action.precondition is not None:  # one expression, as written
             up_action.add_precondition(self.formula(action.precondition, env))
         for term in self.guarded_cost_terms(action):
@@ -375,18 +486,21 @@ class UpLowerer:
         if action.effect is not None:
             self.effect(up_action, action.effect, env, self.em.TRUE(), ())
         for constraint in action.motion:
-            up_action.add_motion_constraint(self.waypoints(constraint, env))
-        self.out.actions[action.name] = up_action
+            up_action.add_motion_constraint(self.waypoints(constraint, env, fixed))
+        self.out.actions[name] = up_action
+        self.copies.setdefault(action.name, []).append((up_action, env))
         self.out.problem.add_action(up_action)
+        return up_action
 
     def effect(self, action, node: t.Effect, env: dict, condition, forall: tuple) -> None:
         if isinstance(node, t.AndEff):
             for part in node.parts:
                 self.effect(action, part, env, condition, forall)
         elif isinstance(node, t.ForallEff):
-            variables = self.variables(node.variables)
-            self.effect(action, node.body, {**env, **variables}, condition,
-                        forall + tuple(variables.values()))
+            for choice in self.member_choices(node.variables):
+                variables = self.variables(choice)
+                self.effect(action, node.body, {**env, **variables}, condition,
+                            forall + tuple(variables.values()))
         elif isinstance(node, t.WhenEff):
             inner = self.formula(node.condition, env)
             combined = (inner if condition.is_true() else self.em.And(condition, inner))
@@ -413,26 +527,29 @@ class UpLowerer:
             scaled = (self.em.Times if node.op == "scale-up" else self.em.Div)(fluent, value)
             action.add_effect(fluent, scaled, condition, forall)
 
-    def waypoints(self, constraint: t.MotionConstraint, env: dict) -> tamp.Waypoints:
+    def waypoints(self, constraint: t.MotionConstraint, env: dict,
+                  fixed: dict[str, t.Obj]) -> tamp.Waypoints:
         movable = self.term(constraint.movable, env)
         start = self.term(constraint.start, env)
         targets = [self.term(w, env) for w in constraint.waypoints]
-        obstacles = self.obstacles(constraint, env)
+        obstacles = self.obstacles(constraint, env, fixed)
         return tamp.Waypoints(movable, start, targets, obstacles, self.env)
 
-    def obstacles(self, constraint: t.MotionConstraint, env: dict) -> dict:
-        """Ground every obstacle entry: UP keys obstacles by MovableObject."""
+    def obstacles(self, constraint: t.MotionConstraint, env: dict,
+                  fixed: dict[str, t.Obj]) -> dict:
+        """Ground every obstacle entry: UP keys obstacles by MovableObject (parameters
+        that name one are `fixed` in this copy of the action)."""
         result: dict = {}
+        moving = substitute(constraint.movable, fixed)
         for spec in constraint.obstacles:
             for binding in self.groundings(spec.variables):
-                movable = substitute(spec.movable, binding)
+                movable = substitute(spec.movable, {**fixed, **binding})
                 if not isinstance(movable, t.Obj):
-                    self.unsupported(spec.span, "an obstacle's movable must be an object or "
-                                     "a `forall` variable to be expressed in UP (Waypoints "
-                                     "keys obstacles by object)")
+                    self.unsupported(spec.span, "an obstacle's movable must be an object, "
+                                     "a parameter or a `forall` variable to be expressed "
+                                     "in UP (Waypoints keys obstacles by object)")
                     return result
-                if constraint.movable == movable or movable.name == getattr(
-                        constraint.movable, "name", None):
+                if moving == movable or movable.name == getattr(moving, "name", None):
                     continue  # a movable is never an obstacle to itself
                 conf = self.term(substitute(spec.configuration, binding), env)
                 result[self.out.objects[movable.name]] = conf
@@ -529,9 +646,7 @@ class UpLowerer:
         """An action whose cost is undefined cannot be applied (PDDL; Fast Downward's
         translator stops on one it reaches): each such action requires `F-defined`, true
         where F is set; F itself gets the default 0, as UP wants every number defined."""
-        name = f"{function.name}-defined"
-        while self.name_taken(name):
-            name += "-"
+        name = self.fresh(f"{function.name}-defined")
         guard = upm.Fluent(name, self.tm.BoolType(), self.signature(function.parameters),
                            self.env)
         self.guards[function.name] = guard
@@ -562,8 +677,9 @@ class UpLowerer:
         if metric is None:
             return
         if self.metric_is_action_costs():
-            costs = {self.out.actions[name]: cost for name, action in self.task.actions.items()
-                     if (cost := self.action_cost(action)) is not None}
+            costs = {up_action: cost for name, action in self.task.actions.items()
+                     for up_action, env in self.copies.get(name, ())
+                     if (cost := self.action_cost(action, env)) is not None}
             self.out.problem.add_quality_metric(
                 upm.metrics.MinimizeActionCosts(costs, default=self.em.Int(0),
                                                 environment=self.env))
@@ -577,10 +693,8 @@ class UpLowerer:
                  else upm.metrics.MaximizeExpressionOnFinalState)
         self.out.problem.add_quality_metric(build(self.term(expression, {}), self.env))
 
-    def action_cost(self, action: t.Action):
+    def action_cost(self, action: t.Action, env: dict):
         """The first amount by which the action increases total-cost; None when it does not."""
-        env = {v.name: self.out.actions[action.name].parameter(v.name.lstrip("?"))
-               for v in action.parameters}
         for effect in flat_effects(action.effect):
             if (isinstance(effect, t.AssignEff) and effect.op == "increase"
                     and effect.fluent.function.name == "total-cost"):
@@ -644,6 +758,15 @@ def flat_effects(effect: t.Effect | None):
             yield from flat_effects(part)
     else:
         yield effect
+
+
+def obstacle_parameters(action: t.Action) -> tuple[t.Var, ...]:
+    """The action's parameters that some `:avoid` entry names as its movable."""
+    named = {spec.movable.name for constraint in action.motion
+             for spec in constraint.obstacles
+             if isinstance(spec.movable, t.Var)
+             and spec.movable.name not in {v.name for v in spec.variables}}
+    return tuple(v for v in action.parameters if v.name in named)
 
 
 def substitute(term: t.Term, binding: dict[str, t.Obj]) -> t.Term:

@@ -61,7 +61,7 @@ def solve_command(args: argparse.Namespace) -> int:
         print(f"tampddl: stopped by {signal}; the solver and its processes were killed "
               f"(exit code {128 + signal.signum})", file=sys.stderr)
         return 128 + signal.signum
-    return report_and_write(args, task, lowered.problem, workspace, report)
+    return report_and_write(args, task, lowered, workspace, report)
 
 
 OUTPUT_OPTIONS = ("plan_file", "paths_file", "stats_file", "render")
@@ -191,11 +191,12 @@ def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
     return RunReport(result.outcome, steps, result.paths, result.statistics, result.message)
 
 
-def report_and_write(args, task, problem, workspace, report: RunReport) -> int:
+def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
     from tampddl.solve.metric import plan_metric
     from tampddl.validate import validate
 
     code = outputs.EXIT_CODES[report.outcome]
+    problem = lowered.problem
     if report.outcome is Outcome.SOLVED:
         validation = validate(problem, report.steps, report.paths, workspace)
         if not validation.valid:
@@ -205,6 +206,8 @@ def report_and_write(args, task, problem, workspace, report: RunReport) -> int:
                                message="the plan found failed validation")
             return finish(report, outputs.EXIT_INTERNAL_ERROR)
         report.metric = plan_metric(problem, report.steps)
+        # from here on the task's own actions and arguments (UP's may be renamed copies)
+        report.steps = [lowered.task_step(name, args) for name, args in report.steps]
         for line in outputs.plan_lines(report.steps, report.metric):
             print(line)
         write_files(args, task, report)
@@ -260,7 +263,7 @@ def validate_command(args: argparse.Namespace) -> int:
     if result.has_errors or not result.tasks:
         return outputs.EXIT_INPUT_ERROR
     try:
-        problem = lower_to_up(result.tasks[0], define_costs=True).problem
+        lowered = lower_to_up(result.tasks[0], define_costs=True)
         steps = outputs.read_plan(args.plan)
         paths = outputs.read_paths(args.paths) if args.paths else None
     except LoweringError as error:
@@ -271,7 +274,7 @@ def validate_command(args: argparse.Namespace) -> int:
         return outputs.EXIT_INPUT_ERROR
     task = result.tasks[0]
     workspace = task.manifest.workspace if task.manifest is not None else None
-    report = validate(problem, steps, paths, workspace)
+    report = validate(lowered.problem, steps, paths, workspace, lowered.up_step)
     for line in report.problems:
         print(f"invalid: {line}")
     if report.valid:
