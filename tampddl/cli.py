@@ -106,6 +106,10 @@ def main(argv: list[str] | None = None) -> int:
         return args.run(args)
     except KeyboardInterrupt:
         return 130
+    except MemoryError:  # past what X003 estimates before reading the input
+        print("tampddl: out of memory; the input is too large for the memory available",
+              file=sys.stderr)
+        return EXIT_INPUT_ERROR
     except Exception as error:  # a bug: say so plainly instead of a traceback
         print(f"tampddl: internal error ({type(error).__name__}: {error}); "
               "please report it with the input files", file=sys.stderr)

@@ -88,4 +88,5 @@ CODES: dict[str, CodeInfo] = {
     # tool
     "X001": CodeInfo(E, "input file cannot be read"),
     "X002": CodeInfo(E, "refinements file cannot be used"),
+    "X003": CodeInfo(E, "input too large for the memory available"),
 }

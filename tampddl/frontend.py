@@ -12,6 +12,7 @@ from pathlib import Path
 from tampddl.check.checker import check_domain, check_problem
 from tampddl.check.task import Task
 from tampddl.diagnostics import Diagnostic, DiagnosticSink
+from tampddl.input_size import check_input_size
 from tampddl.syntax import ast
 from tampddl.syntax.parser import parse_file
 
@@ -31,6 +32,9 @@ def load(domain_path: Path, problem_paths: list[Path] = (), bind_maps: bool = Tr
          ) -> FrontEndResult:
     sink = DiagnosticSink()
     result = FrontEndResult()
+    if not check_input_size([Path(domain_path), *map(Path, problem_paths)], sink):
+        result.diagnostics = sink.sorted()
+        return result
     definitions = parse_file(Path(domain_path), sink)
     domains = [d for d in definitions if isinstance(d, ast.Domain)]
     problems = [d for d in definitions if isinstance(d, ast.Problem)]

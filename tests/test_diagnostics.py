@@ -406,7 +406,10 @@ BY_CODE: dict[str, Case] = {
 
 # Codes no input can trigger today, each with the reason. Empty: every code is exercised
 # (M010 through a stand-in loader when trimesh is not installed).
-UNTRIGGERABLE: dict[str, str] = {}
+UNTRIGGERABLE: dict[str, str] = {
+    # needs a process with little memory: test_unseen_inputs.py runs one
+    "X003": "input too large for the memory available",
+}
 
 
 def test_one_geometry_finding_per_configuration_names_every_movable(workspace, monkeypatch):

@@ -3,11 +3,16 @@ input of our own."""
 
 from __future__ import annotations
 
+import resource
+import subprocess
+import sys
 from pathlib import Path
 
 from tampddl.cli import main
 from tampddl.frontend import load
 from tampddl.lower.up import lower_to_up
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))  # the generator
 
 STORAGE_LIKE = """(define (domain storage-like)
   (:requirements :typing)
@@ -194,3 +199,31 @@ def test_an_object_named_like_an_action(capsys, tmp_path: Path) -> None:
     assert main(["validate", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"),
                  str(plan)]) == 0
     assert lowered(tmp_path).origins["up-action"].action == "up"
+
+
+# -- size: an input too large for the memory available is refused, never a traceback -----
+
+
+def lint_with_memory(limit: int, *files: Path) -> subprocess.CompletedProcess:
+    """`tampddl lint` in a child whose address space is limited to `limit` bytes."""
+    def limit_memory() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+    return subprocess.run([sys.executable, "-m", "tampddl", "lint", *map(str, files)],
+                          capture_output=True, text=True, preexec_fn=limit_memory, timeout=300)
+
+
+def test_a_problem_too_large_for_the_memory_is_refused(tmp_path: Path) -> None:
+    """A valid 5 MB Blocksworld problem with 1 GB of address space: X003 before reading,
+    exit 2; the same problem small enough lints clean under the same limit."""
+    from large_problem import DOMAIN, write_problem
+
+    (tmp_path / "d.pddl").write_text(DOMAIN)
+    write_problem(tmp_path / "big.pddl", 5)
+    run = lint_with_memory(1 << 30, tmp_path / "d.pddl", tmp_path / "big.pddl")
+    assert run.returncode == 2, run.stderr
+    assert "X003 error: the input is too large for the memory available" in run.stdout
+    assert "Traceback" not in run.stdout + run.stderr
+    write_problem(tmp_path / "small.pddl", 0.01)
+    run = lint_with_memory(1 << 30, tmp_path / "d.pddl", tmp_path / "small.pddl")
+    assert run.returncode == 0 and run.stdout.strip() == "no findings", run.stdout + run.stderr

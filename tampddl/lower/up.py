@@ -330,10 +330,15 @@ class UpLowerer:
                            for p in parameters)
 
     def declare_objects(self) -> None:
+        """Without `Problem.add_object`, whose name check scans every object before (hours
+        for a million objects): `choose_names` made every name unique already."""
+        problem = self.out.problem
         for decl in self.task.all_objects.values():
             obj = self.make_object(decl)
             self.out.objects[decl.name] = obj
-            self.out.problem.add_object(obj)
+            problem._objects.append(obj)  # what add_object does after its check
+            if obj.type.is_user_type():
+                problem._add_user_type(obj.type)
 
     def make_object(self, decl: t.ObjectDecl) -> upm.Object:
         type_ = self.type_of(decl.type, decl.span, in_problem=not decl.constant)

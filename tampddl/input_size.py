@@ -1,0 +1,51 @@
+"""Refuse inputs too large for the memory available, before reading them.
+
+The front end and the lowering hold about MEMORY_PER_BYTE bytes of Python objects per byte
+of PDDL (measured with benchmarks/large_problem.py: about 315 MB per MB of a Blocksworld
+problem); past the memory available a run would end in MemoryError or be killed.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+from pathlib import Path
+
+from tampddl.diagnostics import DiagnosticSink
+
+MEMORY_PER_BYTE = 400
+
+
+def available_memory() -> int | None:
+    """Bytes this process may still use: the address-space limit, else MemAvailable."""
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            fields = dict(line.split(":", 1) for line in meminfo)
+        free = int(fields["MemAvailable"].split()[0]) * 1024
+    except (OSError, KeyError, ValueError):
+        free = None
+    limits = [v for v in (free, None if soft == resource.RLIM_INFINITY else soft) if v]
+    return min(limits) if limits else None
+
+
+def check_input_size(paths: list[Path], sink: DiagnosticSink) -> bool:
+    """False, with an X003 error on the largest file, when the files would need more
+    memory than is available."""
+    sizes = {path: os.path.getsize(path) for path in paths if os.path.isfile(path)}
+    available = available_memory()
+    if not sizes or available is None:
+        return True
+    needed = sum(sizes.values()) * MEMORY_PER_BYTE
+    if needed <= available:
+        return True
+    largest = max(sizes, key=sizes.get)
+    sink.add(str(largest), None, "X003",
+             f"the input is too large for the memory available: {mb(sizes[largest])} in "
+             f"this file, about {mb(needed)} of memory needed to check it, "
+             f"{mb(available)} available")
+    return False
+
+
+def mb(size: int) -> str:
+    return f"{size / 1e9:.1f} GB" if size >= 1e9 else f"{size / 1e6:.1f} MB"
