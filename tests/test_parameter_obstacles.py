@@ -62,10 +62,11 @@ configurations:
 
 
 def corridor(folder: Path) -> Path:
-    """A 12 x 6 m map at 0.1 m whose only free space is a corridor 2 m wide (y from 2 to 4
-    m): the 1.4 m pallet cannot pass the robot there, nor the robot the pallet."""
+    """A 12 x 6 m map at 0.1 m whose only free space is a corridor 2.8 m wide (y from 1.6
+    to 4.4 m): beside the 0.4 m robot 1.2 m are left, too narrow for the 1.4 m pallet, and
+    the pallet's own path has room enough for a quick search."""
     walls = np.ones((60, 120), dtype=bool)  # rows top-down
-    walls[20:40, 5:115] = False
+    walls[16:44, 5:115] = False
     Image.fromarray(np.where(walls, 0, 255).astype(np.uint8), mode="L").save(
         folder / "corridor.png")
     (folder / "corridor.map.yaml").write_text(
