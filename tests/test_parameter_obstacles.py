@@ -7,6 +7,8 @@ printed, written and validated with the action as written."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -78,6 +80,14 @@ def corridor(folder: Path) -> Path:
     return folder
 
 
+def tampddl(*args: str) -> subprocess.CompletedProcess:
+    """The command in a process of its own: in one UP environment, objects equal by name
+    and type are one expression, so a robot `r1` lowered by an earlier test in this
+    process would bring its own footprint to the motions checked here."""
+    return subprocess.run([sys.executable, "-m", "tampddl", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
 def test_the_pushing_robot_is_an_obstacle_of_its_own_copy_of_shift(tmp_path: Path) -> None:
     folder = corridor(tmp_path)
     problem = PROBLEM.replace("r1 - robot", "r1 r2 - robot").replace(
@@ -112,16 +122,15 @@ def test_the_pallet_is_pushed_around_the_robot_solved_and_validated(capsys,
     assert main(["lint", *files]) == 0
     assert capsys.readouterr().out.strip() == "no findings"
     plan, paths = tmp_path / "plan", tmp_path / "paths.json"
-    status = main(["solve", *files, "--planner", "enhsp", "--timeout", "120",
-                   "--plan-file", str(plan), "--paths-file", str(paths)])
-    lines = capsys.readouterr().out.splitlines()
-    assert status == 0, lines
+    run = tampddl("solve", *files, "--planner", "enhsp", "--timeout", "120",
+                  "--plan-file", str(plan), "--paths-file", str(paths))
+    lines = run.stdout.splitlines()
+    assert run.returncode == 0, lines
     steps = [line for line in lines if line.startswith("(")]
     assert steps == ["(move r1 mid far)", "(shift r1 p1 far home slot-b)"]
     assert plan.read_text().splitlines()[:2] == steps
     assert '"action": "(shift r1 p1 far home slot-b)"' in paths.read_text()
-    assert main(["validate", *files, str(plan), str(paths)]) == 0
-    capsys.readouterr()
+    assert tampddl("validate", *files, str(plan), str(paths)).returncode == 0
     plan.write_text("(shift r1 p1 mid home slot-b)\n")  # a task plan, as such applicable
     assert main(["validate", *files, str(plan)]) == 0
     plan.write_text("(shift p1 p1 mid home slot-b)\n")  # p1 is no robot
@@ -129,7 +138,7 @@ def test_the_pallet_is_pushed_around_the_robot_solved_and_validated(capsys,
     assert "invalid: task plan: step 1:" in capsys.readouterr().out
 
 
-def test_a_pallet_path_through_the_pushing_robot_is_invalid(capsys, tmp_path: Path) -> None:
+def test_a_pallet_path_through_the_pushing_robot_is_invalid(tmp_path: Path) -> None:
     folder = corridor(tmp_path)
     files = [str(folder / "domain.pddl"), str(folder / "problem.pddl")]
     plan, paths = tmp_path / "plan", tmp_path / "paths.json"
@@ -137,5 +146,5 @@ def test_a_pallet_path_through_the_pushing_robot_is_invalid(capsys, tmp_path: Pa
     straight = [[3.0 + 0.2 * k, 3.0, 0.0] for k in range(31)]  # home to slot-b, through mid
     paths.write_text(json.dumps({"1": {"action": "(shift r1 p1 mid home slot-b)",
                                        "paths": [straight]}}))
-    assert main(["validate", *files, str(plan), str(paths)]) == 1
-    assert "collides with r1" in capsys.readouterr().out
+    run = tampddl("validate", *files, str(plan), str(paths))
+    assert run.returncode == 1 and "collides with r1" in run.stdout, run.stdout
