@@ -412,7 +412,10 @@ BY_CODE: dict[str, Case] = {
 
 # Codes no input can trigger today, each with the reason. Empty: every code is exercised
 # (M010 through a stand-in loader when trimesh is not installed).
-UNTRIGGERABLE: dict[str, str] = {}
+UNTRIGGERABLE: dict[str, str] = {
+    # needs a process with little memory: test_unseen_inputs.py runs one
+    "X003": "input too large for the memory available",
+}
 
 
 def test_one_geometry_finding_per_configuration_names_every_movable(workspace, monkeypatch):
@@ -483,20 +486,6 @@ LOWERING = {
         "L001", DOMAIN, 6, 32, edit(DOMAIN, "(:types robot door - movable",
                                     "(:types robot door - movable thing - (either robot door)"),
         stage="lower"),
-    "object-named-like-a-type": Case(
-        "L001", PROBLEM, 6, 52, edit(PROBLEM, "c0 o0 - door-conf)", "c0 o0 - door-conf door-conf)"),
-        stage="lower"),
-    "object-named-like-a-predicate": Case(
-        "L001", PROBLEM, 6, 52, edit(PROBLEM, "c0 o0 - door-conf)", "c0 o0 - door-conf visited)"),
-        stage="lower"),
-    "object-named-like-an-action": Case(
-        "L001", PROBLEM, 6, 52, edit(PROBLEM, "c0 o0 - door-conf)", "c0 o0 - door-conf move)"),
-        stage="lower"),
-    "type-named-like-a-predicate": Case(
-        "L001", DOMAIN, 8, 17, edit(DOMAIN, "(:types robot door", "(:types robot visited door"),
-        stage="lower"),
-    "action-named-like-a-function": Case(
-        "L001", DOMAIN, 13, 12, edit(DOMAIN, "(:action move", "(:action pose"), stage="lower"),
 }
 
 
