@@ -118,6 +118,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     lsp = commands.add_parser("lsp", help="language server for editors (LSP over stdio)")
     lsp.set_defaults(run=run_lsp)
+
+    from tampddl.bench.generate import add_parser as add_bench
+
+    add_bench(commands)
     return parser
 
 

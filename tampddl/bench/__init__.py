@@ -1,0 +1,1 @@
+"""Benchmark generators (`tampddl bench generate`) and campaign helpers."""
