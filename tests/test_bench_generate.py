@@ -1,0 +1,157 @@
+"""`tampddl bench generate`: every instance of the small grids lints clean, output is the same
+bytes from the same seed, nothing is replaced without --force, and the drawn worlds agree with
+the paper's published data (../shared/reference-data, skipped when absent)."""
+
+from __future__ import annotations
+
+import ast
+import filecmp
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from tampddl.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+BENCHMARKS = ROOT.parent / "shared" / "reference-data" / "tampest-2024" / "benchmarks"
+needs_reference = pytest.mark.skipif(not BENCHMARKS.is_dir(),
+                                     reason=f"reference data not found at {BENCHMARKS}")
+DOMAINS = ["doors", "maze"]
+
+
+def generate(folder: Path, domain: str, *extra: str) -> int:
+    return main(["bench", "generate", domain, "--grid", "small", "-o", str(folder), *extra])
+
+
+@pytest.fixture(scope="module", params=DOMAINS)
+def small_grid(request, tmp_path_factory) -> tuple[str, Path]:
+    folder = tmp_path_factory.mktemp(request.param)
+    assert generate(folder, request.param) == 0
+    return request.param, folder
+
+
+def problems(folder: Path) -> list[Path]:
+    rows = (folder / "index.tsv").read_text().splitlines()[1:]
+    return [folder / row.split("\t")[1] for row in rows]
+
+
+def test_every_small_instance_lints_clean(small_grid, capsys) -> None:
+    _, folder = small_grid
+    found = problems(folder)
+    assert len(found) >= 4
+    assert main(["lint", str(folder / "domain.pddl"), *map(str, found)]) == 0
+    assert capsys.readouterr().out.strip().endswith("no findings")
+
+
+def test_same_seed_same_bytes_other_seed_other_choices(small_grid, tmp_path: Path) -> None:
+    domain, folder = small_grid
+    assert generate(tmp_path / "again", domain) == 0
+    names = sorted(p.name for p in folder.iterdir())
+    match, mismatch, errors = filecmp.cmpfiles(folder, tmp_path / "again", names, shallow=False)
+    assert mismatch == [] and errors == [] and len(match) == len(names)
+    assert generate(tmp_path / "seed1", domain, "--seed", "1") == 0
+    assert (tmp_path / "seed1" / "index.tsv").read_text() != (folder / "index.tsv").read_text() \
+        or domain == "doors"  # the small Doors grid's extras depend on the seed, its index not
+    if domain == "doors":
+        assert (tmp_path / "seed1" / "doors-1-5-5.yaml").read_text() != \
+            (folder / "doors-1-5-5.yaml").read_text()
+
+
+def test_nothing_is_replaced_without_force(tmp_path: Path, capsys) -> None:
+    (tmp_path / "domain.pddl").write_text("mine")
+    assert generate(tmp_path, "doors") == 2
+    assert "pass --force" in capsys.readouterr().err
+    assert (tmp_path / "domain.pddl").read_text() == "mine"
+    assert generate(tmp_path, "doors", "--force") == 0
+    assert (tmp_path / "domain.pddl").read_text() != "mine"
+
+
+def test_bad_outputs_and_3d_are_refused_plainly(tmp_path: Path, capsys) -> None:
+    (tmp_path / "file").write_text("x")
+    assert generate(tmp_path / "file", "maze") == 2
+    assert "not a folder" in capsys.readouterr().err
+    assert generate(tmp_path / "out", "maze", "--dim", "3d") == 2
+    assert "3d" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_paper_grids_have_the_papers_sizes() -> None:
+    from tampddl.bench import doors, maze
+
+    assert len(doors.GRIDS["paper"]) == 24
+    assert len(maze.GRIDS["paper"]) == 100
+
+
+def test_a_small_doors_instance_solves_and_validates(small_grid, tmp_path: Path) -> None:
+    domain, folder = small_grid
+    if domain != "doors":
+        pytest.skip("Maze instances take a minute each: test_a_maze_instance_solves (slow)")
+    plan, paths = tmp_path / "plan", tmp_path / "paths.json"
+    args = [str(folder / "domain.pddl"), str(folder / "doors-1-0-0.pddl")]
+    assert main(["solve", *args, "--timeout", "120", "--plan-file", str(plan),
+                 "--paths-file", str(paths)]) == 0
+    assert main(["validate", *args, str(plan), str(paths)]) == 0
+
+
+@pytest.mark.slow
+def test_a_maze_instance_solves_and_validates(tmp_path: Path) -> None:
+    assert generate(tmp_path, "maze") == 0
+    plan, paths = tmp_path / "plan", tmp_path / "paths.json"
+    args = [str(tmp_path / "domain.pddl"), str(tmp_path / "maze-1-0.pddl")]
+    assert main(["solve", *args, "--timeout", "300", "--plan-file", str(plan),
+                 "--paths-file", str(paths)]) == 0
+    assert main(["validate", *args, str(plan), str(paths)]) == 0
+
+
+# ------------------------------------------------------------------ against the paper's data
+
+
+def black(path: Path) -> np.ndarray:
+    from PIL import Image
+
+    return np.array(Image.open(path).convert("L")) == 0
+
+
+def within(a: np.ndarray, b: np.ndarray, cells: int) -> float:
+    """The share of a's wall pixels with a wall pixel of b within `cells` pixels."""
+    from scipy.ndimage import binary_dilation
+
+    grown = binary_dilation(b, iterations=cells)
+    return float((a & grown).sum() / max(1, a.sum()))
+
+
+def pose(text: str) -> tuple[float, ...]:
+    return tuple(float(v) for v in ast.literal_eval(text))
+
+
+@needs_reference
+def test_maze_matches_the_papers_map_and_poses(tmp_path: Path) -> None:
+    from tampddl.bench import maze
+
+    assert generate(tmp_path, "maze") == 0
+    ours = black(tmp_path / "maze.png")
+    theirs = black(BENCHMARKS / "maze" / "configs" / "resources" / "2D" / "maze.png")
+    assert abs(ours.shape[0] - theirs.shape[0]) <= 10 and abs(ours.shape[1] - theirs.shape[1]) <= 10
+    assert within(ours, theirs, 10) > 0.99 and within(theirs, ours, 10) > 0.99
+    setup = yaml.safe_load((BENCHMARKS / "maze" / "configs" / "domain.yaml").read_text())["2D"]
+    for door in setup["door_configs"]:
+        closed, opened = maze.DOORS[door["name"]]
+        assert np.allclose(closed, pose(door["close"])) and np.allclose(opened, pose(door["open"]))
+    for conf in setup["robot_configs"]:
+        assert np.allclose(maze.ROBOT_CONFS[conf["name"]], pose(conf["pose"]))
+
+
+@needs_reference
+@pytest.mark.parametrize("n", [1, 2, 4, 10])
+def test_doors_map_sizes_and_walls_match_the_papers(tmp_path: Path, n: int) -> None:
+    from tampddl.bench import doors
+
+    ours = doors.walls(n)
+    theirs = black(BENCHMARKS / "doors" / "configs" / "2D" / "maps" / f"{n}.png")
+    assert ours.shape == theirs.shape
+    # Their walls between rooms are 2 m thick, ours 1 m (centred on the door, with pocket
+    # doors, as in the examples), so every wall of theirs lies within 2 m of one of ours.
+    assert within(theirs, ours, 20) == 1.0
+    assert within(theirs, ours, 5) < 0.9  # the comparison can fail: 0.5 m is not enough
