@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench lint-examples clean pddlstream
+.PHONY: demo test test-slow bench lint-examples clean pddlstream paper
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,14 @@ test-slow: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/parse_corpus.py
 	$(BIN)/python benchmarks/collision.py
+
+# The benchmark campaign on Downward Lab and the paper's Table 2 and Figure 3
+# (docs/benchmarks.md): a reduced grid at 60 s per run by default; PAPER_ARGS=--full for the
+# paper's grids at 1800 s. Results land in docs/results/campaign (or full).
+PAPER_ARGS ?=
+paper: $(STAMP)
+	$(BIN)/pip install --quiet 'lab>=8.10'
+	$(BIN)/python benchmarks/lab/experiment.py $(PAPER_ARGS) --all
 
 # PDDLStream (not on the package index): `make pddlstream` builds it with its Fast Downward
 # fork into PDDLSTREAM_HOME, outside the source tree; export the same PDDLSTREAM_HOME for

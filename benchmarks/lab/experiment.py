@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""The benchmark campaign on Downward Lab: instances × solver configurations, each run a
+`tampddl solve` under a time and memory limit, parsed by `parser.py`, reported by Lab
+(`report.html`) and by `paper.py` (Table 2 and Figure 3, beside the paper's numbers).
+
+    python benchmarks/lab/experiment.py --all              # the reduced campaign, locally
+    python benchmarks/lab/experiment.py --full --all       # the paper's grids and limit
+    python benchmarks/lab/experiment.py --slurm --partition P build start   # on a cluster
+
+Our options come first; what remains goes to Lab (step names, or --all). docs/benchmarks.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from lab.environments import LocalEnvironment, SlurmEnvironment
+from lab.experiment import Experiment
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from parser import make_parser  # noqa: E402  (benchmarks/lab/parser.py)
+
+HERE = Path(__file__).resolve().parent
+PROJECT = HERE.parents[1]
+DOMAINS = ("doors", "maze")
+PLANNERS = {"meta-tamer": "tamer", "meta-enhsp": "enhsp", "meta-fd": "fast-downward",
+            "tampest": "tampest"}
+ATTRIBUTES = ["coverage", "error", "outcome", "total_time", "plan_length",
+              "task_planner_calls", "refinements_learned", "motion_queries"]
+
+
+def options(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], add_help=False)
+    parser.add_argument("--full", action="store_true",
+                        help="the paper's grids, 1800 s and all refinement modes")
+    parser.add_argument("--time-limit", type=int, help="seconds per run (default 60, --full 1800)")
+    parser.add_argument("--memory-limit", type=int, default=4096, help="MiB per run")
+    parser.add_argument("--domains", default=",".join(DOMAINS))
+    parser.add_argument("--planners", default=",".join(PLANNERS),
+                        help=f"of {', '.join(PLANNERS)}, pddlstream (when installed)")
+    parser.add_argument("--refinements", help="modes, comma-separated (default all,none; "
+                        "--full all,reachable,obstacles,none)")
+    parser.add_argument("--motion-proofs", default="on", help="on, off or on,off")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--instances", type=int, default=0,
+                        help="the first N instances of each domain's grid (default: all)")
+    parser.add_argument("--processes", type=int, help="local runs at once (default: cores)")
+    parser.add_argument("--slurm", action="store_true", help="Lab's Slurm environment")
+    parser.add_argument("--partition", help="Slurm partition (with --slurm)")
+    parser.add_argument("--qos", default="normal", help="Slurm quality of service")
+    parser.add_argument("--slurm-dry-run", action="store_true",
+                        help="with --slurm: write the job files, submit nothing")
+    parser.add_argument("--name", help="experiment folder name (default: campaign or full)")
+    return parser.parse_known_args(argv)
+
+
+def instances(domain: str, grid: str, seed: int) -> list[tuple[Path, Path]]:
+    """(domain, problem) files of a generated grid, generated first when missing."""
+    folder = HERE / "data" / f"{grid}-seed{seed}" / domain
+    if not (folder / "index.tsv").is_file():
+        subprocess.run([sys.executable, "-m", "tampddl", "bench", "generate", domain, "--grid",
+                        grid, "--seed", str(seed), "-o", str(folder), "--force"], check=True)
+    rows = (folder / "index.tsv").read_text().splitlines()[1:]
+    return [(folder / "domain.pddl", folder / row.split("\t")[1]) for row in rows]
+
+
+def algorithms(opts: argparse.Namespace) -> dict[str, list[str]]:
+    """Lab algorithm name -> the `tampddl solve` options it stands for."""
+    modes = (opts.refinements or ("all,reachable,obstacles,none" if opts.full else "all,none"))
+    chosen = {}
+    for name in opts.planners.split(","):
+        if name == "pddlstream":
+            from tampddl.solve.pddlstream_run import missing_pddlstream
+
+            if missing_pddlstream() is None:
+                chosen["pddlstream-adaptive"] = ["--planner", "pddlstream:adaptive"]
+            continue
+        for mode in modes.split(","):
+            for proofs in opts.motion_proofs.split(","):
+                suffix = "" if proofs == "on" else "-noproofs"
+                chosen[f"{name}-{mode}{suffix}"] = ["--planner", PLANNERS[name], "--refinements",
+                                                    mode, "--motion-proofs", proofs]
+    return chosen
+
+
+class Cluster(SlurmEnvironment):
+    """Lab's generic Slurm environment; MAX_TASKS is the cluster's MaxArraySize - 1 (a common
+    default; lower it if your slurm.conf says less)."""
+
+    MAX_TASKS = 1000
+
+
+class JobFilesOnly(Cluster):
+    """The same, writing every job file but calling no `sbatch` (there is no cluster here)."""
+
+    def _submit_job(self, job_file, dependency=None):
+        print(f"would submit {job_file}" + (f" after job {dependency}" if dependency else ""))
+        return str(int(dependency or 0) + 1)
+
+
+def environment(opts: argparse.Namespace):
+    if opts.slurm:
+        kind = JobFilesOnly if opts.slurm_dry_run else Cluster
+        return kind(partition=opts.partition, qos=opts.qos,
+                    memory_per_cpu=f"{opts.memory_limit}M",
+                                export=["PATH", "PDDLSTREAM_HOME"])
+    return LocalEnvironment(processes=opts.processes or os.cpu_count())
+
+
+def build(opts: argparse.Namespace) -> Experiment:
+    limit = opts.time_limit or (1800 if opts.full else 60)
+    name = opts.name or ("full" if opts.full else "campaign")
+    exp = Experiment(path=str(HERE / "experiments" / name), environment=environment(opts))
+    exp.add_parser(make_parser())
+    grid = "paper" if opts.full else "small"
+    for domain in opts.domains.split(","):
+        chosen = instances(domain, grid, opts.seed)
+        for domain_file, problem in chosen[:opts.instances or len(chosen)]:
+            for algo, flags in algorithms(opts).items():
+                run = exp.add_run()
+                run.add_command("solve", [sys.executable, "-m", "tampddl", "solve",
+                                          str(domain_file), str(problem), *flags,
+                                          "--timeout", str(limit), "--seed", str(opts.seed),
+                                          "--stats-file", "stats.json"],
+                                time_limit=limit + 30, memory_limit=opts.memory_limit)
+                run.set_property("domain", domain)
+                run.set_property("problem", problem.stem)
+                run.set_property("algorithm", algo)
+                run.set_property("time_limit", limit)
+                run.set_property("id", [algo, domain, problem.stem])
+    exp.add_step("build", exp.build)
+    exp.add_step("start", exp.start_runs)
+    exp.add_step("parse", exp.parse)
+    exp.add_fetcher(name="fetch")
+    add_reports(exp, limit, name)
+    return exp
+
+
+def add_reports(exp: Experiment, limit: int, name: str) -> None:
+    from downward.reports.absolute import AbsoluteReport
+
+    exp.add_report(AbsoluteReport(attributes=ATTRIBUTES), outfile="report.html")
+    out = PROJECT / "docs" / "results" / name
+    exp.add_step("paper", make_paper, exp.eval_dir, out, limit)
+
+
+def make_paper(eval_dir: str, out: Path, limit: int) -> None:
+    """paper.py on the fetched properties (a step returns None when it succeeds)."""
+    subprocess.run([sys.executable, str(HERE / "paper.py"), eval_dir, str(out),
+                    "--time-limit", str(limit)], check=True)
+
+
+def main() -> None:
+    opts, rest = options(sys.argv[1:])
+    sys.argv = [sys.argv[0], *rest]
+    build(opts).run_steps()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,63 @@
+"""The Lab campaign's parser on a real `tampddl solve` run, and the Slurm variant as far as
+its job files (there is no cluster here)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("lab")
+LAB = Path(__file__).resolve().parents[1] / "benchmarks" / "lab"
+sys.path.insert(0, str(LAB))
+
+
+def parse(run_dir: Path, log: str) -> dict:
+    import os
+
+    from parser import read_exit_line, read_stats, summarise  # benchmarks/lab/parser.py
+
+    props: dict = {}
+    here = Path.cwd()
+    os.chdir(run_dir)
+    try:
+        for function in (read_stats, read_exit_line, summarise):
+            function(log, props)
+    finally:
+        os.chdir(here)
+    return props
+
+
+def test_parser_reads_a_solved_run_and_a_timed_out_one(tmp_path: Path, examples_dir) -> None:
+    domain, problem = examples_dir / "doors" / "domain.pddl", examples_dir / "doors" / "doors-1.pddl"
+    done = subprocess.run([sys.executable, "-m", "tampddl", "solve", str(domain), str(problem),
+                           "--stats-file", str(tmp_path / "stats.json")],
+                          capture_output=True, text=True, timeout=120)
+    props = parse(tmp_path, done.stdout + done.stderr)
+    assert props["coverage"] == 1 and props["error"] == "success"
+    assert props["plan_length"] == 3 and props["task_planner_calls"] >= 1
+    killed = tmp_path / "killed"
+    killed.mkdir()
+    props = parse(killed, "")  # Lab's limit struck before solve printed anything
+    assert props["coverage"] == 0 and props["outcome"] == "crashed"
+
+
+def test_slurm_variant_writes_its_job_files(tmp_path: Path) -> None:
+    name = f"slurm-test-{tmp_path.name}"
+    done = subprocess.run([sys.executable, str(LAB / "experiment.py"), "--slurm",
+                           "--slurm-dry-run", "--partition", "p", "--domains", "doors",
+                           "--instances", "1", "--planners", "tampest", "--refinements", "all",
+                           "--name", name, "--all"], capture_output=True, text=True, timeout=300)
+    jobs = LAB / "experiments" / f"{name}-grid-steps"
+    try:
+        assert done.returncode == 0, done.stderr[-2000:]
+        start = (jobs / f"{name}-02-start").read_text()
+        assert "#SBATCH --partition=p" in start and "#SBATCH --array=1-1" in start
+        assert "would submit" in done.stdout
+    finally:
+        import shutil
+
+        for path in LAB.glob(f"experiments/{name}*"):
+            shutil.rmtree(path, ignore_errors=True)
