@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BENCHMARKS = ROOT.parent / "shared" / "reference-data" / "tampest-2024" / "benchmarks"
 needs_reference = pytest.mark.skipif(not BENCHMARKS.is_dir(),
                                      reason=f"reference data not found at {BENCHMARKS}")
-DOMAINS = ["doors", "maze"]
+DOMAINS = ["doors", "maze", "rovers"]
 
 
 def generate(folder: Path, domain: str, *extra: str) -> int:
@@ -78,19 +78,22 @@ def test_bad_outputs_and_3d_are_refused_plainly(tmp_path: Path, capsys) -> None:
 
 
 def test_paper_grids_have_the_papers_sizes() -> None:
-    from tampddl.bench import doors, maze
+    from tampddl.bench import doors, maze, rovers
 
     assert len(doors.GRIDS["paper"]) == 24
     assert len(maze.GRIDS["paper"]) == 100
+    assert len(rovers.GRIDS["paper"]) == 25
 
 
-def test_a_small_doors_instance_solves_and_validates(small_grid, tmp_path: Path) -> None:
+def test_a_small_instance_solves_and_validates(small_grid, tmp_path: Path) -> None:
     domain, folder = small_grid
-    if domain != "doors":
+    if domain == "maze":
         pytest.skip("Maze instances take a minute each: test_a_maze_instance_solves (slow)")
+    first = {"doors": ("doors-1-0-0", "tamer"), "rovers": ("rovers-2-0", "tampest")}[domain]
     plan, paths = tmp_path / "plan", tmp_path / "paths.json"
-    args = [str(folder / "domain.pddl"), str(folder / "doors-1-0-0.pddl")]
-    assert main(["solve", *args, "--timeout", "120", "--plan-file", str(plan),
+    args = [str(folder / "domain.pddl"), str(folder / f"{first[0]}.pddl")]
+    assert main(["solve", *args, "--planner", first[1], "--timeout", "120",
+                 "--plan-file", str(plan),
                  "--paths-file", str(paths)]) == 0
     assert main(["validate", *args, str(plan), str(paths)]) == 0
 
@@ -115,8 +118,12 @@ def black(path: Path) -> np.ndarray:
 
 
 def within(a: np.ndarray, b: np.ndarray, cells: int) -> float:
-    """The share of a's wall pixels with a wall pixel of b within `cells` pixels."""
+    """The share of a's wall pixels with a wall pixel of b within `cells` pixels, the maps
+    aligned at their origin (bottom left) and cut to the size they share."""
     from scipy.ndimage import binary_dilation
+
+    rows, cols = min(a.shape[0], b.shape[0]), min(a.shape[1], b.shape[1])
+    a, b = a[a.shape[0] - rows:, :cols], b[b.shape[0] - rows:, :cols]
 
     grown = binary_dilation(b, iterations=cells)
     return float((a & grown).sum() / max(1, a.sum()))
@@ -155,3 +162,21 @@ def test_doors_map_sizes_and_walls_match_the_papers(tmp_path: Path, n: int) -> N
     # doors, as in the examples), so every wall of theirs lies within 2 m of one of ours.
     assert within(theirs, ours, 20) == 1.0
     assert within(theirs, ours, 5) < 0.9  # the comparison can fail: 0.5 m is not enough
+
+
+@needs_reference
+@pytest.mark.parametrize("n", [2, 4, 10])
+def test_rovers_maps_match_the_papers(n: int) -> None:
+    """Our columns are 109.6 m apart, as the published maps have them (not the original
+    code's 112.25 m): sizes within 1 m and walls within 1 m, on the 10-rover map too."""
+    from tampddl.bench import rovers
+
+    ours = rovers.walls(n)
+    theirs = black(BENCHMARKS / "rover" / "configs" / "resources" / "2D" / f"{n}rovers.png")
+    assert abs(ours.shape[0] - theirs.shape[0]) <= 10 and abs(ours.shape[1] - theirs.shape[1]) <= 10
+    assert within(ours, theirs, 10) > 0.99 and within(theirs, ours, 10) > 0.99
+    # Each door's closed pose lies in its gap of the published map (the original's did not).
+    for i in range(n):
+        x, y, _ = rovers.column_poses(i)[f"c{i}"]
+        row = theirs.shape[0] - 1 - int(45 / 0.1)
+        assert not theirs[row, int(x / 0.1)], f"door {i} at x = {x} is not over a gap"

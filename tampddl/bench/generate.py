@@ -18,9 +18,9 @@ EXIT_CLEAN, EXIT_INPUT_ERROR = 0, 2
 
 
 def generators() -> dict[str, Callable[[str, int], list[tuple[Instance, np.ndarray]]]]:
-    from tampddl.bench import doors, maze
+    from tampddl.bench import doors, maze, rovers
 
-    return {"doors": doors.generate, "maze": maze.generate, }
+    return {"doors": doors.generate, "maze": maze.generate, "rovers": rovers.generate}
 
 
 def planned_files(instances: list[tuple[Instance, np.ndarray]]) -> list[str]:
