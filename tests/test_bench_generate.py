@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BENCHMARKS = ROOT.parent / "shared" / "reference-data" / "tampest-2024" / "benchmarks"
 needs_reference = pytest.mark.skipif(not BENCHMARKS.is_dir(),
                                      reason=f"reference data not found at {BENCHMARKS}")
-DOMAINS = ["doors", "maze", "rovers"]
+DOMAINS = ["doors", "maze", "delivery", "rovers"]
 
 
 def generate(folder: Path, domain: str, *extra: str) -> int:
@@ -78,17 +78,18 @@ def test_bad_outputs_and_3d_are_refused_plainly(tmp_path: Path, capsys) -> None:
 
 
 def test_paper_grids_have_the_papers_sizes() -> None:
-    from tampddl.bench import doors, maze, rovers
+    from tampddl.bench import delivery, doors, maze, rovers
 
     assert len(doors.GRIDS["paper"]) == 24
     assert len(maze.GRIDS["paper"]) == 100
     assert len(rovers.GRIDS["paper"]) == 25
+    assert len(delivery.SETUPS) == 50  # the published grid's parcel setups
 
 
 def test_a_small_instance_solves_and_validates(small_grid, tmp_path: Path) -> None:
     domain, folder = small_grid
-    if domain == "maze":
-        pytest.skip("Maze instances take a minute each: test_a_maze_instance_solves (slow)")
+    if domain in ("maze", "delivery"):
+        pytest.skip("Maze and Delivery instances take minutes: see the slow tests")
     first = {"doors": ("doors-1-0-0", "tamer"), "rovers": ("rovers-2-0", "tampest")}[domain]
     plan, paths = tmp_path / "plan", tmp_path / "paths.json"
     args = [str(folder / "domain.pddl"), str(folder / f"{first[0]}.pddl")]
@@ -180,3 +181,25 @@ def test_rovers_maps_match_the_papers(n: int) -> None:
         x, y, _ = rovers.column_poses(i)[f"c{i}"]
         row = theirs.shape[0] - 1 - int(45 / 0.1)
         assert not theirs[row, int(x / 0.1)], f"door {i} at x = {x} is not over a gap"
+
+
+@needs_reference
+def test_delivery_matches_the_papers_map_poses_and_setups(tmp_path: Path) -> None:
+    from tampddl.bench import delivery
+
+    assert generate(tmp_path, "delivery") == 0
+    ours = black(tmp_path / "delivery.png")
+    configs = BENCHMARKS / "delivery" / "configs"
+    theirs = black(configs / "resources" / "2D" / "delivery.png")
+    assert abs(ours.shape[0] - theirs.shape[0]) <= 10 and abs(ours.shape[1] - theirs.shape[1]) <= 10
+    assert within(ours, theirs, 10) > 0.99 and within(theirs, ours, 10) > 0.99
+    setup = yaml.safe_load((configs / "domain.yaml").read_text())["2D"]
+    for door in setup["door_configs"]:
+        closed, opened = delivery.DOORS[door["name"]]
+        assert np.allclose(closed, pose(door["close"])) and np.allclose(opened, pose(door["open"]))
+    robots = delivery.PICKUPS | delivery.UNLOADS | {"c0": delivery.START}
+    for conf in setup["robot_configs"]:
+        assert np.allclose(robots[conf["name"]], pose(conf["pose"]))
+    published = {tuple(ast.literal_eval(k)) for k in
+                 yaml.safe_load((configs / "tests" / "parcels.yaml").read_text())}
+    assert set(delivery.SETUPS) == published

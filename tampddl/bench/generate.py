@@ -18,9 +18,10 @@ EXIT_CLEAN, EXIT_INPUT_ERROR = 0, 2
 
 
 def generators() -> dict[str, Callable[[str, int], list[tuple[Instance, np.ndarray]]]]:
-    from tampddl.bench import doors, maze, rovers
+    from tampddl.bench import delivery, doors, maze, rovers
 
-    return {"doors": doors.generate, "maze": maze.generate, "rovers": rovers.generate}
+    return {"doors": doors.generate, "maze": maze.generate, "rovers": rovers.generate,
+            "delivery": delivery.generate}
 
 
 def planned_files(instances: list[tuple[Instance, np.ndarray]]) -> list[str]:
@@ -78,7 +79,7 @@ def add_parser(commands) -> None:
     bench = commands.add_parser("bench", help="benchmark instances: the paper's four domains")
     actions = bench.add_subparsers(dest="bench_command", required=True, metavar="ACTION")
     gen = actions.add_parser("generate", help="write a grid of instances to a folder")
-    gen.add_argument("domain", choices=["doors", "maze", "rovers"])
+    gen.add_argument("domain", choices=["doors", "maze", "delivery", "rovers"])
     gen.add_argument("--dim", choices=["2d", "3d"], default="2d")
     gen.add_argument("--grid", choices=["paper", "small"], default="paper",
                      help="paper: the paper's instance grid; small: a few quick instances")

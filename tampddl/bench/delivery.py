@@ -1,0 +1,133 @@
+"""Delivery (the paper's sections 5 and 7, Figure 2b): the Maze's corridors above an
+unloading area (a 236.2 × 200 m map); a 10 × 10 m robot with capacity n_l ∈ 1..4 collects
+n_r red and n_g green parcels (at t1..t8, where the Maze's targets were) and delivers them in
+two rows, red in front (spots q5..q8, reached from u1..u4) and green behind (q9..q12, reached
+from u5..u8); d_r and d_g of them start on their rows; n_d doors are closed.
+
+Choices the published setup leaves open (docs/benchmarks.md): parcels have no geometry, but a
+parcel on front spot q_k stands where the robot must be (u_k) to reach the back spot behind it,
+so that configuration is blocked while it is there (the paper's non-monotonicity: a parcel in
+the way is moved and brought back); the capacity is a numeric test (load < capacity); and
+`move` avoids the doors, which the original code never passed to it as obstacles. Poses are
+the paper's. Parcel setups (n_r, n_g, d_r, d_g) are the 50 of the published grid's rule:
+(n_r, n_g) ∈ {(0, k), (k, 0), (k, k)} for k = 1..4 and (1, 1) once, d ≤ min(3, n - 1).
+"""
+
+from __future__ import annotations
+
+import random
+
+import numpy as np
+
+from tampddl.bench import draw
+from tampddl.bench.instance import Instance, Pose, pose_lines
+from tampddl.bench.maze import TYPES
+
+SIZE = (236.2, 200.0)
+WALLS = (
+    (23.0, 175.5, 235.5, 181.0), (0.5, 0.0, 5.5, 178.0), (70.0, 127.5, 75.0, 175.5),
+    (138.5, 153.5, 143.5, 175.5), (230.5, 0.0, 235.5, 175.5), (24.5, 151.0, 50.0, 156.0),
+    (94.5, 151.0, 121.0, 156.0), (161.5, 151.0, 213.0, 156.0), (24.5, 127.5, 30.0, 151.0),
+    (115.5, 127.5, 121.0, 151.0), (161.5, 130.0, 167.0, 151.0), (184.0, 103.5, 189.5, 151.0),
+    (30.0, 127.5, 69.5, 133.0), (75.0, 127.5, 97.0, 132.5), (121.0, 127.5, 143.5, 132.5),
+    (207.5, 127.5, 230.5, 132.5), (45.5, 106.5, 51.0, 127.5), (92.0, 105.5, 97.0, 127.5),
+    (207.5, 106.5, 213.0, 127.5), (138.0, 103.5, 143.5, 127.5), (69.5, 105.5, 92.0, 110.5),
+    (5.5, 103.5, 27.0, 109.0), (143.5, 103.5, 184.0, 109.0), (115.5, 83.5, 121.0, 106.0),
+    (69.5, 83.0, 75.0, 105.5), (161.5, 83.0, 167.0, 103.5), (27.0, 83.0, 69.5, 88.5),
+    (121.0, 83.0, 161.5, 88.5), (92.0, 58.5, 97.0, 86.0), (187.0, 80.5, 230.5, 86.0),
+    (138.5, 58.5, 144.0, 83.0), (5.5, 58.5, 92.0, 64.0), (97.0, 58.5, 138.5, 64.0),
+    (144.0, 58.5, 213.0, 64.0), (5.5, 0.0, 230.5, 5.0),
+)
+DOORS: dict[str, tuple[Pose, Pose]] = {    # name: (closed, open)
+    "d0": ((60, 158.5, 0), (40, 158.5, 0)), "d1": ((53, 98, 1.57), (53, 118, 1.57)),
+    "d2": ((15, 82, 0), (35, 82, 0)), "d3": ((99, 96, 1.57), (99, 76, 1.57)),
+    "d4": ((123, 117, 1.57), (123, 98, 1.57)), "d5": ((128.5, 158.5, 0), (112, 158.5, 0)),
+    "d6": ((221, 158.5, 0), (205, 158.5, 0)), "d7": ((152, 135, 0), (132, 135, 0)),
+    "d8": ((214.5, 96, 1.57), (214.5, 116, 1.57)), "d9": ((175, 79, 0), (195, 79, 0)),
+}
+PICKUPS: dict[str, Pose] = {     # robot configuration c_k serves parcel spot t_k
+    "c1": (40, 142.5, 0), "c2": (80, 120, 0), "c3": (53, 74, 0), "c4": (125, 74, 0),
+    "c5": (152, 97, 0), "c6": (115, 168, 0), "c7": (175, 142.5, 0), "c8": (221, 120, 0),
+}
+COLUMNS = (93.1, 108.1, 128.1, 143.1)
+UNLOADS: dict[str, Pose] = {f"u{k + 1}": (x, 45, 0) for k, x in enumerate(COLUMNS)} | {
+    f"u{k + 5}": (x, 30, 0) for k, x in enumerate(COLUMNS)}   # u5..u8 stand on q5..q8
+START: Pose = (13, 190, 0)
+SETUPS = sorted({(nr, ng, dr, dg)
+                 for nr, ng in [(0, k) for k in range(1, 5)] + [(k, 0) for k in range(1, 5)]
+                 + [(k, k) for k in range(1, 5)]
+                 for dr in range(min(3, max(0, nr - 1)) + 1)
+                 for dg in range(min(3, max(0, ng - 1)) + 1)})
+DOOR_COUNTS = (1, 2, 4, 6, 8, 10)
+GRIDS = {"paper": [(n, s, c) for n in DOOR_COUNTS for s in SETUPS for c in range(1, 5)],
+         "small": [(1, (1, 0, 0, 0), 1), (1, (0, 2, 0, 1), 2), (1, (1, 1, 0, 0), 2),
+                   (2, (2, 2, 1, 0), 4)]}
+
+
+def walls() -> np.ndarray:
+    grid = draw.new_grid(*SIZE)
+    for box in WALLS:
+        draw.fill(grid, draw.Box(*box), True)
+    return grid
+
+
+def placement(setup: tuple[int, int, int, int], rng: random.Random) -> dict[str, str]:
+    """Parcel -> its starting spot: d_r red on q5..q8, d_g green on q9..q12, the rest on
+    t1..t8."""
+    nr, ng, dr, dg = setup
+    pickups = rng.sample([f"t{k}" for k in range(1, 9)], nr + ng - dr - dg)
+    front, back = rng.sample([f"q{k}" for k in range(5, 9)], dr), \
+        rng.sample([f"q{k}" for k in range(9, 13)], dg)
+    reds = front + pickups[:nr - dr]
+    greens = back + pickups[nr - dr:]
+    return {f"red{i}": s for i, s in enumerate(reds)} | {f"green{i}": s for i, s in
+                                                        enumerate(greens)}
+
+
+def static_facts(parcels: dict[str, str]) -> list[str]:
+    facts = [f"(serves c{k} t{k}) (standalone t{k}) (parking t{k})" for k in range(1, 9)]
+    facts += [f"(serves u{k} q{k + 4})" for k in range(1, 9)]
+    facts += [f"(covers q{k} u{k})" for k in range(5, 9)]
+    facts += [f"(standalone q{k})" for k in range(9, 13)]
+    for parcel in parcels:
+        row = range(5, 9) if parcel.startswith("red") else range(9, 13)
+        facts.append(" ".join(f"(fits {parcel} q{k})" for k in row))
+    return facts
+
+
+def instance(doors: int, setup: tuple[int, int, int, int], capacity: int,
+             seed: int) -> Instance:
+    rng = random.Random(f"delivery-{seed}-{doors}-{setup}-{capacity}")
+    closed = sorted(rng.sample(sorted(DOORS), doors), key=lambda d: int(d[1:]))
+    parcels = placement(setup, rng)
+    name = f"delivery-{doors}-{''.join(map(str, setup))}-{capacity}"
+    spots = [f"t{k}" for k in range(1, 9)] + [f"q{k}" for k in range(5, 13)]
+    taken = set(parcels.values())
+    init = [f"(= (pose r1) c0) (= (carried r1) 0) (= (capacity r1) {capacity})"]
+    init += [f"(= (door-pose {d}) {d}-closed) (= (open-pose {d}) {d}-open)" for d in closed]
+    init += [f"(at {p} {s})" + (" (delivered " + p + ")" if s.startswith("q") else "")
+             for p, s in parcels.items()]
+    init += [f"(blocked u{s[1:]})" for s in taken if s in {"q5", "q6", "q7", "q8"}]
+    init += [" ".join(f"(clear {s})" for s in spots if s not in taken)]
+    init += static_facts(parcels)
+    confs = ["c0", *PICKUPS, *UNLOADS]
+    problem = (f"(define (problem {name}) (:domain delivery)\n  (:map \"{name}.yaml\")\n"
+               f"  (:objects r1 - robot {' '.join(closed)} - door {' '.join(parcels)} - parcel"
+               f"\n            {' '.join(spots)} - spot\n            {' '.join(confs)} - robot-conf"
+               f" {' '.join(f'{d}-closed {d}-open' for d in closed)} - door-conf)\n"
+               "  (:init " + "\n         ".join(init) + ")\n"
+               f"  (:goal (and {' '.join(f'(delivered {p})' for p in parcels)})))\n")
+    poses = {"c0": START} | PICKUPS | UNLOADS
+    for d in closed:
+        poses |= {f"{d}-closed": DOORS[d][0], f"{d}-open": DOORS[d][1]}
+    manifest = ("version: 1\nworkspace:\n  map: delivery.map.yaml\n" + TYPES
+                + "configurations:\n" + "\n".join(pose_lines(poses)) + "\n")
+    return Instance(name, "delivery", "delivery", problem, manifest,
+                    {"doors": doors, "setup": ",".join(map(str, setup)), "capacity": capacity,
+                     "closed": " ".join(closed), "parcels": " ".join(f"{p}@{s}" for p, s in
+                                                                      parcels.items())})
+
+
+def generate(grid_name: str, seed: int) -> list[tuple[Instance, np.ndarray]]:
+    grid = walls()
+    return [(instance(n, s, c, seed), grid) for n, s, c in GRIDS[grid_name]]
