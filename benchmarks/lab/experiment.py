@@ -26,7 +26,7 @@ from parser import make_parser  # noqa: E402  (benchmarks/lab/parser.py)
 
 HERE = Path(__file__).resolve().parent
 PROJECT = HERE.parents[1]
-DOMAINS = ("doors", "maze")
+DOMAINS = ("doors", "maze", "delivery", "rovers")
 PLANNERS = {"meta-tamer": "tamer", "meta-enhsp": "enhsp", "meta-fd": "fast-downward",
             "tampest": "tampest"}
 ATTRIBUTES = ["coverage", "error", "outcome", "total_time", "plan_length",
@@ -39,7 +39,8 @@ def options(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
                         help="the paper's grids, 1800 s and all refinement modes")
     parser.add_argument("--time-limit", type=int, help="seconds per run (default 60, --full 1800)")
     parser.add_argument("--memory-limit", type=int, default=4096, help="MiB per run")
-    parser.add_argument("--domains", default=",".join(DOMAINS))
+    parser.add_argument("--domains", default=",".join(DOMAINS),
+                        help="comma-separated, each NAME or NAME:N (its first N instances)")
     parser.add_argument("--planners", default=",".join(PLANNERS),
                         help=f"of {', '.join(PLANNERS)}, pddlstream (when installed)")
     parser.add_argument("--refinements", help="modes, comma-separated (default all,none; "
@@ -117,12 +118,16 @@ def build(opts: argparse.Namespace) -> Experiment:
     exp = Experiment(path=str(HERE / "experiments" / name), environment=environment(opts))
     exp.add_parser(make_parser())
     grid = "paper" if opts.full else "small"
-    for domain in opts.domains.split(","):
+    for spec in opts.domains.split(","):
+        domain, _, count = spec.partition(":")
         chosen = instances(domain, grid, opts.seed)
-        for domain_file, problem in chosen[:opts.instances or len(chosen)]:
+        for domain_file, problem in chosen[:int(count or opts.instances or len(chosen))]:
             for algo, flags in algorithms(opts).items():
                 run = exp.add_run()
-                run.add_command("solve", [sys.executable, "-m", "tampddl", "solve",
+                # Lab's memory limit caps the address space; the JVM (ENHSP) reserves a
+                # quarter of the RAM for its heap unless told less, and dies at start.
+                java = f"JAVA_TOOL_OPTIONS=-Xmx{opts.memory_limit // 2}m"
+                run.add_command("solve", ["env", java, sys.executable, "-m", "tampddl", "solve",
                                           str(domain_file), str(problem), *flags,
                                           "--timeout", str(limit), "--seed", str(opts.seed),
                                           "--stats-file", "stats.json"],
@@ -150,7 +155,7 @@ def add_reports(exp: Experiment, limit: int, name: str) -> None:
 
 def make_paper(eval_dir: str, out: Path, limit: int) -> None:
     """paper.py on the fetched properties (a step returns None when it succeeds)."""
-    subprocess.run([sys.executable, str(HERE / "paper.py"), eval_dir, str(out),
+    subprocess.run([sys.executable, str(HERE / "paper.py"), eval_dir, "-o", str(out),
                     "--time-limit", str(limit)], check=True)
 
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Table 2 and Figure 3 from a Lab campaign's properties, ours beside the paper's.
 
-    python benchmarks/lab/paper.py EVAL_DIR OUT_DIR [--time-limit S]
+    python benchmarks/lab/paper.py EVAL_DIR [EVAL_DIR ...] -o OUT_DIR [--time-limit S]
 
 Writes OUT_DIR/table2.md and table2.csv (solved instances per domain × solver × refinement
 mode) and OUT_DIR/figure3.png and figure3.svg (cactus plot: instances solved within t seconds,
@@ -33,11 +33,15 @@ PAPER_TOTALS = {"doors": 24, "maze": 220, "delivery": 525, "rovers": 50}
 MODES = ("none", "obstacles", "reachable", "all")
 
 
-def load_runs(eval_dir: Path) -> list[dict]:
-    path = eval_dir / "properties"
-    if not path.is_file():
-        sys.exit(f"paper.py: no {path}; run the experiment's fetch step first")
-    return list(json.loads(path.read_text()).values())
+def load_runs(eval_dirs: list[Path]) -> list[dict]:
+    """Every run of the campaigns' evaluation folders (several campaigns add up)."""
+    runs = []
+    for eval_dir in eval_dirs:
+        path = eval_dir / "properties"
+        if not path.is_file():
+            sys.exit(f"paper.py: no {path}; run the experiment's fetch step first")
+        runs += json.loads(path.read_text()).values()
+    return runs
 
 
 def split(algorithm: str) -> tuple[str, str]:
@@ -58,11 +62,13 @@ def table(runs: list[dict]) -> tuple[list[str], list[list[str]]]:
         total[key] += 1
         solved[key] += run.get("coverage", 0)
     header = ["domain", "solver", "refinements", "solved (ours)", "instances (ours)",
-              "paper none / all (of total)"]
+              "paper, 1800 s (of its total)"]
     rows = []
     for domain, solver, mode in sorted(total):
         paper = PAPER.get(solver.split("-adaptive")[0], {}).get(domain)
-        cell = (f"{paper[0]} / {paper[1]} (of {PAPER_TOTALS[domain]})" if paper else "-")
+        column = {"none": 0, "all": 1, "-": 1}.get(mode.removesuffix("-noproofs"))
+        cell = (f"{paper[column]} (of {PAPER_TOTALS[domain]})"
+                if paper and column is not None else "-")
         rows.append([domain, solver, mode, str(solved[domain, solver, mode]),
                      str(total[domain, solver, mode]), cell])
     return header, rows
@@ -71,8 +77,8 @@ def table(runs: list[dict]) -> tuple[list[str], list[list[str]]]:
 def write_table(out: Path, header: list[str], rows: list[list[str]], limit: float) -> None:
     with (out / "table2.csv").open("w", newline="") as handle:
         csv.writer(handle).writerows([header, *rows])
-    lines = [f"Solved within {limit:g} s per run (ours) and 1800 s (the paper's Table 2, RRT, "
-             "No-Refinements / All-Refinements).", "",
+    lines = [f"Solved within {limit:g} s per run (ours); the paper's Table 2 at 1800 s (RRT) "
+             "has only No-Refinements (`none`) and All-Refinements (`all`).", "",
              "| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
     lines += ["| " + " | ".join(row) + " |" for row in rows]
     (out / "table2.md").write_text("\n".join(lines) + "\n")
@@ -105,11 +111,11 @@ def cactus(out: Path, runs: list[dict], limit: float) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("eval_dir", type=Path)
-    parser.add_argument("out_dir", type=Path)
+    parser.add_argument("eval_dirs", type=Path, nargs="+", metavar="EVAL_DIR")
+    parser.add_argument("-o", "--out-dir", type=Path, required=True)
     parser.add_argument("--time-limit", type=float, default=60)
     args = parser.parse_args()
-    runs = load_runs(args.eval_dir)
+    runs = load_runs(args.eval_dirs)
     args.out_dir.mkdir(parents=True, exist_ok=True)
     header, rows = table(runs)
     write_table(args.out_dir, header, rows, args.time_limit)
