@@ -26,11 +26,11 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/collision.py
 
 # The benchmark campaign on Downward Lab and the paper's Table 2 and Figure 3
-# (docs/benchmarks.md): a reduced grid at 60 s per run by default; PAPER_ARGS=--full for the
-# paper's grids at 1800 s. Results land in docs/results/campaign (or full).
-PAPER_ARGS ?=
+# (docs/benchmarks.md): the first two small-grid instances of each domain at 60 s per run by
+# default (64 runs); PAPER_ARGS=--full for the paper's grids at 1800 s. Results land in
+# docs/results/campaign (or full). Lab comes with the dev extra.
+PAPER_ARGS ?= --instances 2
 paper: $(STAMP)
-	$(BIN)/pip install --quiet 'lab>=8.10'
 	$(BIN)/python benchmarks/lab/experiment.py $(PAPER_ARGS) --all
 
 # PDDLStream (not on the package index): `make pddlstream` builds it with its Fast Downward

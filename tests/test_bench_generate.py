@@ -86,26 +86,27 @@ def test_paper_grids_have_the_papers_sizes() -> None:
     assert len(delivery.SETUPS) == 50  # the published grid's parcel setups
 
 
-def test_a_small_instance_solves_and_validates(small_grid, tmp_path: Path) -> None:
-    domain, folder = small_grid
-    if domain in ("maze", "delivery"):
-        pytest.skip("Maze and Delivery instances take minutes: see the slow tests")
-    first = {"doors": ("doors-1-0-0", "tamer"), "rovers": ("rovers-2-0", "tampest")}[domain]
-    plan, paths = tmp_path / "plan", tmp_path / "paths.json"
-    args = [str(folder / "domain.pddl"), str(folder / f"{first[0]}.pddl")]
-    assert main(["solve", *args, "--planner", first[1], "--timeout", "120",
-                 "--plan-file", str(plan),
-                 "--paths-file", str(paths)]) == 0
-    assert main(["validate", *args, str(plan), str(paths)]) == 0
+def test_a_small_doors_instance_solves_and_validates(tmp_path: Path) -> None:
+    assert generate(tmp_path, "doors") == 0
+    solve_and_validate(tmp_path, "doors-1-0-0", "tamer")
 
 
 @pytest.mark.slow
-def test_a_maze_instance_solves_and_validates(tmp_path: Path) -> None:
-    assert generate(tmp_path, "maze") == 0
-    plan, paths = tmp_path / "plan", tmp_path / "paths.json"
-    args = [str(tmp_path / "domain.pddl"), str(tmp_path / "maze-1-0.pddl")]
-    assert main(["solve", *args, "--timeout", "300", "--plan-file", str(plan),
-                 "--paths-file", str(paths)]) == 0
+@pytest.mark.parametrize("name,planner", [("maze-1-0", "tamer"), ("rovers-2-0", "tampest"),
+                                          ("rovers-2-1", "tamer"),
+                                          ("delivery-1-1000-1", "tamer")])
+def test_small_instances_of_the_other_domains_solve_and_validate(tmp_path: Path, name: str,
+                                                                 planner: str) -> None:
+    """A minute or more each on this machine (Maze and Delivery maps are 236 m wide)."""
+    assert generate(tmp_path, name.split("-")[0]) == 0
+    solve_and_validate(tmp_path, name, planner)
+
+
+def solve_and_validate(folder: Path, name: str, planner: str) -> None:
+    plan, paths = folder / "plan", folder / "paths.json"
+    args = [str(folder / "domain.pddl"), str(folder / f"{name}.pddl")]
+    assert main(["solve", *args, "--planner", planner, "--timeout", "300",
+                 "--plan-file", str(plan), "--paths-file", str(paths)]) == 0
     assert main(["validate", *args, str(plan), str(paths)]) == 0
 
 
