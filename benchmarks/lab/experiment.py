@@ -38,7 +38,8 @@ def options(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument("--full", action="store_true",
                         help="the paper's grids, 1800 s and all refinement modes")
     parser.add_argument("--time-limit", type=int, help="seconds per run (default 60, --full 1800)")
-    parser.add_argument("--memory-limit", type=int, default=4096, help="MiB per run")
+    parser.add_argument("--memory-limit", type=int, default=8192,
+                        help="MiB of address space per process of a run (Lab's limit)")
     parser.add_argument("--domains", default=",".join(DOMAINS),
                         help="comma-separated, each NAME or NAME:N (its first N instances)")
     parser.add_argument("--planners", default=",".join(PLANNERS),
@@ -124,9 +125,10 @@ def build(opts: argparse.Namespace) -> Experiment:
         for domain_file, problem in chosen[:int(count or opts.instances or len(chosen))]:
             for algo, flags in algorithms(opts).items():
                 run = exp.add_run()
-                # Lab's memory limit caps the address space; the JVM (ENHSP) reserves a
-                # quarter of the RAM for its heap unless told less, and dies at start.
-                java = f"JAVA_TOOL_OPTIONS=-Xmx{opts.memory_limit // 2}m"
+                # Lab's memory limit caps the address space; the JVM (ENHSP) reserves far
+                # more than its heap (class space, code cache), so its heap gets a quarter.
+                java = (f"JAVA_TOOL_OPTIONS=-Xmx{opts.memory_limit // 4}m "
+                        "-XX:CompressedClassSpaceSize=256m -XX:ReservedCodeCacheSize=128m")
                 run.add_command("solve", ["env", java, sys.executable, "-m", "tampddl", "solve",
                                           str(domain_file), str(problem), *flags,
                                           "--timeout", str(limit), "--seed", str(opts.seed),
