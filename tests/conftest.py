@@ -64,3 +64,36 @@ def workspace(tmp_path: Path) -> Workspace:
 @pytest.fixture
 def examples_dir() -> Path:
     return EXAMPLES
+
+
+# ------------------------------------------------------------------ the fast parser
+
+def pytest_addoption(parser) -> None:
+    parser.addoption("--check-fast-parser", action="store_true",
+                     help="compare every parse of the run with the lark parser's (slow)")
+
+
+@pytest.fixture(autouse=True)
+def check_fast_parser(request, monkeypatch) -> None:
+    """Under --check-fast-parser, every text any test parses in this process is parsed by
+    both paths, and a difference of AST or diagnostics fails that test."""
+    if not request.config.getoption("--check-fast-parser"):
+        return
+    from tampddl.syntax import parser
+
+    fast_parse = parser.parse_text
+
+    def both(text: str, file: str, sink):
+        reference = parser.DiagnosticSink()
+        expected = parser.parse_with_lark(
+            parser.cut_unsupported(text, file, reference), file, reference) \
+            if parser.check_parentheses(text, file, reference) else []
+        before = len(sink.items)
+        definitions = fast_parse(text, file, sink)
+        assert (definitions, sink.items[before:]) == (expected, reference.items), file
+        return definitions
+
+    from tampddl.format import command
+
+    monkeypatch.setattr(parser, "parse_text", both)
+    monkeypatch.setattr(command, "parse_text", both)

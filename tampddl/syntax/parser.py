@@ -1,8 +1,10 @@
 """Parse PDDL text into AST nodes with spans, reporting syntax errors as diagnostics.
 
-Two passes: a parenthesis scan that pinpoints unbalanced brackets (the most common hand
-error, and one an LR parser reports far from its cause), then the lark LALR parser. The
-parse tree is transformed into the AST afterwards, so every node knows its position.
+A valid file is read by the fast path (`descent.py`: one regex scan, recursive descent
+straight to the AST). Anything else takes the reference path: a parenthesis scan that
+pinpoints unbalanced brackets (the most common hand error, and one an LR parser reports far
+from its cause), then the lark LALR parser, whose parse tree is transformed into the same
+AST, so every node knows its position and every error its message.
 """
 
 from __future__ import annotations
@@ -17,9 +19,9 @@ from lark import Lark, Token, Transformer, v_args
 
 from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.sources import buffered_text
-from tampddl.syntax import ast
+from tampddl.syntax import ast, descent
 from tampddl.syntax.scan import scan_code
-from tampddl.syntax.unsupported import cut_unsupported
+from tampddl.syntax.unsupported import cut_unsupported, may_need_cut
 
 Definition = ast.Domain | ast.Problem
 
@@ -32,10 +34,27 @@ def pddl_parser() -> Lark:
 
 
 def parse_text(text: str, file: str, sink: DiagnosticSink) -> list[Definition]:
-    """All `define` forms of one file; an empty list when the text has syntax errors."""
+    """All `define` forms of one file; an empty list when the text has syntax errors.
+
+    The fast path (`descent`) reads what it is sure of; whatever it declines goes through
+    the bracket check and lark, which report the errors. Both build the same AST."""
+    plain = not may_need_cut(text)
+    if plain:
+        definitions = descent.parse(text, file)
+        if definitions is not None:
+            return definitions
     if not check_parentheses(text, file, sink):
         return []
     text = cut_unsupported(text, file, sink)
+    if not plain:
+        definitions = descent.parse(text, file)
+        if definitions is not None:
+            return definitions
+    return parse_with_lark(text, file, sink)
+
+
+def parse_with_lark(text: str, file: str, sink: DiagnosticSink) -> list[Definition]:
+    """The reference path: the grammar's LALR parser and the tree-to-AST builder."""
     try:
         tree = pddl_parser().parse(text)
     except lark.exceptions.UnexpectedInput as error:

@@ -16,8 +16,10 @@ from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.syntax.scan import scan_code
 
 # A cheap test first: most files use none of these, and need no form tree.
-TRIGGER = re.compile(r"preference|is-violated|:constraints|:durative-action|"
-                     r"\(\s*at\s+[-+.0-9]", re.I)
+# (Words searched in the lower-cased text: one case-insensitive regex alternation took
+# longer than parsing a small file.)
+TRIGGER_WORDS = ("preference", "is-violated", ":constraints", ":durative-action")
+TIMED_LITERAL = re.compile(r"\(\s*at\s+[-+.0-9]")
 NUMBER_START = re.compile(r"[-+]?\.?[0-9]")
 
 
@@ -179,9 +181,16 @@ def position(text: str, offset: int) -> tuple[int, int]:
     return line, offset - (text.rfind("\n", 0, offset) + 1) + 1
 
 
+def may_need_cut(text: str) -> bool:
+    """False when the text certainly holds none of the unsupported constructs."""
+    lowered = text.lower()
+    return (any(word in lowered for word in TRIGGER_WORDS)
+            or TIMED_LITERAL.search(lowered) is not None)
+
+
 def cut_unsupported(text: str, file: str, sink: DiagnosticSink) -> str:
     """Report each unsupported construct once and return the text without them."""
-    if not TRIGGER.search(text):
+    if not may_need_cut(text):
         return text
     cutter = Cutter(text, file, sink)
     for define in read_forms(text):

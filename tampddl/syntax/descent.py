@@ -1,0 +1,590 @@
+"""The fast path of the parser: one regex scan and recursive descent straight to the AST.
+
+It follows `grammar/pddl.lark` rule by rule and builds the nodes (and spans) the lark path
+builds, but it only answers when it is sure: anything it does not accept as written
+(a syntax error, a token lark would split differently, a stray `-` in a typed list, very
+deep nesting) makes `parse` return None, and the lark parser, which stays the reference,
+reads the file and reports what is wrong. tests/test_descent.py checks both give the same.
+"""
+
+from __future__ import annotations
+
+import gc
+import re
+
+from tampddl.diagnostics import Span
+from tampddl.syntax import ast
+
+Token = tuple[str, int, int]  # text, line, column (1-based, as lark counts them)
+
+# Per line: brackets, a string, a comment, or a word (anything up to a delimiter). A lone
+# `"` is a token too, so that nothing but lark's whitespace is ever skipped.
+TOKEN = re.compile(r'[()]|[^ \t\f\r();"]+|"[^"]*"|;.*|"')
+NAME = re.compile(r"[a-zA-Z_][a-zA-Z0-9_\-]*").fullmatch
+VARIABLE = re.compile(r"\?[a-zA-Z_][a-zA-Z0-9_\-]*").fullmatch
+NUMBER = re.compile(r"-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?").fullmatch
+REQUIREMENT = re.compile(r":[a-zA-Z][a-zA-Z0-9_\-]*").fullmatch
+
+COMPARISONS = frozenset({"<=", ">=", "<", ">", "="})
+ASSIGN_OPS = frozenset({"assign", "increase", "decrease", "scale-up", "scale-down"})
+ARITH = frozenset({"+", "*", "/"})
+# Nesting of formulas, effects and terms above which lark and the bracket check decide
+# (the bracket check reports more than MAX_DEPTH open brackets; this leaves room for the
+# few levels of `define` and sections around them).
+MAX_NESTING = 100
+
+
+class Unsure(Exception):
+    """The text is not one the fast path accepts: let the lark parser read it."""
+
+
+def tokenize(text: str) -> list[Token]:
+    tokens: list[Token] = []
+    append = tokens.append
+    finditer = TOKEN.finditer
+    for number, line in enumerate(text.split("\n"), 1):
+        for match in finditer(line):
+            word = match.group()
+            if word[0] != ";":
+                append((word, number, match.start() + 1))
+    return tokens
+
+
+def parse(text: str, file: str) -> list[ast.Domain | ast.Problem] | None:
+    """All `define` forms of the text, or None when lark should parse it instead."""
+    collecting = gc.isenabled()
+    # The tokens and the AST hold no cycles; collecting while they grow only rescans
+    # them, which took more than half of the parse time on large files.
+    gc.disable()
+    try:
+        tokens = tokenize(text)
+        return Descent(tokens, file).definitions() if tokens else None
+    except (Unsure, IndexError, RecursionError):
+        return None
+    finally:
+        if collecting:
+            gc.enable()
+
+
+# Spans and names are most of what the parser allocates. These fill a new instance's
+# __dict__ directly; the frozen dataclasses' own __init__ calls object.__setattr__ per
+# field and costs three times as much. The result is the same object (equal, same hash).
+new = object.__new__
+
+
+def make_span(line: int, column: int, end_line: int, end_column: int) -> Span:
+    span = new(Span)
+    fields = span.__dict__
+    fields["line"] = line
+    fields["column"] = column
+    fields["end_line"] = end_line
+    fields["end_column"] = end_column
+    return span
+
+
+def make_name(text: str, span: Span) -> ast.Name:
+    name = new(ast.Name)
+    fields = name.__dict__
+    fields["text"] = text
+    fields["span"] = span
+    return name
+
+
+def word_span(token: Token) -> Span:
+    text, line, column = token
+    return make_span(line, column, line, column + len(text))
+
+
+def form_span(opened: Token, closed: Token) -> Span:
+    return make_span(opened[1], opened[2], closed[1], closed[2] + 1)
+
+
+def wrap_effect(node):
+    """An atom in effect position is an add effect (as the lark builder does)."""
+    return ast.AddEffect(node) if isinstance(node, ast.Atom) else node
+
+
+class Descent:
+    """Recursive descent over the token list; each method consumes one grammar rule."""
+
+    def __init__(self, tokens: list[Token], file: str):
+        self.tokens = tokens
+        self.pos = 0
+        self.file = file
+        self.nesting = 0
+
+    # ------------------------------------------------------------ tokens
+
+    def take(self) -> Token:
+        token = self.tokens[self.pos]
+        self.pos += 1
+        return token
+
+    def peek(self) -> str:
+        return self.tokens[self.pos][0]
+
+    def open(self) -> Token:
+        token = self.take()
+        if token[0] != "(":
+            raise Unsure
+        return token
+
+    def close(self) -> Token:
+        token = self.take()
+        if token[0] != ")":
+            raise Unsure
+        return token
+
+    def keyword(self, *words: str) -> ast.Name:
+        token = self.take()
+        if token[0].lower() not in words:
+            raise Unsure
+        return make_name(token[0], word_span(token))
+
+    def name(self) -> ast.Name:
+        token = self.take()
+        if NAME(token[0]) is None:
+            raise Unsure
+        return make_name(token[0], word_span(token))
+
+    def variable(self) -> ast.Name:
+        token = self.take()
+        if VARIABLE(token[0]) is None:
+            raise Unsure
+        return make_name(token[0], word_span(token))
+
+    def deeper(self) -> None:
+        self.nesting += 1
+        if self.nesting > MAX_NESTING:
+            raise Unsure
+
+    # ------------------------------------------------------------ definitions
+
+    def definitions(self) -> list[ast.Domain | ast.Problem]:
+        found = []
+        while self.pos < len(self.tokens):
+            opened = self.open()
+            self.keyword("define")
+            self.open()
+            kind = self.keyword("domain", "problem").key
+            name = self.name()
+            self.close()
+            items = []
+            while self.peek() != ")":
+                items.append(self.domain_item() if kind == "domain" else self.problem_item())
+            span = form_span(opened, self.close())
+            build = build_domain if kind == "domain" else build_problem
+            found.append(build(name, self.file, span, items))
+        return found
+
+    def domain_item(self):
+        opened = self.open()
+        key = self.peek().lower()
+        if key == ":action":
+            return self.action(opened)
+        keyword = self.keyword(":requirements", ":types", ":constants", ":predicates",
+                               ":functions", ":derived")
+        if key == ":requirements":
+            return keyword, self.requirements()
+        if key in (":types", ":constants"):
+            value = self.typed_list(self.name)
+        elif key == ":predicates":
+            value = self.signatures()
+        elif key == ":functions":
+            value = self.function_items()
+        else:
+            value = self.derived(opened)
+        self.close()
+        return keyword, value
+
+    def problem_item(self):
+        opened = self.open()
+        key = self.peek().lower()
+        keyword = self.keyword(":domain", ":requirements", ":objects", ":init", ":goal",
+                               ":metric", ":map")
+        if key == ":requirements":
+            return keyword, self.requirements()
+        if key == ":domain":
+            value = self.name()
+        elif key == ":objects":
+            value = self.typed_list(self.name)
+        elif key == ":init":
+            value = self.init()
+        elif key == ":goal":
+            value = self.gd_or_empty()
+        elif key == ":metric":
+            direction = self.keyword("minimize", "maximize").key
+            expression = self.f_exp()
+            return keyword, ast.Metric(direction, expression, form_span(opened, self.close()))
+        else:
+            token = self.take()
+            if token[0][0] != '"' or len(token[0]) < 2:
+                raise Unsure
+            value = ast.MapRef(token[0][1:-1], word_span(token))
+        self.close()
+        return keyword, value
+
+    def requirements(self) -> tuple[ast.Requirement, ...]:
+        found = []
+        while self.peek() != ")":
+            token = self.take()
+            if REQUIREMENT(token[0]) is None:
+                raise Unsure
+            found.append(ast.Requirement(token[0], word_span(token)))
+        self.close()
+        return tuple(found)
+
+    def action(self, opened: Token) -> ast.Action:
+        self.take()  # `:action`
+        name = self.name()
+        keywords: list[ast.Name] = []
+        values: dict[str, object] = {}
+        while self.peek() != ")":
+            keyword = self.keyword(":parameters", ":precondition", ":effect")
+            if keyword.key == ":parameters":
+                self.open()
+                value = self.typed_list(self.variable)
+                self.close()
+            elif keyword.key == ":precondition":
+                value = self.gd_or_empty()
+            else:
+                value = self.effect_or_empty()
+            keywords.append(keyword)
+            values.setdefault(keyword.key, value)
+        effect = values.get(":effect")
+        return ast.Action(
+            name=name, parameters=values.get(":parameters", ()),
+            precondition=values.get(":precondition"),
+            effect=wrap_effect(effect) if effect is not None else None,
+            span=form_span(opened, self.close()), sections=tuple(keywords))
+
+    def derived(self, opened: Token) -> ast.Derived:
+        self.open()
+        name = self.name()
+        variables = self.typed_list(self.variable)
+        self.close()
+        body = self.gd()
+        head = ast.Signature(name, variables, name.span)
+        return ast.Derived(head, body, form_span(opened, self.tokens[self.pos]))
+
+    # ------------------------------------------------------------ typed lists
+
+    def typed_list(self, item) -> tuple[ast.Typed, ...]:
+        """`a b - t c`: names (or variables) grouped before each `- TYPE`, up to `)`."""
+        result: list[ast.Typed] = []
+        pending: list[ast.Name] = []
+        while True:
+            text = self.peek()
+            if text == ")":
+                break
+            if text[0] == "-":
+                if not pending:  # lark's builder reports this one
+                    raise Unsure
+                type_ = self.type_marker()
+                result.extend(ast.Typed(n, type_) for n in pending)
+                pending = []
+            else:
+                pending.append(item())
+        result.extend(ast.Typed(n, None) for n in pending)
+        return tuple(result)
+
+    def type_marker(self) -> ast.TypeRef:
+        """`- t`, `- (either t u)`, or `-t` written as one word (lark reads `-` and `t`)."""
+        text, line, column = self.take()
+        if text != "-":
+            if NAME(text, 1) is None:
+                raise Unsure
+            span = make_span(line, column + 1, line, column + len(text))
+            return ast.TypeRef((make_name(text[1:], span),), span)
+        if self.peek() != "(":
+            name = self.name()
+            return ast.TypeRef((name,), name.span)
+        opened = self.open()
+        self.keyword("either")
+        names = [self.name()]
+        while self.peek() != ")":
+            names.append(self.name())
+        return ast.TypeRef(tuple(names), form_span(opened, self.close()), either=True)
+
+    def signatures(self) -> tuple[ast.Signature, ...]:
+        found = []
+        while self.peek() != ")":
+            found.append(self.signature())
+        return tuple(found)
+
+    def signature(self) -> ast.Signature:
+        opened = self.open()
+        name = self.name()
+        parameters = self.typed_list(self.variable)
+        return ast.Signature(name, parameters, form_span(opened, self.close()))
+
+    def function_items(self) -> tuple[ast.Signature, ...]:
+        """`(f ?x) (g) - number (h)` types every skeleton before each marker."""
+        result: list[ast.Signature] = []
+        pending: list[ast.Signature] = []
+        while self.peek() != ")":
+            if self.peek()[0] == "-":
+                if not pending:  # lark's builder reports this one
+                    raise Unsure
+                type_ = self.type_marker()
+                result.extend(ast.Signature(s.name, s.parameters, s.span, type_)
+                              for s in pending)
+                pending = []
+            else:
+                pending.append(self.signature())
+        result.extend(pending)
+        return tuple(result)
+
+    # ------------------------------------------------------------ goal descriptions
+
+    def gd_or_empty(self):
+        if self.peek() == "(" and self.tokens[self.pos + 1][0] == ")":
+            self.pos += 2
+            return None
+        return self.gd()
+
+    def gd(self):
+        opened = self.open()
+        key = self.peek().lower()
+        if key in GD_FORMS:
+            self.deeper()
+            self.pos += 1
+            node = GD_FORMS[key](self, opened)
+            self.nesting -= 1
+            return node
+        return self.atom(opened, avoid=True)
+
+    def gd_list(self, opened: Token, node):
+        parts = []
+        while self.peek() != ")":
+            parts.append(self.gd())
+        return node(tuple(parts), form_span(opened, self.close()))
+
+    def gd_and(self, opened: Token) -> ast.And:
+        return self.gd_list(opened, ast.And)
+
+    def gd_or(self, opened: Token) -> ast.Or:
+        return self.gd_list(opened, ast.Or)
+
+    def gd_not(self, opened: Token) -> ast.Not:
+        part = self.gd()
+        return ast.Not(part, form_span(opened, self.close()))
+
+    def gd_imply(self, opened: Token) -> ast.Imply:
+        left = self.gd()
+        right = self.gd()
+        return ast.Imply(left, right, form_span(opened, self.close()))
+
+    def quantified(self, opened: Token) -> ast.Quantified:
+        kind = self.tokens[self.pos - 1][0].lower()
+        variables = self.bracketed_variables()
+        body = self.gd()
+        return ast.Quantified(kind, variables, body, form_span(opened, self.close()))
+
+    def bracketed_variables(self) -> tuple[ast.Typed, ...]:
+        self.open()
+        variables = self.typed_list(self.variable)
+        self.close()
+        return variables
+
+    def comparison(self, opened: Token) -> ast.Comparison:
+        op = self.tokens[self.pos - 1][0]
+        left = self.f_exp()
+        right = self.f_exp()
+        return ast.Comparison(op, left, right, form_span(opened, self.close()))
+
+    def atom(self, opened: Token, avoid: bool = False):
+        """`(NAME TERM*)`, or with `avoid` also `(NAME TERM* :avoid OBSTACLE*)`."""
+        name = self.name()
+        args = []
+        while True:
+            text = self.peek()
+            if text == ")":
+                return ast.Atom(name, tuple(args), form_span(opened, self.take()))
+            if avoid and text.lower() == ":avoid":
+                return self.path_atom(opened, name, tuple(args))
+            args.append(self.term())
+
+    def path_atom(self, opened: Token, name: ast.Name, args: tuple) -> ast.PathAtom:
+        keyword = self.take()
+        obstacles = []
+        end = word_span(keyword)
+        while self.peek() != ")":
+            obstacles.append(self.obstacle())
+            end = obstacles[-1].span
+        avoid_span = make_span(keyword[1], keyword[2], end.end_line, end.end_column)
+        return ast.PathAtom(name, args, tuple(obstacles), avoid_span,
+                            form_span(opened, self.close()))
+
+    def obstacle(self) -> ast.Obstacle:
+        """`(TERM TERM)` or `(forall (VARS) (TERM TERM))`."""
+        opened = self.open()
+        quantified = self.peek().lower() == "forall"
+        variables: tuple[ast.Typed, ...] = ()
+        if quantified:
+            self.pos += 1
+            variables = self.bracketed_variables()
+            self.open()
+        movable = self.term()
+        configuration = self.term()
+        closed = self.close()
+        if quantified:
+            closed = self.close()
+        return ast.Obstacle(movable, configuration, variables, form_span(opened, closed))
+
+    # ------------------------------------------------------------ terms and numbers
+
+    def term(self):
+        token = self.take()
+        text = token[0]
+        if text == "(":
+            return self.function_term(token)
+        if text[0] == "?":
+            if VARIABLE(text) is None:
+                raise Unsure
+            return ast.Variable(make_name(text, word_span(token)))
+        if NAME(text) is None:
+            raise Unsure
+        return ast.Constant(make_name(text, word_span(token)))
+
+    def function_term(self, opened: Token) -> ast.FunctionTerm:
+        self.deeper()
+        name = self.name()
+        args = []
+        while self.peek() != ")":
+            args.append(self.term())
+        self.nesting -= 1
+        return ast.FunctionTerm(name, tuple(args), form_span(opened, self.take()))
+
+    def f_head(self) -> ast.FunctionTerm:
+        if self.peek() == "(":
+            return self.function_term(self.take())
+        name = self.name()
+        return ast.FunctionTerm(name, (), name.span, parenthesized=False)
+
+    def f_exp(self):
+        text = self.peek()
+        if text == "(":
+            opened = self.take()
+            op = self.peek()
+            if op in ARITH or op == "-":
+                return self.arithmetic(opened)
+            return self.function_term(opened)
+        if NUMBER(text) is not None:
+            token = self.take()
+            return ast.Number(float(text), text, word_span(token))
+        return self.term()
+
+    def arithmetic(self, opened: Token) -> ast.Arithmetic:
+        self.deeper()
+        op = self.take()[0]
+        args = [self.f_exp()]
+        while self.peek() != ")":
+            args.append(self.f_exp())
+        self.nesting -= 1
+        return ast.Arithmetic(op, tuple(args), form_span(opened, self.take()))
+
+    # ------------------------------------------------------------ effects
+
+    def effect_or_empty(self):
+        if self.peek() == "(" and self.tokens[self.pos + 1][0] == ")":
+            self.pos += 2
+            return None
+        return self.effect()
+
+    def effect(self):
+        opened = self.open()
+        key = self.peek().lower()
+        if key in EFFECT_FORMS or key in ASSIGN_OPS:
+            self.deeper()
+            self.pos += 1
+            node = EFFECT_FORMS.get(key, Descent.numeric_effect)(self, opened)
+            self.nesting -= 1
+            return node
+        return self.atom(opened, avoid=True)
+
+    def eff_and(self, opened: Token) -> ast.AndEffect:
+        parts = []
+        while self.peek() != ")":
+            parts.append(wrap_effect(self.effect()))
+        return ast.AndEffect(tuple(parts), form_span(opened, self.close()))
+
+    def eff_forall(self, opened: Token) -> ast.ForallEffect:
+        variables = self.bracketed_variables()
+        body = wrap_effect(self.effect())
+        return ast.ForallEffect(variables, body, form_span(opened, self.close()))
+
+    def eff_when(self, opened: Token) -> ast.WhenEffect:
+        condition = self.gd()
+        body = wrap_effect(self.effect())
+        return ast.WhenEffect(condition, body, form_span(opened, self.close()))
+
+    def eff_not(self, opened: Token) -> ast.DeleteEffect:
+        atom = self.atom(self.open())
+        return ast.DeleteEffect(atom, form_span(opened, self.close()))
+
+    def numeric_effect(self, opened: Token) -> ast.NumericEffect:
+        op = self.tokens[self.pos - 1][0].lower()
+        head = self.f_head()
+        value = self.f_exp()
+        return ast.NumericEffect(op, head, value, form_span(opened, self.close()))
+
+    # ------------------------------------------------------------ problems
+
+    def init(self) -> tuple:
+        elements = []
+        while self.peek() != ")":
+            opened = self.open()
+            key = self.peek().lower()
+            if key == "not":
+                self.pos += 1
+                atom = self.atom(self.open())
+                elements.append(ast.InitNot(atom, form_span(opened, self.close())))
+            elif key == "=":
+                self.pos += 1
+                head = self.f_head()
+                value = self.f_exp()
+                elements.append(ast.InitAssign(head, value, form_span(opened, self.close())))
+            else:
+                elements.append(self.atom(opened))
+        return tuple(elements)
+
+
+GD_FORMS = {"and": Descent.gd_and, "or": Descent.gd_or, "not": Descent.gd_not,
+            "imply": Descent.gd_imply, "exists": Descent.quantified,
+            "forall": Descent.quantified, **{op: Descent.comparison for op in COMPARISONS}}
+EFFECT_FORMS = {"and": Descent.eff_and, "forall": Descent.eff_forall,
+                "when": Descent.eff_when, "not": Descent.eff_not}
+
+
+# ------------------------------------------------------------ sections to definitions
+
+
+def build_domain(name: ast.Name, file: str, span: Span, items: list) -> ast.Domain:
+    sections = [item for item in items if isinstance(item, tuple)]
+    return ast.Domain(
+        name=name, file=file, span=span,
+        requirements=first(sections, ":requirements", ()),
+        types=joined(sections, ":types"), constants=joined(sections, ":constants"),
+        predicates=joined(sections, ":predicates"), functions=joined(sections, ":functions"),
+        actions=tuple(item for item in items if isinstance(item, ast.Action)),
+        derived=tuple(value for keyword, value in sections if keyword.key == ":derived"),
+        sections=tuple(keyword for keyword, _value in sections))
+
+
+def build_problem(name: ast.Name, file: str, span: Span, sections: list) -> ast.Problem:
+    return ast.Problem(
+        name=name, file=file, span=span, domain_name=first(sections, ":domain"),
+        requirements=first(sections, ":requirements", ()),
+        objects=joined(sections, ":objects"), init=joined(sections, ":init"),
+        goal=first(sections, ":goal"), metric=first(sections, ":metric"),
+        map=first(sections, ":map"), sections=tuple(keyword for keyword, _value in sections))
+
+
+def first(sections: list[tuple[ast.Name, object]], key: str, default=None):
+    return next((value for keyword, value in sections if keyword.key == key), default)
+
+
+def joined(sections: list[tuple[ast.Name, object]], key: str) -> tuple:
+    """Repeated sections concatenated; the checker reports the repetition itself."""
+    return tuple(item for keyword, value in sections if keyword.key == key for item in value)
