@@ -13,6 +13,7 @@ from tampddl.check.checker import check_domain, check_problem
 from tampddl.check.task import Task
 from tampddl.diagnostics import Diagnostic, DiagnosticSink
 from tampddl.syntax import ast
+from tampddl.syntax.descent import collection_paused
 from tampddl.syntax.parser import parse_file
 
 
@@ -29,6 +30,12 @@ class FrontEndResult:
 
 def load(domain_path: Path, problem_paths: list[Path] = (), bind_maps: bool = True
          ) -> FrontEndResult:
+    with collection_paused():
+        return load_files(domain_path, problem_paths, bind_maps)
+
+
+def load_files(domain_path: Path, problem_paths: list[Path], bind_maps: bool
+               ) -> FrontEndResult:
     sink = DiagnosticSink()
     result = FrontEndResult()
     definitions = parse_file(Path(domain_path), sink)

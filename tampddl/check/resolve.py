@@ -143,7 +143,8 @@ class Resolver:
             if arg is None:
                 ok = False
                 continue
-            if not self.hierarchy.fits(term_type(arg), parameter.type):
+            actual = term_type(arg)
+            if actual != parameter.type and not self.hierarchy.fits(actual, parameter.type):
                 self.error(node.span, "T001",
                            f"argument {parameter.name} of `{head.text}` must be "
                            f"{describe(parameter.type)}; `{source_text(node)}` is "

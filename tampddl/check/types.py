@@ -45,6 +45,8 @@ class TypeHierarchy:
 
     def fits(self, actual: TypeExpr, expected: TypeExpr) -> bool:
         """Every member of `actual` is a subtype of some member of `expected`."""
+        if actual == expected:  # the usual case, and cheap
+            return True
         return all(any(self.is_subtype(a, e) for e in expected) for a in actual)
 
     def overlaps(self, left: TypeExpr, right: TypeExpr) -> bool:

@@ -17,10 +17,11 @@ from tampddl.diagnostics import Span
 class Name:
     text: str
     span: Span
+    # the lower-cased text, computed once: the checker looks names up by it all the time
+    key: str = field(init=False, repr=False, compare=False)
 
-    @property
-    def key(self) -> str:
-        return self.text.lower()
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "key", self.text.lower())
 
 
 @dataclass(frozen=True)

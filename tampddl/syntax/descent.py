@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import gc
 import re
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 from tampddl.diagnostics import Span
 from tampddl.syntax import ast
@@ -52,15 +54,23 @@ def tokenize(text: str) -> list[Token]:
 
 def parse(text: str, file: str) -> list[ast.Domain | ast.Problem] | None:
     """All `define` forms of the text, or None when lark should parse it instead."""
+    with collection_paused():
+        try:
+            tokens = tokenize(text)
+            return Descent(tokens, file).definitions() if tokens else None
+        except (Unsure, IndexError, RecursionError):
+            return None
+
+
+@contextmanager
+def collection_paused() -> Iterator[None]:
+    """No cyclic garbage collection inside: the tokens, the AST and the checker's task
+    hold no cycles, and collecting while they grow only rescans them (more than half of
+    the parse time on large files). Cycles made meanwhile are collected afterwards."""
     collecting = gc.isenabled()
-    # The tokens and the AST hold no cycles; collecting while they grow only rescans
-    # them, which took more than half of the parse time on large files.
     gc.disable()
     try:
-        tokens = tokenize(text)
-        return Descent(tokens, file).definitions() if tokens else None
-    except (Unsure, IndexError, RecursionError):
-        return None
+        yield
     finally:
         if collecting:
             gc.enable()
@@ -87,6 +97,40 @@ def make_name(text: str, span: Span) -> ast.Name:
     fields = name.__dict__
     fields["text"] = text
     fields["span"] = span
+    fields["key"] = text.lower()
+    return name
+
+
+def make_leaf(cls: type, name: ast.Name):
+    """An `ast.Constant` or `ast.Variable`."""
+    leaf = new(cls)
+    leaf.__dict__["name"] = name
+    return leaf
+
+
+def make_atom(predicate: ast.Name, args: tuple, span: Span) -> ast.Atom:
+    atom = new(ast.Atom)
+    fields = atom.__dict__
+    fields["predicate"] = predicate
+    fields["args"] = args
+    fields["span"] = span
+    return atom
+
+
+def word_name(token: Token) -> ast.Name:
+    """The name a word token stands for (make_name and make_span in one, as it is hot)."""
+    text, line, column = token
+    span = new(Span)
+    fields = span.__dict__
+    fields["line"] = line
+    fields["column"] = column
+    fields["end_line"] = line
+    fields["end_column"] = column + len(text)
+    name = new(ast.Name)
+    fields = name.__dict__
+    fields["text"] = text
+    fields["span"] = span
+    fields["key"] = text.lower()
     return name
 
 
@@ -139,19 +183,20 @@ class Descent:
         token = self.take()
         if token[0].lower() not in words:
             raise Unsure
-        return make_name(token[0], word_span(token))
+        return word_name(token)
 
     def name(self) -> ast.Name:
-        token = self.take()
+        token = self.tokens[self.pos]
+        self.pos += 1
         if NAME(token[0]) is None:
             raise Unsure
-        return make_name(token[0], word_span(token))
+        return word_name(token)
 
     def variable(self) -> ast.Name:
         token = self.take()
         if VARIABLE(token[0]) is None:
             raise Unsure
-        return make_name(token[0], word_span(token))
+        return word_name(token)
 
     def deeper(self) -> None:
         self.nesting += 1
@@ -400,7 +445,7 @@ class Descent:
         while True:
             text = self.peek()
             if text == ")":
-                return ast.Atom(name, tuple(args), form_span(opened, self.take()))
+                return make_atom(name, tuple(args), form_span(opened, self.take()))
             if avoid and text.lower() == ":avoid":
                 return self.path_atom(opened, name, tuple(args))
             args.append(self.term())
@@ -435,17 +480,16 @@ class Descent:
     # ------------------------------------------------------------ terms and numbers
 
     def term(self):
-        token = self.take()
+        token = self.tokens[self.pos]  # (take() inlined: terms are most of the tokens)
+        self.pos += 1
         text = token[0]
         if text == "(":
             return self.function_term(token)
-        if text[0] == "?":
-            if VARIABLE(text) is None:
-                raise Unsure
-            return ast.Variable(make_name(text, word_span(token)))
-        if NAME(text) is None:
+        if NAME(text) is not None:
+            return make_leaf(ast.Constant, word_name(token))
+        if VARIABLE(text) is None:
             raise Unsure
-        return ast.Constant(make_name(text, word_span(token)))
+        return make_leaf(ast.Variable, word_name(token))
 
     def function_term(self, opened: Token) -> ast.FunctionTerm:
         self.deeper()
