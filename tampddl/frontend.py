@@ -14,6 +14,7 @@ from tampddl.check.task import Task
 from tampddl.diagnostics import Diagnostic, DiagnosticSink
 from tampddl.input_size import check_input_size
 from tampddl.syntax import ast
+from tampddl.syntax.descent import collection_paused
 from tampddl.syntax.parser import parse_file
 
 
@@ -30,6 +31,12 @@ class FrontEndResult:
 
 def load(domain_path: Path, problem_paths: list[Path] = (), bind_maps: bool = True
          ) -> FrontEndResult:
+    with collection_paused():
+        return load_files(domain_path, problem_paths, bind_maps)
+
+
+def load_files(domain_path: Path, problem_paths: list[Path], bind_maps: bool
+               ) -> FrontEndResult:
     sink = DiagnosticSink()
     result = FrontEndResult()
     if not check_input_size([Path(domain_path), *map(Path, problem_paths)], sink):
