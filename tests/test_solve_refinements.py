@@ -175,3 +175,27 @@ def test_proven_refinements_round_trip_through_json(doors) -> None:
     sampled = explanation_to_json(blocked_by_d0(doors.objects))
     assert "starts" not in sampled
     assert explanations_from_json([sampled], doors.problem)[0].starts is None
+
+
+def test_motions_carry_their_own_problems_objects(workspace) -> None:
+    """Two problems in one process with a robot of the same name and type but another
+    footprint: UP shares the object expression, and the motions of the second problem must
+    still carry the second robot's footprint (the motion layer reads it from there)."""
+    from unified_planning.plans import SequentialPlan
+
+    from tampddl.solve.motion_oracle import geometry
+
+    first = load(EXAMPLES / "doors" / "domain.pddl", [EXAMPLES / "doors" / "doors-1.pddl"])
+    lower_to_up(first.tasks[0])
+    workspace.copy("doors").edit("doors-1.yaml", "[[-1, -0.5], [1, -0.5], [1, 0.5], [-1, 0.5]]",
+                                 "[[-0.4, -0.4], [0.4, -0.4], [0.4, 0.4], [-0.4, 0.4]]")
+    second = lower_to_up(workspace.load("domain.pddl", "doors-1.pddl").tasks[0]).problem
+    abstract = abstract_problem(second, Refinements())
+    objects = {o.name: o for o in second.all_objects}
+    plan = SequentialPlan([ActionInstance(abstract.action("move"),
+                                          (objects["r1"], objects["s"], objects["b0"])),
+                           ActionInstance(abstract.action("open"), (objects["r1"], objects["d0"])),
+                           ActionInstance(abstract.action("move"),
+                                          (objects["r1"], objects["b0"], objects["g"]))])
+    motions = ground_motions(second, abstract, plan)
+    assert motions and all(geometry(m.movable).footprint[0] == (-0.4, -0.4) for m in motions)

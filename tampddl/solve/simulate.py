@@ -43,7 +43,7 @@ def ground_motions(problem: upm.Problem, abstract: upm.Problem,
             if not simulator.is_applicable(state, instance):
                 raise PlanInvalid(f"step {step + 1} ({instance}) is not applicable")
             original = problem.action(instance.action.name)
-            motions += ground_step(step, original, instance, state, evaluator)
+            motions += ground_step(step, original, instance, state, evaluator, problem.object)
             state = simulator.apply(state, instance)
         if not simulator.is_goal(state):
             raise PlanInvalid("the plan does not reach the goal")
@@ -51,20 +51,23 @@ def ground_motions(problem: upm.Problem, abstract: upm.Problem,
 
 
 def ground_step(step: int, action, instance: ActionInstance, state,
-                evaluator: StateEvaluator) -> list[GroundMotion]:
+                evaluator: StateEvaluator, own) -> list[GroundMotion]:
+    """`own` finds the problem's object by name: UP's expression manager shares one object
+    expression among equal objects (same name and type) of every problem of an environment,
+    so an expression's object may come from an earlier problem, with its footprint."""
     em = action.environment.expression_manager
     binding = {em.ParameterExp(p): value
                for p, value in zip(action.parameters, instance.actual_parameters)}
 
     def value(expression) -> upm.Object:
-        return evaluator.evaluate(expression.substitute(binding), state).object()
+        return own(evaluator.evaluate(expression.substitute(binding), state).object().name)
 
     result = []
     for index, constraint in enumerate(motion_constraints(action)):
         movable = value(constraint.movable)
-        obstacles = tuple((obstacle, value(pose))
+        obstacles = tuple((own(obstacle.name), value(pose))
                           for obstacle, pose in (constraint.obstacles or {}).items()
-                          if obstacle != movable)  # never an obstacle to itself
+                          if obstacle.name != movable.name)  # never an obstacle to itself
         result.append(GroundMotion(step, action.name, index, movable, value(constraint.starting),
                                    tuple(value(w) for w in constraint.waypoints), obstacles))
     return result
