@@ -118,7 +118,7 @@ def make_atom(predicate: ast.Name, args: tuple, span: Span) -> ast.Atom:
 
 
 def word_name(token: Token) -> ast.Name:
-    """The name a word token stands for (make_name and make_span in one, as it is hot)."""
+    """The name a word token stands for (the span made inline: this is the hottest call)."""
     text, line, column = token
     span = new(Span)
     fields = span.__dict__
@@ -126,12 +126,7 @@ def word_name(token: Token) -> ast.Name:
     fields["column"] = column
     fields["end_line"] = line
     fields["end_column"] = column + len(text)
-    name = new(ast.Name)
-    fields = name.__dict__
-    fields["text"] = text
-    fields["span"] = span
-    fields["key"] = text.lower()
-    return name
+    return make_name(text, span)
 
 
 def word_span(token: Token) -> Span:
@@ -382,21 +377,33 @@ class Descent:
 
     # ------------------------------------------------------------ goal descriptions
 
-    def gd_or_empty(self):
+    def empty(self) -> bool:
+        """Consume `()`, which a precondition, an effect or a goal may be, when it is there."""
         if self.peek() == "(" and self.tokens[self.pos + 1][0] == ")":
             self.pos += 2
-            return None
-        return self.gd()
+            return True
+        return False
+
+    def compound(self, form, opened: Token):
+        """A form under its keyword (`and`, `forall`, `increase`, ...), one level deeper."""
+        self.deeper()
+        self.pos += 1
+        node = form(self, opened)
+        self.nesting -= 1
+        return node
+
+    def gd_or_empty(self):
+        return None if self.empty() else self.gd()
 
     def gd(self):
+        return self.form(GD_FORMS)
+
+    def form(self, forms: dict):
+        """A formula or an effect: a keyword form of `forms`, or an atom (maybe `:avoid`)."""
         opened = self.open()
-        key = self.peek().lower()
-        if key in GD_FORMS:
-            self.deeper()
-            self.pos += 1
-            node = GD_FORMS[key](self, opened)
-            self.nesting -= 1
-            return node
+        form = forms.get(self.peek().lower())
+        if form is not None:
+            return self.compound(form, opened)
         return self.atom(opened, avoid=True)
 
     def gd_list(self, opened: Token, node):
@@ -442,8 +449,9 @@ class Descent:
         """`(NAME TERM*)`, or with `avoid` also `(NAME TERM* :avoid OBSTACLE*)`."""
         name = self.name()
         args = []
+        tokens = self.tokens
         while True:
-            text = self.peek()
+            text = tokens[self.pos][0]  # (peek() inlined: atoms are most of a problem)
             if text == ")":
                 return make_atom(name, tuple(args), form_span(opened, self.take()))
             if avoid and text.lower() == ":avoid":
@@ -531,21 +539,10 @@ class Descent:
     # ------------------------------------------------------------ effects
 
     def effect_or_empty(self):
-        if self.peek() == "(" and self.tokens[self.pos + 1][0] == ")":
-            self.pos += 2
-            return None
-        return self.effect()
+        return None if self.empty() else self.effect()
 
     def effect(self):
-        opened = self.open()
-        key = self.peek().lower()
-        if key in EFFECT_FORMS or key in ASSIGN_OPS:
-            self.deeper()
-            self.pos += 1
-            node = EFFECT_FORMS.get(key, Descent.numeric_effect)(self, opened)
-            self.nesting -= 1
-            return node
-        return self.atom(opened, avoid=True)
+        return self.form(EFFECT_FORMS)
 
     def eff_and(self, opened: Token) -> ast.AndEffect:
         parts = []
@@ -598,7 +595,8 @@ GD_FORMS = {"and": Descent.gd_and, "or": Descent.gd_or, "not": Descent.gd_not,
             "imply": Descent.gd_imply, "exists": Descent.quantified,
             "forall": Descent.quantified, **{op: Descent.comparison for op in COMPARISONS}}
 EFFECT_FORMS = {"and": Descent.eff_and, "forall": Descent.eff_forall,
-                "when": Descent.eff_when, "not": Descent.eff_not}
+                "when": Descent.eff_when, "not": Descent.eff_not,
+                **{op: Descent.numeric_effect for op in ASSIGN_OPS}}
 
 
 # ------------------------------------------------------------ sections to definitions
