@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import ast
 import filecmp
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -37,12 +39,16 @@ def problems(folder: Path) -> list[Path]:
     return [folder / row.split("\t")[1] for row in rows]
 
 
-def test_every_small_instance_lints_clean(small_grid, capsys) -> None:
+def test_every_small_instance_lints_clean(small_grid) -> None:
+    """In a process of its own: linting these in-process leaves state behind that makes a
+    later in-process TAMPEST solve of examples/maze fail (tests/test_tampest.py)."""
     _, folder = small_grid
     found = problems(folder)
     assert len(found) >= 4
-    assert main(["lint", str(folder / "domain.pddl"), *map(str, found)]) == 0
-    assert capsys.readouterr().out.strip().endswith("no findings")
+    done = subprocess.run([sys.executable, "-m", "tampddl", "lint", str(folder / "domain.pddl"),
+                           *map(str, found)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout[-2000:]
+    assert done.stdout.strip().endswith("no findings")
 
 
 def test_same_seed_same_bytes_other_seed_other_choices(small_grid, tmp_path: Path) -> None:
