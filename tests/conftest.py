@@ -93,7 +93,7 @@ def check_fast_parser(request, monkeypatch) -> None:
         assert (definitions, sink.items[before:]) == (expected, reference.items), file
         return definitions
 
-    from tampddl.format import command
+    from tampddl.format import source
 
     monkeypatch.setattr(parser, "parse_text", both)
-    monkeypatch.setattr(command, "parse_text", both)
+    monkeypatch.setattr(source, "parse_text", both)

@@ -16,6 +16,7 @@ import pytest
 import up_fast_downward
 
 from tampddl.cli import main
+from tampddl.commands.child import PROGRESS_PERIOD
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 DOORS = EXAMPLES / "doors"
@@ -107,7 +108,7 @@ def test_statistics_survive_a_child_that_overruns_its_limit() -> None:
     """The child updates its figures and then hangs (as Tamer does past a time limit): the
     report the parent makes at the limit carries the last figures sent."""
     from tampddl.solve.meta import Outcome, Statistics
-    from tampddl.solve.run import run_in_child
+    from tampddl.commands.child import run_in_child
 
     def work(watch):
         statistics = Statistics()
@@ -187,7 +188,7 @@ def wait_until(condition, seconds: float) -> bool:
 
 def test_timeout_on_an_unsolvable_instance_kills_everything(capsys, tmp_path: Path,
                                                            monkeypatch) -> None:
-    import tampddl.solve.command as command
+    import tampddl.commands.solve as command
 
     reports = []
     original = command.run_in_child
@@ -247,17 +248,21 @@ def planner_of(solver: int) -> int | None:
 def test_a_signal_to_solve_ends_the_solver_and_its_planner(tmp_path: Path, signum) -> None:
     """ENHSP's Java is running when the signal comes; afterwards neither it nor anything of
     the solver's group is left, and the exit status is 128 + the signal's number (SIGKILL:
-    the solver's guardian sees the parent gone and ends the rest)."""
+    the solver's guardian sees the parent gone and ends the rest). The statistics file says
+    how far the run got."""
     folder = walled_in_goal(tmp_path)
+    stats = tmp_path / "stats.json"
     run = subprocess.Popen([sys.executable, "-m", "tampddl", "solve", str(folder / "domain.pddl"),
                             str(folder / "doors-1.pddl"), "--planner", "enhsp",
-                            "--timeout", "120", "--motion-proofs", "off"],  # else it ends at once
+                            "--timeout", "120", "--motion-proofs", "off",  # else it ends at once
+                            "--stats-file", str(stats)],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
         assert wait_until(lambda: solver_group(run.pid) is not None, 60)
         group = solver_group(run.pid)
         assert wait_until(lambda: planner_of(group) is not None, 60)
         java = planner_of(group)
+        time.sleep(2 * PROGRESS_PERIOD)  # the child has streamed its first iteration
         os.kill(run.pid, signum)
         _, err = run.communicate(timeout=60)
     finally:
@@ -269,6 +274,9 @@ def test_a_signal_to_solve_ends_the_solver_and_its_planner(tmp_path: Path, signu
     assert wait_until(gone, 10), (processes_in_group(group), java)
     if signum != signal.SIGKILL:
         assert f"stopped by {signal.Signals(signum).name}".encode() in err
+        written = json.loads(stats.read_text())
+        assert written["outcome"] == "interrupted" and written["planner"] == "enhsp"
+        assert written["iterations"] >= 1 and written["total_time"] > 0
 
 
 INSTANCES = [("doors", "doors-1"), ("doors", "doors-2"), ("doors", "doors-4"), ("maze", "problem")]

@@ -1,1 +1,2 @@
-"""`tampddl fmt`: the canonical layout of PDDL files (layout.py) and its command (command.py)."""
+"""The canonical layout of PDDL files (layout.py), applied to one source (source.py); the
+`tampddl fmt` command is tampddl/commands/fmt.py."""

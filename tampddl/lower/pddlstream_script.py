@@ -254,7 +254,7 @@ def steps_and_paths(plan):
 
 
 def write_outputs(args, steps, paths) -> None:
-    from tampddl.solve import outputs
+    from tampddl import outputs
 
     for line in outputs.plan_lines(steps):
         print(line)

@@ -159,7 +159,7 @@ def document_symbols(ls: TampddlServer, params: lsp.DocumentSymbolParams
 @server.feature(lsp.TEXT_DOCUMENT_FORMATTING)
 def formatting(ls: TampddlServer, params: lsp.DocumentFormattingParams) -> list[lsp.TextEdit]:
     """The whole document in `tampddl fmt`'s layout; nothing when it has a syntax error."""
-    from tampddl.format.command import format_source
+    from tampddl.format.source import format_source
 
     document = ls.workspace.get_text_document(params.text_document.uri)
     if not document.uri.endswith(".pddl"):

@@ -18,7 +18,8 @@ import time
 from pathlib import Path
 
 from tampddl.solve.meta import Outcome, Statistics
-from tampddl.solve.run import GRACE, RunReport, kill_tree
+from tampddl.processes import GRACE, kill_tree
+from tampddl.solve.result import RunReport
 
 ALGORITHMS = ("adaptive", "incremental", "focused", "binding")
 DEFAULT_ALGORITHM = {"derived": "incremental", "fluent": "adaptive"}  # docs/pddlstream.md
@@ -100,7 +101,7 @@ def run_killed_at(command: list[str], folder: Path, limit: float,
 def read_report(folder: Path, status: int | None, log: str) -> RunReport:
     import json
 
-    from tampddl.solve import outputs
+    from tampddl import outputs
 
     statistics = Statistics()
     stats_file = folder / "stats.json"

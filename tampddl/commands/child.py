@@ -1,4 +1,4 @@
-"""`tampddl solve`: one run of the meta-engine in a child process of its own.
+"""`tampddl solve`'s child process: one run of an engine in a process group of its own.
 
 The child starts a new session, so every process it starts (ENHSP's Java, Fast Downward's
 translator and search, a `--planner-cmd` binary) is in its process group; at the wall-clock
@@ -19,27 +19,15 @@ import os
 import signal
 import threading
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from typing import Callable
 
+from tampddl.processes import GRACE, kill_tree, wait_for_group
 from tampddl.solve.meta import Outcome, Statistics
+from tampddl.solve.result import RunReport
 
-GRACE = 0.5  # seconds the parent allows past the limit for the child to report
 PROGRESS_PERIOD = 0.2  # seconds between two looks at the child's statistics
 TERMINATING = (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)
-
-
-@dataclass
-class RunReport:
-    """What crosses the process boundary: names only, no UP objects."""
-
-    outcome: Outcome
-    steps: list[tuple[str, tuple[str, ...]]] = field(default_factory=list)
-    paths: dict[int, list[list[tuple[float, ...]]]] = field(default_factory=dict)
-    statistics: Statistics = field(default_factory=Statistics)
-    message: str = ""
-    solver_pid: int | None = None  # the child, whose process group was killed at the end
-    metric: float | None = None  # the plan's value of the problem's metric, if it has one
 
 
 class Interrupted(Exception):
@@ -48,6 +36,7 @@ class Interrupted(Exception):
     def __init__(self, signum: int):
         super().__init__(signal.Signals(signum).name)
         self.signum = signum
+        self.statistics = Statistics()  # the child's last, set once it has been killed
 
 
 Watch = Callable[[Statistics], None]  # the child calls it with the statistics it updates
@@ -55,19 +44,24 @@ Watch = Callable[[Statistics], None]  # the child calls it with the statistics i
 
 def run_in_child(work: Callable[[Watch], RunReport], timeout: float | None) -> RunReport:
     """`work(watch)` returns a RunReport; it runs in a forked child killed at `timeout`.
-    Raises Interrupted (after killing the child's group) on SIGTERM, SIGHUP or SIGINT."""
+    Raises Interrupted (after killing the child's group) on SIGTERM, SIGHUP or SIGINT, with
+    the child's last statistics."""
     context = multiprocessing.get_context("fork")
     receiver, sender = context.Pipe(duplex=False)
     lifeline_read, lifeline_write = os.pipe()
     child = context.Process(target=child_main, args=(work, sender, lifeline_read,
                                                      lifeline_write), daemon=False)
     started = time.monotonic()
+    progress = RunReport(Outcome.TIMEOUT, message="the time limit ran out")
     previous = install_handlers(child)
     try:
         child.start()
         sender.close()
         os.close(lifeline_read)
-        report = receive(receiver, timeout)
+        report = receive(receiver, timeout, progress)
+    except Interrupted as interrupted:
+        interrupted.statistics = progress.statistics
+        raise
     finally:
         kill_tree(child.pid)
         restore_handlers(previous)
@@ -75,28 +69,28 @@ def run_in_child(work: Callable[[Watch], RunReport], timeout: float | None) -> R
             child.join()
             wait_for_group(child.pid)
         os.close(lifeline_write)
+        progress.statistics.total_time = time.monotonic() - started
     report.statistics.total_time = time.monotonic() - started
     report.solver_pid = child.pid
     return report
 
 
-def receive(receiver, timeout: float | None) -> RunReport:
-    """The child's report; its last statistics when it does not report in time."""
+def receive(receiver, timeout: float | None, progress: RunReport) -> RunReport:
+    """The child's report; `progress`, holding its last statistics, when it does not report
+    in time."""
     deadline = None if timeout is None else time.monotonic() + timeout + GRACE
-    statistics = Statistics()
     while True:
         left = None if deadline is None else max(0.0, deadline - time.monotonic())
         try:
             if not receiver.poll(left):
-                return RunReport(Outcome.TIMEOUT, statistics=statistics,
-                                 message="the time limit ran out")
+                return progress
             kind, payload = receiver.recv()
         except EOFError:
-            return RunReport(Outcome.ERROR, statistics=statistics,
+            return RunReport(Outcome.ERROR, statistics=progress.statistics,
                              message="the solver process died")
         if kind == "report":
             return payload
-        statistics = payload
+        progress.statistics = payload
 
 
 def install_handlers(child) -> dict[int, object] | None:
@@ -177,73 +171,3 @@ class Channel:
                 self.send("statistics", current)
             except OSError:  # the parent has stopped listening
                 return
-
-
-def kill_tree(root: int | None) -> None:
-    """The child, its group and every process descended from it, whatever group it is in:
-    UP starts ENHSP and Fast Downward in sessions of their own. Each is stopped first, so
-    that none starts another meanwhile, then killed."""
-    if root is None:
-        return
-    me, frozen = os.getpid(), set()
-    while new := ({root} | descendants(root)) - frozen - {me}:
-        for pid in new:
-            send_signal(os.kill, pid, signal.SIGSTOP)
-        frozen |= new
-    groups = {group_of(pid) for pid in frozen} - {None, root}
-    if os.getpgrp() != root:
-        groups.discard(os.getpgrp())  # the caller's own group, unless it is the child's
-    for pid in frozen:
-        send_signal(os.kill, pid, signal.SIGKILL)
-    for group in [*groups, root]:  # last the child's group, which may hold the caller
-        send_signal(os.killpg, group, signal.SIGKILL)
-
-
-def descendants(root: int) -> set[int]:
-    """Processes below `root`, read from /proc (empty where there is no /proc)."""
-    children: dict[int, list[int]] = {}
-    for pid, parent, _ in live_processes():
-        children.setdefault(parent, []).append(pid)
-    found, todo = set(), [root]
-    while todo:
-        for child in children.get(todo.pop(), ()):
-            if child not in found:
-                found.add(child)
-                todo.append(child)
-    return found
-
-
-def live_processes() -> list[tuple[int, int, int]]:
-    """(pid, parent pid, process group) of each process that is not a zombie, from /proc."""
-    found = []
-    for entry in os.scandir("/proc") if os.path.isdir("/proc") else ():
-        if entry.name.isdigit():
-            try:
-                with open(f"/proc/{entry.name}/stat", "rb") as stat:
-                    state, parent, group = stat.read().rsplit(b")", 1)[1].split()[:3]
-            except (OSError, ValueError):
-                continue
-            if state != b"Z":
-                found.append((int(entry.name), int(parent), int(group)))
-    return found
-
-
-def wait_for_group(group: int, seconds: float = 1.0) -> None:
-    """Until the killed group has no live process left (dying takes a few milliseconds)."""
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline and any(g == group for _, _, g in live_processes()):
-        time.sleep(0.01)
-
-
-def group_of(pid: int) -> int | None:
-    try:
-        return os.getpgid(pid)
-    except OSError:
-        return None
-
-
-def send_signal(kill, target: int, signum: int) -> None:
-    try:
-        kill(target, signum)
-    except (ProcessLookupError, PermissionError):
-        pass

@@ -76,9 +76,10 @@ def write_json(path: Path, document) -> None:
     path.write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
 
 
-def statistics_document(outcome: Outcome, statistics: Statistics, planner: str,
+def statistics_document(outcome: str, statistics: Statistics, planner: str,
                         refinements: str, seed: int) -> dict:
-    return {"outcome": outcome.value, "planner": planner, "refinement_mode": refinements,
+    """`outcome`: an Outcome's value, or "interrupted" for a run stopped by a signal."""
+    return {"outcome": outcome, "planner": planner, "refinement_mode": refinements,
             "seed": seed, **asdict(statistics)}
 
 

@@ -13,41 +13,33 @@ import difflib
 import os
 import sys
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
-from tampddl.diagnostics import Diagnostic, DiagnosticSink
-from tampddl.format.layout import format_text
-from tampddl.syntax.parser import parse_text, read_source
+from tampddl.commands.common import EXIT_CLEAN, EXIT_INPUT_ERROR, report_to_stderr
+from tampddl.diagnostics import DiagnosticSink
+from tampddl.format.source import Formatted, format_source
+from tampddl.syntax.parser import read_source
 
-EXIT_CLEAN, EXIT_CHANGES, EXIT_INPUT_ERROR = 0, 1, 2
+EXIT_CHANGES = 1
 STDIN = Path("-")
 
 
-@dataclass
-class Formatted:
-    original: str
-    text: str
-
-    @property
-    def changed(self) -> bool:
-        return self.original != self.text
-
-
-def format_source(text: str, file: str) -> tuple[Formatted | None, list[Diagnostic]]:
-    """The formatted text, or None and the syntax errors that prevent formatting."""
-    sink = DiagnosticSink()
-    parse_text(text, file, sink)
-    errors = [d for d in sink.items if d.is_error and d.code.startswith("S")]
-    if errors:
-        return None, errors
-    # the parser accepted the brackets, so a FormatError here is a bug (cli reports it)
-    return Formatted(text, format_text(text)), []
+def add_parser(commands) -> None:
+    fmt = commands.add_parser("fmt", help="canonical layout of PDDL files, comments kept "
+                              "(prints the result; --write replaces the files)")
+    fmt.add_argument("files", type=Path, nargs="+", metavar="FILE",
+                     help="PDDL files; - reads standard input")
+    action = fmt.add_mutually_exclusive_group()
+    action.add_argument("--check", action="store_true",
+                        help="change nothing; exit status 1 if a file would change")
+    action.add_argument("-w", "--write", action="store_true",
+                        help="replace each file that changes by its formatted text")
+    fmt.add_argument("--diff", action="store_true",
+                     help="print a unified diff instead of the formatted text")
+    fmt.set_defaults(run=run)
 
 
-def run_fmt(args: argparse.Namespace) -> int:
-    from tampddl.cli import report_to_stderr
-
+def run(args: argparse.Namespace) -> int:
     status = EXIT_CLEAN
     for path in args.files:
         text = read_input(path, report_to_stderr)

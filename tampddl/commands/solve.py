@@ -10,10 +10,13 @@ from pathlib import Path
 
 from unified_planning.model.problem_kind import FEATURES
 
-from tampddl.solve import outputs
+from tampddl import outputs
+from tampddl.commands.child import Interrupted, run_in_child
 from tampddl.solve.meta import Outcome
 from tampddl.solve.pddlstream_run import parse_planner
-from tampddl.solve.run import Interrupted, RunReport, run_in_child
+from tampddl.solve.result import RunReport
+
+DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.md
 
 # a planner that ignores the metric still finds valid plans (Tamer ignores action costs)
 METRIC_FEATURES = set(FEATURES["QUALITY_METRICS"]) | set(FEATURES["ACTIONS_COST_KIND"])
@@ -27,7 +30,42 @@ def inner_planner(name: str) -> str:
     return name
 
 
-def solve_command(args: argparse.Namespace) -> int:
+def add_parser(commands) -> None:
+    solve = commands.add_parser("solve", help="find a plan whose every motion is realisable")
+    solve.add_argument("domain", type=Path)
+    solve.add_argument("problem", type=Path)
+    solve.add_argument("--planner", default=DEFAULT_PLANNER,
+                       help="task planner: tamer, enhsp, fast-downward, any tamp[ENGINE], or "
+                       "tampest (the incremental SMT planner), or pddlstream[:ALGORITHM] "
+                       "(PDDLStream on the converted problem; adaptive, incremental, focused, "
+                       "binding; docs/pddlstream.md) "
+                       f"(default: {DEFAULT_PLANNER})")
+    solve.add_argument("--planner-cmd", help="an IPC planner binary instead: "
+                       "'PLANNER {domain} {problem} {plan}'")
+    solve.add_argument("--motion-planner", default="auto",
+                       help="OMPL planner, e.g. rrtconnect, rrt, rrtstar, prm, kpiece1 "
+                       "(default: auto, RRTConnect or RRT for Dubins cars)")
+    solve.add_argument("--refinements", choices=["all", "reachable", "obstacles", "none"],
+                       default="all")
+    solve.add_argument("--motion-proofs", choices=["on", "off"], default="on",
+                       help="prove impossible 2D motions from the map before any search, and "
+                       "reuse paths across obstacle placements (default: on; off: the "
+                       "paper's exact behaviour)")
+    solve.add_argument("--timeout", type=float, default=300.0,
+                       help="wall-clock limit of the whole run in seconds (default: 300)")
+    solve.add_argument("--motion-timeout", type=float, default=1.0,
+                       help="first time limit of one motion query in seconds (default: 1)")
+    solve.add_argument("--seed", type=int, default=0)
+    solve.add_argument("--horizon", type=int, default=30,
+                       help="--planner tampest: the largest number of steps (default: 30)")
+    solve.add_argument("--plan-file", type=Path, help="write the plan (IPC format)")
+    solve.add_argument("--paths-file", type=Path, help="write the motion paths (JSON)")
+    solve.add_argument("--stats-file", type=Path, help="write statistics (JSON)")
+    solve.add_argument("--render", type=Path, help="write a picture of the problem (PNG)")
+    solve.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
     from tampddl.frontend import load
     from tampddl.lower.up import LoweringError, lower_to_up
     from tampddl.report.formatters import format_text
@@ -64,6 +102,7 @@ def solve_command(args: argparse.Namespace) -> int:
     except Interrupted as signal:
         print(f"tampddl: stopped by {signal}; the solver and its processes were killed "
               f"(exit code {128 + signal.signum})", file=sys.stderr)
+        write_statistics(args, "interrupted", signal.statistics)
         return 128 + signal.signum
     return report_and_write(args, task, lowered, workspace, report)
 
@@ -244,11 +283,16 @@ def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
         write_files(args, task, report)
     elif report.message:
         print(f"tampddl: {report.message}", file=sys.stderr)
+    write_statistics(args, report.outcome.value, report.statistics)
+    return finish(report, code)
+
+
+def write_statistics(args, outcome: str, statistics) -> None:
+    """`--stats-file`, also for a run stopped by a signal: where its time went so far."""
     if args.stats_file is not None:
         outputs.write_json(args.stats_file, outputs.statistics_document(
-            report.outcome, report.statistics, args.planner_cmd or args.planner,
-            args.refinements, args.seed))
-    return finish(report, code)
+            outcome, statistics, args.planner_cmd or args.planner, args.refinements,
+            args.seed))
 
 
 def write_files(args, task, report: RunReport) -> None:
@@ -281,36 +325,3 @@ def finish(report: RunReport, code: int, reason: str = "") -> int:
     print(f"Total time: {stats.total_time:.2f}s")
     print(f"tampddl: {report.outcome.value} (exit code {code})")
     return code
-
-
-def validate_command(args: argparse.Namespace) -> int:
-    """`tampddl validate`: exit 0 when valid, 1 with the problems found, 2 for bad input."""
-    from tampddl.frontend import load
-    from tampddl.lower.up import LoweringError, lower_to_up
-    from tampddl.report.formatters import format_text
-    from tampddl.validate import validate
-
-    result = load(args.domain, [args.problem])
-    if result.diagnostics:
-        sys.stderr.write(format_text(result.diagnostics))
-    if result.has_errors or not result.tasks:
-        return outputs.EXIT_INPUT_ERROR
-    try:
-        lowered = lower_to_up(result.tasks[0], define_costs=True)
-        steps = outputs.read_plan(args.plan)
-        paths = outputs.read_paths(args.paths) if args.paths else None
-    except LoweringError as error:
-        sys.stderr.write(format_text(error.sink.items))
-        return outputs.EXIT_INPUT_ERROR
-    except (OSError, ValueError) as error:
-        print(f"tampddl: {error}", file=sys.stderr)
-        return outputs.EXIT_INPUT_ERROR
-    task = result.tasks[0]
-    workspace = task.manifest.workspace if task.manifest is not None else None
-    report = validate(lowered.problem, steps, paths, workspace, lowered.up_step)
-    for line in report.problems:
-        print(f"invalid: {line}")
-    if report.valid:
-        print(f"valid: {len(steps)} steps, {report.motions_checked} motions, "
-              f"{report.states_checked} states checked")
-    return 0 if report.valid else 1

@@ -1,0 +1,44 @@
+"""`tampddl lint DOMAIN [PROBLEM ...]`: every diagnostic, like a compiler."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from tampddl.commands.common import EXIT_CLEAN, EXIT_FINDINGS, EXIT_INPUT_ERROR
+from tampddl.diagnostics import Diagnostic, Severity
+from tampddl.report.formatters import FORMATTERS, MAX_PER_FILE, SourceCache, format_capped, summary
+
+
+def add_parser(commands) -> None:
+    lint = commands.add_parser("lint", help="report every diagnostic, like a compiler")
+    lint.add_argument("domain", type=Path, help="domain file (may also hold problems)")
+    lint.add_argument("problems", type=Path, nargs="*", help="problem files")
+    lint.add_argument("--format", choices=sorted(FORMATTERS), default="text")
+    lint.add_argument("--fail-on", choices=["error", "warning"], default="warning",
+                      help="lowest severity that makes the exit status 1 (default: warning)")
+    lint.add_argument("--max-findings", type=int, default=MAX_PER_FILE, metavar="N",
+                      help="findings shown per file by the text and github formats, "
+                      f"0 for all (default: {MAX_PER_FILE})")
+    lint.add_argument("--no-maps", action="store_true",
+                      help="skip loading map manifests (names and types only)")
+    lint.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from tampddl.frontend import load, lowering_diagnostics
+
+    result = load(args.domain, args.problems, bind_maps=not args.no_maps)
+    diagnostics = result.diagnostics
+    if not args.no_maps:  # lowering needs the geometry the manifest gives
+        diagnostics = sorted(diagnostics + lowering_diagnostics(result), key=Diagnostic.sort_key)
+    sys.stdout.write(format_capped(diagnostics, args.format, max(0, args.max_findings),
+                                   SourceCache()))
+    if args.format == "text":
+        print(summary(diagnostics) if diagnostics else "no findings")
+    if any(d.code.startswith("X") for d in diagnostics):
+        return EXIT_INPUT_ERROR
+    threshold = {Severity.ERROR} if args.fail_on == "error" else {Severity.ERROR,
+                                                                  Severity.WARNING}
+    return EXIT_FINDINGS if any(d.severity in threshold for d in diagnostics) else EXIT_CLEAN

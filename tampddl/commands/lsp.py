@@ -1,0 +1,16 @@
+"""`tampddl lsp`: the language server, over standard input and output."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(commands) -> None:
+    lsp = commands.add_parser("lsp", help="language server for editors (LSP over stdio)")
+    lsp.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from tampddl.lsp.server import serve
+
+    return serve()
