@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tampddl.cli import main
 from tampddl.frontend import load
 from tampddl.lower.up import lower_to_up
@@ -199,6 +201,81 @@ def test_an_object_named_like_an_action(capsys, tmp_path: Path) -> None:
     assert main(["validate", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"),
                  str(plan)]) == 0
     assert lowered(tmp_path).origins["up-action"].action == "up"
+
+
+# -- a type with no objects: legal, and every planner solves around it ------------------
+
+EMPTY_TYPE = """(define (domain empty-type)
+  (:requirements :typing :object-fluents)
+  (:types item objective)
+  (:predicates (done ?i - item) (seen ?o - objective))
+  (:functions (aim ?o - objective) - item)
+  (:action finish :parameters (?i - item) :effect (done ?i))
+  (:action look :parameters (?o - objective ?i - item)
+    :precondition (= (aim ?o) ?i) :effect (seen ?o)))
+"""
+EMPTY_TYPE_PROBLEM = """(define (problem empty-type-1) (:domain empty-type)
+  (:objects a - item)
+  (:init)
+  (:goal (done a)))
+"""
+
+
+@pytest.mark.parametrize("planner", ["tamer", "enhsp", "fast-downward", "tampest"])
+def test_a_type_with_no_objects_with_every_planner(capsys, tmp_path: Path,
+                                                   planner: str) -> None:
+    """No objective: `seen`, `aim` and `look` have no groundings. up_tamer's conversion
+    fails on such fluents (KeyError), so they are left out of what Tamer is given."""
+    steps = solved_plan(capsys, tmp_path, EMPTY_TYPE, EMPTY_TYPE_PROBLEM, "--planner", planner)
+    assert steps == ["(finish a)"]
+
+
+def test_what_is_over_an_empty_type_is_left_out_only_when_unused(tmp_path: Path) -> None:
+    from tampddl.solve.task_planner import without_empty_types
+
+    (tmp_path / "d.pddl").write_text(EMPTY_TYPE)
+    (tmp_path / "p.pddl").write_text(EMPTY_TYPE_PROBLEM)
+    pruned = without_empty_types(lowered(tmp_path).problem)
+    assert [f.name for f in pruned.fluents] == ["done"]
+    assert [a.name for a in pruned.actions] == ["finish"]
+    (tmp_path / "p.pddl").write_text(EMPTY_TYPE_PROBLEM.replace(
+        "(done a)", "(and (done a) (forall (?o - objective) (seen ?o)))"))
+    quantified = lowered(tmp_path).problem
+    assert without_empty_types(quantified) is quantified  # the goal still mentions `seen`
+
+
+HOP = """(define (domain hop)
+  (:requirements :strips :typing)
+  (:types place)
+  (:predicates (at ?p - place) (link ?a ?b - place))
+  (:action go :parameters (?a ?b - place) :precondition (and (at ?a) (link ?a ?b))
+    :effect (and (not (at ?a)) (at ?b))))
+"""
+HOP_PROBLEM = """(define (problem hop-1) (:domain hop)
+  (:objects start end - place)
+  (:init (at start) (link start end))
+  (:goal (at end)))
+"""
+
+
+@pytest.mark.parametrize("planner", ["enhsp", "tamer", "fast-downward", "tampest"])
+def test_objects_named_with_temporal_words(capsys, tmp_path: Path, planner: str) -> None:
+    """ENHSP's parser reserves `start` and `end` even in classical problems; it used to
+    report this problem unsolvable. The plan names the objects as written."""
+    steps = solved_plan(capsys, tmp_path, HOP, HOP_PROBLEM, "--planner", planner)
+    assert steps == ["(go start end)"]
+
+
+def test_a_planner_that_could_not_read_its_input_proves_nothing() -> None:
+    import io
+
+    from tampddl.solve.task_planner import rejected_input
+
+    log = io.StringIO("Domain parsed\nline 4:3 no viable alternative at input 'start'\n"
+                      "Grammar is violated\nUnsolvable Problem\n")
+    assert "no viable alternative at input 'start'" in rejected_input(log)
+    assert rejected_input(io.StringIO("Problem Solved\nFound Plan:\n")) == ""
+    assert rejected_input(None) == ""
 
 
 # -- size: an input too large for the memory available is refused, never a traceback -----

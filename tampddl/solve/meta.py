@@ -195,7 +195,7 @@ class MetaSolver:
                                    "support this problem")
             elif planned.status in (Status.INTERNAL_ERROR, Status.MEMOUT):
                 return SolveResult(Outcome.ERROR, message=f"{self.planner.name}: "
-                                   f"{planned.status.name}")
+                                   f"{getattr(planned, 'message', '') or planned.status.name}")
             else:
                 self.restart()
         return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
