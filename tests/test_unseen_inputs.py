@@ -278,6 +278,33 @@ def test_a_planner_that_could_not_read_its_input_proves_nothing() -> None:
     assert rejected_input(None) == ""
 
 
+HIERARCHY = """(define (domain hierarchy)
+  (:requirements :strips :typing)
+  (:types thing - object box - thing)
+  (:predicates (done ?t - thing))
+  (:action finish :parameters (?t - thing) :effect (done ?t)))
+"""
+HIERARCHY_PROBLEM = """(define (problem hierarchy-1) (:domain hierarchy)
+  (:objects a - box)
+  (:init)
+  (:goal (done a)))
+"""
+
+
+def test_the_default_planner_gives_way_when_it_cannot_take_the_problem(
+        capsys, tmp_path: Path) -> None:
+    """Tamer has no type hierarchies: without --planner, the first planner that can takes
+    the problem (and says so); asked for by name, Tamer refuses in one line."""
+    steps = solved_plan(capsys, tmp_path, HIERARCHY, HIERARCHY_PROBLEM)
+    assert steps == ["(finish a)"]
+    files = [str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")]
+    assert main(["solve", *files]) == 0
+    assert "the default planner, tamer, does not support HIERARCHICAL_TYPING; solving with " \
+        "fast-downward instead" in capsys.readouterr().err
+    assert main(["solve", *files, "--planner", "tamer"]) == 2
+    assert "tamer cannot take this problem" in capsys.readouterr().err
+
+
 # -- size: an input too large for the memory available is refused, never a traceback -----
 
 

@@ -17,6 +17,8 @@ from tampddl.solve.pddlstream_run import parse_planner
 from tampddl.solve.result import RunReport
 
 DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.md
+# when the default cannot take a problem (Tamer has no type hierarchies), in this order
+FALLBACK_PLANNERS = ("fast-downward", "enhsp")
 
 # a planner that ignores the metric still finds valid plans (Tamer ignores action costs)
 METRIC_FEATURES = set(FEATURES["QUALITY_METRICS"]) | set(FEATURES["ACTIONS_COST_KIND"])
@@ -34,12 +36,13 @@ def add_parser(commands) -> None:
     solve = commands.add_parser("solve", help="find a plan whose every motion is realisable")
     solve.add_argument("domain", type=Path)
     solve.add_argument("problem", type=Path)
-    solve.add_argument("--planner", default=DEFAULT_PLANNER,
+    solve.add_argument("--planner", default=None,
                        help="task planner: tamer, enhsp, fast-downward, any tamp[ENGINE], or "
                        "tampest (the incremental SMT planner), or pddlstream[:ALGORITHM] "
                        "(PDDLStream on the converted problem; adaptive, incremental, focused, "
                        "binding; docs/pddlstream.md) "
-                       f"(default: {DEFAULT_PLANNER})")
+                       f"(default: {DEFAULT_PLANNER}, or the first of "
+                       f"{', '.join(FALLBACK_PLANNERS)} that takes the problem when it cannot)")
     solve.add_argument("--planner-cmd", help="an IPC planner binary instead: "
                        "'PLANNER {domain} {problem} {plan}'")
     solve.add_argument("--motion-planner", default="auto",
@@ -85,6 +88,8 @@ def run(args: argparse.Namespace) -> int:
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+    chosen = args.planner is not None
+    args.planner = args.planner or DEFAULT_PLANNER
     algorithm = None if args.planner_cmd else parse_planner(args.planner)
     if algorithm is not None:
         return solve_with_pddlstream(args, task, lowered.problem, algorithm)
@@ -92,6 +97,10 @@ def run(args: argparse.Namespace) -> int:
     if planner is None:
         return outputs.EXIT_INPUT_ERROR
     refused = refusal(planner, lowered.problem)
+    if refused and not chosen and not args.planner_cmd:
+        planner = fallback(lowered.problem)
+        if planner is not None:
+            refused, args.planner = "", planner.name
     if refused:
         print(f"tampddl: {refused}", file=sys.stderr)
         return finish(RunReport(Outcome.UNSUPPORTED), outputs.EXIT_INPUT_ERROR)
@@ -198,6 +207,22 @@ def refusal(planner, problem) -> str | None:
     return (f"{planner.name} cannot take this problem: it does not support "
             f"{', '.join(missing)}; " + (f"planners that can: {', '.join(able)}" if able
                                          else "no installed planner can"))
+
+
+def fallback(problem):
+    """The first of FALLBACK_PLANNERS that takes `problem` (saying so), or None."""
+    from tampddl.solve.abstraction import Refinements, abstract_problem
+    from tampddl.solve.task_planner import TaskPlanner
+    from unified_planning.environment import get_environment
+
+    kinds = PlannerKinds(abstract_problem(problem, Refinements()))
+    for name in FALLBACK_PLANNERS:
+        if name in get_environment().factory.engines and not kinds.missing(name):
+            print(f"tampddl: the default planner, {DEFAULT_PLANNER}, does not support "
+                  f"{', '.join(kinds.missing(DEFAULT_PLANNER))}; solving with {name} instead",
+                  file=sys.stderr)
+            return TaskPlanner(name)
+    return None
 
 
 class PlannerKinds:
