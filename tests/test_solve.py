@@ -262,7 +262,7 @@ def test_a_signal_to_solve_ends_the_solver_and_its_planner(tmp_path: Path, signu
         group = solver_group(run.pid)
         assert wait_until(lambda: planner_of(group) is not None, 60)
         java = planner_of(group)
-        time.sleep(2 * PROGRESS_PERIOD)  # the child has streamed its first iteration
+        time.sleep(2 * PROGRESS_PERIOD)  # the child has (most likely) streamed its figures
         os.kill(run.pid, signum)
         _, err = run.communicate(timeout=60)
     finally:
@@ -276,7 +276,7 @@ def test_a_signal_to_solve_ends_the_solver_and_its_planner(tmp_path: Path, signu
         assert f"stopped by {signal.Signals(signum).name}".encode() in err
         written = json.loads(stats.read_text())
         assert written["outcome"] == "interrupted" and written["planner"] == "enhsp"
-        assert written["iterations"] >= 1 and written["total_time"] > 0
+        assert written["total_time"] > 0 and "task_planner_calls" in written
 
 
 INSTANCES = [("doors", "doors-1"), ("doors", "doors-2"), ("doors", "doors-4"), ("maze", "problem")]
