@@ -16,7 +16,7 @@ COMMANDS = (lint, convert, solve, validate, render, fmt, lsp, bench)  # in --hel
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tampddl", description="Task-and-motion planning problems in PDDL with path "
-        "constraints: lint, convert, solve, validate, render, fmt.")
+        "constraints: lint, convert, solve, validate, render, fmt, lsp, bench.")
     parser.add_argument("--version", action="version", version=f"tampddl {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:
