@@ -1,8 +1,8 @@
 """The registry of diagnostic codes. Codes are stable: never renumber, only add.
 
 Letters name the stage: S syntax, N names, A arity, T types, R requirements,
-P path/motion constraints, U unsupported PDDL 2.2/3 features, M map manifest,
-G geometry, L lowering, X tool errors.
+P path/motion constraints, D durative actions and time, U unsupported PDDL 2.1/2.2/3
+features, M map manifest, G geometry, L lowering, X tool errors.
 Every code here is documented in docs/diagnostics.md and exercised by a test.
 """
 
@@ -62,11 +62,18 @@ CODES: dict[str, CodeInfo] = {
     "P006": CodeInfo(E, "motion problem without a :map"),
     "P007": CodeInfo(E, "path without a waypoint"),
     "P008": CodeInfo(E, "`:avoid` outside a path constraint"),
-    # PDDL 2.2 / 3 features that are recognised but not supported
+    # durative actions and time (PDDL 2.1 / 2.2)
+    "D001": CodeInfo(E, "time specifier outside a durative action's conditions and effects"),
+    "D002": CodeInfo(E, "condition or effect of a durative action without a time"),
+    "D003": CodeInfo(E, "`over all` on an effect"),
+    "D004": CodeInfo(E, "duration missing or not of a form PDDL 2.1 allows"),
+    # PDDL 2.1 / 2.2 / 3 features that are recognised but not supported
     "U001": CodeInfo(E, "PDDL 3 preferences are not supported"),
     "U002": CodeInfo(E, "PDDL 3 state-trajectory constraints are not supported"),
-    "U003": CodeInfo(E, "timed initial literals are not supported"),
-    "U004": CodeInfo(E, "durative actions are not supported"),
+    # (until 0.1: every timed initial literal, and every durative action)
+    "U003": CodeInfo(E, "timed values of functions are not supported"),
+    "U004": CodeInfo(E, "continuous effects and motion constraints in durative actions "
+                        "are not supported"),
     # manifest
     "M001": CodeInfo(E, "YAML syntax error"),
     "M002": CodeInfo(E, "manifest does not match its schema"),

@@ -55,10 +55,8 @@ def load_files(domain_path: Path, problem_paths: list[Path], bind_maps: bool
         result.domain = check_domain(domains[0], sink)
         if problem_paths:
             problems = parsed_problems(problem_paths, sink)
-        # durative actions were cut from the domain: its problems may measure total-time
-        temporal = any(d.code == "U004" and d.file == str(domain_path) for d in sink.items)
         for problem in problems:
-            task = check_problem(result.domain, problem, sink, temporal)
+            task = check_problem(result.domain, problem, sink)
             if bind_maps:
                 bind_map(task, problem, sink)
             result.tasks.append(task)

@@ -1,4 +1,5 @@
-"""PDDL 2.2 / 3 features we do not take: one diagnostic per construct (U001-U004), no cascade.
+"""PDDL 2.1 / 3 features we do not take: one diagnostic per construct (U001, U002, U004), no
+cascade; durative actions and timed initial literals next to them are read.
 
 The inputs are small files of our own, written to tmp_path.
 """
@@ -85,16 +86,29 @@ def test_is_violated_is_reported_once_when_its_file_has_no_preference(tmp_path):
         ("problem", 7, 42, "U001")]
 
 
-def test_constraints_timed_literals_and_durative_actions(tmp_path):
+def test_constraints_next_to_timed_literals_and_durative_actions(tmp_path):
     domain, problem = write(tmp_path, domain=TEMPORAL_DOMAIN, problem=TEMPORAL_PROBLEM)
     assert found(domain, problem) == [
-        ("domain", 4, 3, "U004"),
         ("domain", 7, 3, "U002"),
-        ("problem", 2, 17, "U003"),
-        ("problem", 2, 38, "U003"),  # keywords are case-insensitive
         ("problem", 3, 3, "U002"),
         ("problem", 3, 40, "U001"),  # a preference inside the constraints is one too
-    ]  # and the total-time metric of the skipped durative actions is no N002
+    ]  # and the total-time metric of the durative actions is no N002
+    task = load(domain, [problem]).tasks[0]
+    assert [(v.time.text, v.value.value) for v in task.timed_init] == [("10", False),
+                                                                     ("2.5", True)]
+    assert task.is_temporal and "serve" in task.actions  # `AT`: keywords ignore case
+
+
+def test_a_continuous_effect_is_cut_and_the_action_kept(tmp_path):
+    domain_text = TEMPORAL_DOMAIN.replace(
+        "(:predicates (open) (served) (tidy))",
+        "(:predicates (open) (served) (tidy)) (:functions (level))").replace(
+        ":effect (at end (served)))",
+        ":effect (and (at end (served))\n      (increase (level) (* #t 2))))")
+    domain, problem = write(tmp_path, domain=domain_text, problem=TEMPORAL_PROBLEM)
+    assert ("domain", 6, 7, "U004") in found(domain, problem)
+    effects = load(domain, [problem]).tasks[0].actions["serve"].effects
+    assert [e.when for e in effects] == ["end"]
 
 
 def test_what_is_left_is_still_checked_at_its_own_position(tmp_path):

@@ -11,6 +11,7 @@ from pathlib import Path
 from tampddl.check import task as t
 from tampddl.check.requirements import KNOWN, FeatureLog, closure
 from tampddl.check.resolve import Resolver, Scope, term_type
+from tampddl.check.temporal import DurativeChecker
 from tampddl.check.types import TypeHierarchy, describe
 from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.syntax import ast
@@ -22,10 +23,8 @@ def check_domain(domain: ast.Domain, sink: DiagnosticSink) -> t.Task:
     return DomainChecker(domain, sink).run()
 
 
-def check_problem(task: t.Task, problem: ast.Problem, sink: DiagnosticSink,
-                  temporal: bool = False) -> t.Task:
-    """`temporal`: the domain's durative actions were reported (U004) and skipped."""
-    return ProblemChecker(task, problem, sink, temporal).run()
+def check_problem(task: t.Task, problem: ast.Problem, sink: DiagnosticSink) -> t.Task:
+    return ProblemChecker(task, problem, sink).run()
 
 
 class DomainChecker:
@@ -174,7 +173,11 @@ class DomainChecker:
             if key in result:
                 self.error(node.name.span, "N005", f"action `{node.name.text}` is defined twice")
                 continue
-            action = self.action(node)
+            if isinstance(node, ast.DurativeAction):
+                self.action_sections(node)
+                action = DurativeChecker(self.resolver, self.is_path).check(node)
+            else:
+                action = self.action(node)
             if action is not None:
                 result[key] = action
         return result
@@ -188,7 +191,7 @@ class DomainChecker:
         return t.Action(node.name.key, parameters, precondition, motion, effect, node.span,
                         node.name.span)
 
-    def action_sections(self, node: ast.Action) -> None:
+    def action_sections(self, node: ast.Action | ast.DurativeAction) -> None:
         seen: set[str] = set()
         for keyword in node.sections:
             if keyword.key in seen:
@@ -258,17 +261,6 @@ def requirements(items: tuple[ast.Requirement, ...], file: str,
     return declared
 
 
-def function_names(expression) -> set[str]:
-    """The names of the functions a numeric expression applies."""
-    if isinstance(expression, ast.FunctionTerm):
-        return {expression.name.key}.union(*map(function_names, expression.args))
-    if isinstance(expression, ast.Arithmetic):
-        return set().union(*map(function_names, expression.args))
-    if isinstance(expression, ast.Constant):  # a bare 0-ary function, as in `(- 20 total-time)`
-        return {expression.name.key}
-    return set()
-
-
 def parameters_of(variables: tuple[t.Var, ...]) -> tuple[t.Parameter, ...]:
     return tuple(t.Parameter(v.name, v.type, v.span) for v in variables)
 
@@ -288,14 +280,13 @@ def declare_objects(items: tuple[ast.Typed, ...], resolver: Resolver,
 
 
 class ProblemChecker:
-    def __init__(self, task: t.Task, problem: ast.Problem, sink: DiagnosticSink,
-                 temporal: bool = False):
+    def __init__(self, task: t.Task, problem: ast.Problem, sink: DiagnosticSink):
         self.task = task
         self.problem = problem
         self.sink = sink
         self.file = problem.file
         self.features = FeatureLog()
-        self.temporal = temporal
+        self.timed_init: list[t.TimedInitValue] = []
 
     def error(self, span: Span | None, code: str, message: str) -> None:
         self.sink.add(self.file, span, code, message)
@@ -322,7 +313,8 @@ class ProblemChecker:
         map_file = self.map_file(task)
         return t.Task(
             **{**task.__dict__, "problem_name": problem.name.key, "problem_file": self.file,
-               "objects": objects, "init": init, "goal": goal, "metric": metric,
+               "objects": objects, "init": init, "timed_init": self.timed_init,
+               "goal": goal, "metric": metric,
                "map_file": map_file, "requirements": allowed},
         )
 
@@ -349,6 +341,9 @@ class ProblemChecker:
         values: list[t.InitValue] = []
         assigned: dict[tuple, t.InitValue] = {}
         for element in self.problem.init:
+            if isinstance(element, ast.TimedInit):
+                self.timed_literal(element, resolver)
+                continue
             value = self.init_element(element, resolver)
             if value is None:
                 continue
@@ -360,6 +355,20 @@ class ProblemChecker:
                 assigned[key] = value
             values.append(value)
         return values
+
+    def timed_literal(self, element: ast.TimedInit, resolver: Resolver) -> None:
+        """PDDL 2.2 `(at TIME LITERAL)`; values of functions at a time are not taken."""
+        self.features.use("timed-initial-literals", element.span)
+        if isinstance(element.element, (ast.InitAssign, ast.TimedInit)):
+            self.error(element.element.span, "U003", "only literals can be timed (PDDL 2.2 "
+                       "`(at TIME (p ...))` or `(at TIME (not (p ...)))`); timed values of "
+                       "functions are not supported")
+            return
+        value = self.init_element(element.element, resolver)
+        if value is not None:
+            time = element.time
+            self.timed_init.append(t.TimedInitValue(t.Num(time.value, time.text, time.span),
+                                                    value, element.span))
 
     def repeated_value(self, first: t.InitValue, again: t.InitValue) -> None:
         same = init_value_text(first.value) == init_value_text(again.value)
@@ -406,17 +415,12 @@ class ProblemChecker:
 
     def metric(self, resolver: Resolver) -> t.MetricSpec | None:
         node = self.problem.metric
-        if node is None or self.is_makespan_of_skipped_actions(node.expression):
+        if node is None:
             return None
         expression = total_time(node.expression, resolver) or resolver.numeric(
             node.expression, {})
         return None if expression is None else t.MetricSpec(node.direction, expression,
                                                            node.span)
-
-    def is_makespan_of_skipped_actions(self, expression) -> bool:
-        """PDDL 2.1's built-in `total-time` measures durative plans, which U004 reported."""
-        return (self.temporal and "total-time" not in self.task.functions
-                and "total-time" in function_names(expression))
 
     def map_file(self, task: t.Task) -> str | None:
         ref = self.problem.map

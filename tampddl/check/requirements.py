@@ -18,10 +18,10 @@ KNOWN = frozenset({
     ":equality", ":existential-preconditions", ":universal-preconditions",
     ":quantified-preconditions", ":conditional-effects", ":fluents", ":numeric-fluents",
     ":object-fluents", ":adl", ":action-costs", ":derived-predicates",
-    ":motion-constraints",
+    ":motion-constraints", ":durative-actions", ":duration-inequalities",
+    ":timed-initial-literals",
     # accepted so that real domains load; their constructs are rejected where used
-    ":durative-actions", ":duration-inequalities", ":continuous-effects",
-    ":timed-initial-literals", ":preferences", ":constraints", ":goal-utilities",
+    ":continuous-effects", ":preferences", ":constraints", ":goal-utilities",
     ":domain-axioms", ":expression-evaluation",
 })
 
@@ -40,6 +40,9 @@ NEEDS: dict[str, tuple[str, ...]] = {
     "action-costs": (":action-costs", ":numeric-fluents"),
     "derived-predicates": (":derived-predicates",),
     "motion-constraints": (":motion-constraints",),
+    "durative-actions": (":durative-actions",),
+    "duration-inequalities": (":duration-inequalities",),
+    "timed-initial-literals": (":timed-initial-literals",),
 }
 
 # Requirements whose omission changes how the file is read: an error, not a warning.

@@ -93,7 +93,8 @@ class Resolver:
         if isinstance(node, ast.Variable):
             var = scope.get(node.name.key)
             if var is None:
-                self.error(node.span, "N006", f"variable `{node.name.text}` is not bound here")
+                self.error(node.span, "N006", f"variable `{node.name.text}` is not bound here"
+                           + duration_hint(node.name.key))
                 return None
             return t.Var(var.name, var.type, node.span)  # located where it is used
         if isinstance(node, ast.Constant):
@@ -183,6 +184,9 @@ class Resolver:
         if isinstance(node, ast.Constant) and self.is_bare_function(node.name):
             # `(- 20 recharges)`: a 0-ary function without brackets, as planners accept
             return self.numeric(ast.FunctionTerm(node.name, (), node.span, False), scope)
+        if isinstance(node, ast.Variable) and node.name.key == t.DURATION:
+            var = self.term(node, scope)  # bound (as a number) only in a durative action
+            return None if var is None else var
         self.error(node.span, "T002",
                    f"`{source_text(node)}` is an object; a numeric expression was expected")
         return None
@@ -223,6 +227,8 @@ class Resolver:
             return None if body is None else t.QuantF(node.kind, variables, body, node.span)
         if isinstance(node, ast.Comparison):
             return self.comparison(node, scope)
+        if isinstance(node, ast.Timed):
+            return self.misplaced_time(node)
         raise TypeError(f"unexpected node {node!r}")
 
     def atom(self, node: ast.Atom, scope: Scope) -> t.Formula | None:
@@ -365,7 +371,17 @@ class Resolver:
             return None if condition is None or body is None else t.WhenEff(condition, body)
         if isinstance(node, ast.NumericEffect):
             return self.assignment(node, scope)
+        if isinstance(node, ast.TimedEffect):
+            return self.misplaced_time(node)
         raise TypeError(f"unexpected effect {node!r}")
+
+    def misplaced_time(self, node) -> None:
+        """A time specifier anywhere but at the top of a durative action's parts."""
+        words = {t.START: "at start", t.END: "at end", t.OVER_ALL: "over all"}[node.when]
+        self.error(node.span, "D001", f"`({words} ...)` may stand only in a durative "
+                   "action's `:condition` or `:effect`, under `and`, `forall` or `when`, "
+                   "not here")
+        return None
 
     def effect_atom(self, node: ast.Atom, scope: Scope) -> t.PredAtom | None:
         if self.path_is_motion and node.predicate.key == "path":
@@ -397,6 +413,11 @@ class Resolver:
 
 
 # ------------------------------------------------------------------ helpers
+
+
+def duration_hint(name: str) -> str:
+    return (" (`?duration` is bound only in a durative action's conditions and effects)"
+            if name == t.DURATION else "")
 
 
 def term_type(term) -> t.TypeExpr:

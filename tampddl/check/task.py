@@ -246,6 +246,62 @@ class Action:
     name_span: Span | None = None
 
 
+# ------------------------------------------------------------------ durative actions
+
+# Times within a durative action: its start, its end, and (conditions only) the open
+# interval between them, `over all`.
+START, END, OVER_ALL = "start", "end", "all"
+DURATION = "?duration"
+
+
+@dataclass(frozen=True)
+class TimedCondition:
+    when: str  # START, END or OVER_ALL
+    formula: Formula
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class TimedEffect:
+    when: str  # START or END
+    effect: Effect
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class DurationBound:
+    """One comparison of `:duration`: `?duration OP value`."""
+
+    op: str  # = <= >= < >
+    value: NumExpr
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class DurativeAction:
+    """A PDDL 2.1 durative action. `?duration` in its conditions and effects is a numeric
+    `Var` named DURATION. It has no motion constraints (refused, U004)."""
+
+    name: str
+    parameters: tuple[Var, ...]
+    duration: tuple[DurationBound, ...]
+    conditions: tuple[TimedCondition, ...]
+    effects: tuple[TimedEffect, ...]
+    span: Span | None = field(default=None, compare=False)
+    name_span: Span | None = None
+    motion: tuple[MotionConstraint, ...] = ()
+
+    @property
+    def precondition(self) -> Formula | None:
+        """Every condition at once, for analyses that do not depend on time."""
+        return AndF(tuple(c.formula for c in self.conditions)) if self.conditions else None
+
+    @property
+    def effect(self) -> Effect | None:
+        """Every effect at once, for analyses that do not depend on time."""
+        return AndEff(tuple(e.effect for e in self.effects)) if self.effects else None
+
+
 @dataclass(frozen=True)
 class DerivedPredicate:
     predicate: Predicate
@@ -267,6 +323,15 @@ class InitValue:
 
 
 @dataclass(frozen=True)
+class TimedInitValue:
+    """A PDDL 2.2 timed initial literal: `value` becomes true (or false) at `time`."""
+
+    time: Num
+    value: InitValue
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
 class MetricSpec:
     direction: str  # minimize | maximize
     expression: NumExpr
@@ -284,12 +349,13 @@ class Task:
     predicates: dict[str, Predicate]
     functions: dict[str, Function]
     constants: dict[str, ObjectDecl]
-    actions: dict[str, Action]
+    actions: dict[str, Action | DurativeAction]
     derived: dict[str, DerivedPredicate] = field(default_factory=dict)
     problem_name: str | None = None
     problem_file: str | None = None
     objects: dict[str, ObjectDecl] = field(default_factory=dict)
     init: list[InitValue] = field(default_factory=list)
+    timed_init: list[TimedInitValue] = field(default_factory=list)
     goal: Formula | None = None
     metric: MetricSpec | None = None
     map_file: str | None = None  # absolute path of the manifest, when the problem has one
@@ -299,6 +365,12 @@ class Task:
     def all_objects(self) -> dict[str, ObjectDecl]:
         """Constants first, then problem objects, in declaration order."""
         return {**self.constants, **self.objects}
+
+    @property
+    def is_temporal(self) -> bool:
+        """Durative actions or timed initial literals: a plan needs start times."""
+        return bool(self.timed_init) or any(isinstance(a, DurativeAction)
+                                            for a in self.actions.values())
 
     @property
     def has_motion(self) -> bool:

@@ -22,6 +22,7 @@ from tampddl.check import task as t
 from tampddl.check.checker import with_article
 from tampddl.check.types import TypeHierarchy
 from tampddl.diagnostics import DiagnosticSink
+from tampddl.lower.up_temporal import add_timed_literals, lower_durative
 
 MOTION_MODELS = {
     "reeds-shepp": tamp.MotionModels.REEDSSHEPP,
@@ -478,10 +479,24 @@ class UpLowerer:
         """The UP action for `action` with the parameters in `fixed` replaced by objects."""
         signature = OrderedDict((v.name.lstrip("?"), self.type_of(v.type, v.span))
                                 for v in parameters)
-        kind = tamp.InstantaneousMotionAction if action.motion else upm.InstantaneousAction
+        if isinstance(action, t.DurativeAction):
+            kind = upm.DurativeAction
+        else:
+            kind = tamp.InstantaneousMotionAction if action.motion else upm.InstantaneousAction
         up_action = kind(name, signature, self.env)
         env = {v.name: up_action.parameter(v.name.lstrip("?")) for v in parameters}
         env.update({n: self.em.ObjectExp(self.out.objects[o.name]) for n, o in fixed.items()})
+        if isinstance(action, t.DurativeAction):
+            lower_durative(self, action, up_action, env)
+        else:
+            self.instantaneous_parts(action, up_action, env, fixed)
+        self.out.actions[name] = up_action
+        self.copies.setdefault(action.name, []).append((up_action, env))
+        self.out.problem.add_action(up_action)
+        return up_action
+
+    def instantaneous_parts(self, action: t.Action, up_action: upm.InstantaneousAction,
+                            env: dict, fixed: dict[str, t.Obj]) -> None:
         if action.precondition is not None:  # one expression, as written
             up_action.add_precondition(self.formula(action.precondition, env))
         for term in self.guarded_cost_terms(action):
@@ -492,10 +507,6 @@ class UpLowerer:
             self.effect(up_action, action.effect, env, self.em.TRUE(), ())
         for constraint in action.motion:
             up_action.add_motion_constraint(self.waypoints(constraint, env, fixed))
-        self.out.actions[name] = up_action
-        self.copies.setdefault(action.name, []).append((up_action, env))
-        self.out.problem.add_action(up_action)
-        return up_action
 
     def effect(self, action, node: t.Effect, env: dict, condition, forall: tuple) -> None:
         if isinstance(node, t.AndEff):
@@ -573,6 +584,7 @@ class UpLowerer:
     # ------------------------------------------------------------ initial state and metric
 
     def set_initial_values(self) -> None:
+        add_timed_literals(self)
         for value in self.task.init:
             if isinstance(value.target, t.PredAtom):
                 target = self.formula(value.target, {})

@@ -169,7 +169,16 @@ class Comparison:
     span: Span
 
 
-Formula = Union[Atom, PathAtom, And, Or, Not, Imply, Quantified, Comparison]
+@dataclass(frozen=True)
+class Timed:
+    """`(at start φ)`, `(at end φ)`, `(over all φ)`: `when` is start, end or all."""
+
+    when: str
+    part: "Formula"
+    span: Span
+
+
+Formula = Union[Atom, PathAtom, And, Or, Not, Imply, Quantified, Comparison, Timed]
 
 
 # ------------------------------------------------------------------ effects
@@ -214,7 +223,17 @@ class WhenEffect:
     span: Span
 
 
-Effect = Union[AddEffect, DeleteEffect, NumericEffect, AndEffect, ForallEffect, WhenEffect]
+@dataclass(frozen=True)
+class TimedEffect:
+    """`(at start e)` or `(at end e)` (`over all` parses too; the checker refuses it)."""
+
+    when: str
+    body: "Effect"
+    span: Span
+
+
+Effect = Union[AddEffect, DeleteEffect, NumericEffect, AndEffect, ForallEffect, WhenEffect,
+               TimedEffect]
 
 
 # ------------------------------------------------------------------ definitions
@@ -252,6 +271,19 @@ class Action:
 
 
 @dataclass(frozen=True)
+class DurativeAction:
+    """A PDDL 2.1 `(:durative-action ...)`; `duration` is the formula over `?duration`."""
+
+    name: Name
+    parameters: tuple[Typed, ...]
+    duration: Formula | None
+    condition: Formula | None
+    effect: Effect | None
+    span: Span
+    sections: tuple[Name, ...] = ()
+
+
+@dataclass(frozen=True)
 class Derived:
     head: Signature
     body: Formula
@@ -268,7 +300,7 @@ class Domain:
     constants: tuple[Typed, ...] = ()
     predicates: tuple[Signature, ...] = ()
     functions: tuple[Signature, ...] = ()
-    actions: tuple[Action, ...] = ()
+    actions: tuple[Action | DurativeAction, ...] = ()  # in the order written
     derived: tuple[Derived, ...] = ()
     # section keywords in order of appearance, for duplicate-section diagnostics
     sections: tuple[Name, ...] = field(default=())
@@ -287,7 +319,16 @@ class InitNot:
     span: Span
 
 
-InitElement = Union[Atom, InitAssign, InitNot]
+@dataclass(frozen=True)
+class TimedInit:
+    """A PDDL 2.2 timed initial literal `(at TIME LITERAL)`."""
+
+    time: Number
+    element: Union[Atom, InitAssign, InitNot]
+    span: Span
+
+
+InitElement = Union[Atom, InitAssign, InitNot, TimedInit]
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ AST, so every node knows its position and every error its message.
 from __future__ import annotations
 
 import functools
+import re
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -25,6 +26,10 @@ from tampddl.syntax.unsupported import cut_unsupported, may_need_cut
 
 Definition = ast.Domain | ast.Problem
 
+# Time specifiers and timed initial literals, which only the lark path reads: the fast path
+# would take `(at start (p))` for an atom and declines durative actions anyway.
+TEMPORAL = re.compile(r"\(\s*(?:at\s+(?:start|end|[0-9])|over\s+all)", re.IGNORECASE)
+
 
 @functools.cache
 def pddl_parser() -> Lark:
@@ -39,14 +44,15 @@ def parse_text(text: str, file: str, sink: DiagnosticSink) -> list[Definition]:
     The fast path (`descent`) reads what it is sure of; whatever it declines goes through
     the bracket check and lark, which report the errors. Both build the same AST."""
     plain = not may_need_cut(text)
-    if plain:
+    fast = TEMPORAL.search(text) is None
+    if plain and fast:
         definitions = descent.parse(text, file)
         if definitions is not None:
             return definitions
     if not check_parentheses(text, file, sink):
         return []
     text = cut_unsupported(text, file, sink)
-    if not plain:
+    if not plain and fast:
         definitions = descent.parse(text, file)
         if definitions is not None:
             return definitions
@@ -371,6 +377,10 @@ class AstBuilder(Transformer):
         variables, body = strip_keywords(children)
         return ast.Quantified("forall", variables, body, span_of(meta))
 
+    def gd_timed(self, meta, children) -> ast.Timed:
+        specifier, part = children
+        return ast.Timed(time_of(specifier), part, span_of(meta))
+
     def gd_compare(self, meta, children) -> ast.Comparison:
         op, left, right = children
         return ast.Comparison(str(op), left, right, span_of(meta))
@@ -394,6 +404,10 @@ class AstBuilder(Transformer):
     def eff_numeric(self, meta, children) -> ast.NumericEffect:
         op, head, value = children
         return ast.NumericEffect(str(op).lower(), head, value, span_of(meta))
+
+    def eff_timed(self, meta, children) -> ast.TimedEffect:
+        specifier, body = children
+        return ast.TimedEffect(time_of(specifier), wrap_effect(body), span_of(meta))
 
     # domain
     def requirements(self, meta, children) -> Section:
@@ -460,6 +474,21 @@ class AstBuilder(Transformer):
             sections=tuple(s.keyword for s in sections),
         )
 
+    duration_part = precondition
+    condition_part = precondition
+
+    def durative_action_def(self, meta, children) -> ast.DurativeAction:
+        _keyword, name, *sections = children
+        values: dict[str, object] = {}
+        for section in sections:
+            values.setdefault(section.keyword.key, section.value)
+        effect = values.get(":effect")
+        return ast.DurativeAction(
+            name=name, parameters=values.get(":parameters", ()),
+            duration=values.get(":duration"), condition=values.get(":condition"),
+            effect=wrap_effect(effect) if effect is not None else None,
+            span=span_of(meta), sections=tuple(s.keyword for s in sections))
+
     def derived_def(self, meta, children) -> Section:
         keyword, name, variables, body = children
         head = ast.Signature(name, variables, name.span)
@@ -473,7 +502,8 @@ class AstBuilder(Transformer):
             requirements=grouped.first(":requirements", ()),
             types=grouped.all(":types"), constants=grouped.all(":constants"),
             predicates=grouped.all(":predicates"), functions=grouped.all(":functions"),
-            actions=tuple(s for s in sections if isinstance(s, ast.Action)),
+            actions=tuple(s for s in sections
+                          if isinstance(s, (ast.Action, ast.DurativeAction))),
             derived=tuple(s.value for s in sections
                           if isinstance(s, Section) and s.keyword.key == ":derived"),
             sections=grouped.keywords,
@@ -493,6 +523,11 @@ class AstBuilder(Transformer):
     def init_assign(self, meta, children) -> ast.InitAssign:
         _equals, head, value = children
         return ast.InitAssign(head, value, span_of(meta))
+
+    def init_timed(self, meta, children) -> ast.TimedInit:
+        _at, time, element = children
+        number = ast.Number(float(time), str(time), token_span(time))
+        return ast.TimedInit(number, element, span_of(meta))
 
     def goal_def(self, meta, children) -> Section:
         return Section(keyword_name(children[0]), children[1] if len(children) > 1 else None)
@@ -517,6 +552,11 @@ class AstBuilder(Transformer):
             goal=grouped.first(":goal"), metric=grouped.first(":metric"),
             map=grouped.first(":map"), sections=grouped.keywords,
         )
+
+
+def time_of(specifier: Token) -> str:
+    """`at start`, `at end`, `over all` (any spacing or case) as start, end, all."""
+    return str(specifier).split()[-1].lower()
 
 
 def keyword_name(token: Token) -> ast.Name:

@@ -1,15 +1,15 @@
-"""PDDL 2.2 / 3 constructs tampddl does not take, named once each and cut out before parsing.
+"""PDDL 2.1 / 3 constructs tampddl does not take, named once each and cut out before parsing.
 
-Preferences, state-trajectory constraints, timed initial literals and durative actions are
-reported with their own code (U001-U004) at the form that uses them. The form is then
-overwritten in place (same length, newlines kept, so every other position is unchanged):
-a preference by `(and)`, anything else by blanks. The rest of the file is parsed and checked
-as usual, and nothing is reported as a consequence of the cut.
+Preferences, state-trajectory constraints and the continuous effects of durative actions
+(`#t`) are reported with their own code (U001, U002, U004) at the form that uses them. The
+form is then overwritten in place (same length, newlines kept, so every other position is
+unchanged): a preference or a continuous effect by `(and)`, anything else by blanks. The
+rest of the file is parsed and checked as usual, and nothing is reported as a consequence
+of the cut. (Durative actions and timed initial literals are read: see the grammar.)
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 
 from tampddl.diagnostics import DiagnosticSink, Span
@@ -18,9 +18,8 @@ from tampddl.syntax.scan import scan_code
 # A cheap test first: most files use none of these, and need no form tree.
 # (Words searched in the lower-cased text: one case-insensitive regex alternation took
 # longer than parsing a small file.)
-TRIGGER_WORDS = ("preference", "is-violated", ":constraints", ":durative-action")
-TIMED_LITERAL = re.compile(r"\(\s*at\s+[-+.0-9]")
-NUMBER_START = re.compile(r"[-+]?\.?[0-9]")
+TRIGGER_WORDS = ("preference", "is-violated", ":constraints", "#t")
+CONTINUOUS_CHANGES = ("increase", "decrease")
 
 
 @dataclass
@@ -101,15 +100,10 @@ class Cutter:
         """Cut what the section does not allow; the number of preferences reported."""
         head = section.head
         if head == ":durative-action":
-            self.report(section, "U004", "durative actions (PDDL 2.1 `:durative-action`) are "
-                        "not supported yet; this action is skipped")
-            self.cuts.append((section, False))
-            return 0
+            self.continuous_effects(section)
         if head == ":constraints":
             self.report(section, "U002", "PDDL 3 state-trajectory constraints "
                         "(`:constraints`) are not supported; this section is skipped")
-        if head == ":init":
-            self.timed_literals(section)
         if head == ":metric":
             return 0
         count = self.preferences(section)
@@ -134,12 +128,18 @@ class Cutter:
                     cut_end = form.end
         return count
 
-    def timed_literals(self, init: Form) -> None:
-        for form in init.children:
-            if form.head == "at" and len(form.words) > 1 and NUMBER_START.match(form.words[1]):
-                self.report(form, "U003", "timed initial literals (PDDL 2.2 `(at TIME "
-                            "LITERAL)`) are not supported; this one is skipped")
-                self.cuts.append((form, False))
+    def continuous_effects(self, action: Form) -> None:
+        """`(increase f (* #t k))`: change over the action's duration, which UP's reader
+        takes but tampddl does not lower yet. Cut to `(and)`, an effect that does nothing."""
+        cut_end = -1
+        for form in action.subforms():
+            if form.start < cut_end or form.head not in CONTINUOUS_CHANGES:
+                continue
+            if any("#t" in inner.words for inner in (form, *form.subforms())):
+                self.report(form, "U004", "continuous effects (`#t`, PDDL 2.1 level 4) are "
+                            "not supported yet; this effect is skipped")
+                self.cuts.append((form, True))
+                cut_end = form.end
 
     def metric(self, metric: Form, report: bool) -> None:
         uses = [f for f in metric.subforms() if f.head == "is-violated"]
@@ -184,8 +184,7 @@ def position(text: str, offset: int) -> tuple[int, int]:
 def may_need_cut(text: str) -> bool:
     """False when the text certainly holds none of the unsupported constructs."""
     lowered = text.lower()
-    return (any(word in lowered for word in TRIGGER_WORDS)
-            or TIMED_LITERAL.search(lowered) is not None)
+    return any(word in lowered for word in TRIGGER_WORDS)
 
 
 def cut_unsupported(text: str, file: str, sink: DiagnosticSink) -> str:
