@@ -315,6 +315,12 @@ EITHER_OBJECT = (
     Replace(MANIFEST, "objects:\n", "objects:\n  x: {footprint: [[0, 0], [1, 0], [1, 1]]}\n"),
 )
 
+def durative(body: str, duration: str = "(= ?duration 1)") -> tuple[Replace]:
+    """A durative action `wait` before `open` (line 18), its second line `body`."""
+    return edit(DOMAIN, "  (:action open", "  (:durative-action wait :parameters (?r - robot "
+                f"?c - robot-conf) :duration {duration}\n    {body})\n  (:action open")
+
+
 BY_CODE: dict[str, Case] = {
     # syntax
     "S001": Case("S001", DOMAIN, 6, 11, edit(DOMAIN, "(:types robot", "(:types @robot")),
@@ -368,16 +374,24 @@ BY_CODE: dict[str, Case] = {
     "P006": Case("P006", PROBLEM, 2, 18, edit(PROBLEM, '(:map "doors-1.yaml")', "")),
     "P007": Case("P007", DOMAIN, 16, 24, edit(DOMAIN, PATH_FORM, "(path ?r ?from)")),
     "P008": Case("P008", DOMAIN, 16, 37, edit(DOMAIN, PATH_FORM, "(visited ?to :avoid (?r ?from))")),
-    # unsupported PDDL 2.2 / 3 features
+    # durative actions and time
+    "D001": Case("D001", DOMAIN, 20, 19,
+                 edit(DOMAIN, ":precondition (= (pose ?r) (button ?d))",
+                      ":precondition (at start (= (pose ?r) (button ?d)))")),
+    "D002": Case("D002", DOMAIN, 19, 30, durative(":condition (and) :effect (visited ?c)")),
+    "D003": Case("D003", DOMAIN, 19, 30,
+                 durative(":condition (and) :effect (over all (visited ?c))")),
+    "D004": Case("D004", DOMAIN, 18, 77, durative(":effect (at end (visited ?c))",
+                                                   duration="(= 1 ?duration)")),
+    # unsupported PDDL 2.1 / 2.2 / 3 features
     "U001": Case("U001", PROBLEM, 9, 27,
                  edit(PROBLEM, GOAL, "(:goal (and (visited g) (preference p1 (visited s))))")),
     "U002": Case("U002", PROBLEM, 10, 3,
                  edit(PROBLEM, GOAL, GOAL + "\n  (:constraints (always (visited g)))")),
-    "U003": Case("U003", PROBLEM, 7, 26,
-                 edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) s) (at 10 (visited g))")),
-    "U004": Case("U004", DOMAIN, 18, 3,
-                 edit(DOMAIN, "  (:action open", "  (:durative-action wait :parameters () "
-                      ":duration (= ?duration 1)\n    :condition () :effect ())\n  (:action open")),
+    "U003": Case("U003", PROBLEM, 7, 33,
+                 edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) s) (at 10 (= (pose r1) g))")),
+    "U004": Case("U004", DOMAIN, 19, 26,
+                 durative(":condition (at start (path ?r ?c ?c)) :effect (at end (visited ?c))")),
     # manifest
     "M001": MANIFEST_CASES["yaml-syntax-error"],
     "M002": MANIFEST_CASES["unknown-manifest-key"],

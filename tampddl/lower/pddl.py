@@ -62,6 +62,8 @@ class PlainPddl:
 
 
 def lower_to_pddl(problem: upm.Problem, refinements: Refinements | None = None) -> PlainPddl:
+    if problem.kind.has_continuous_time():  # durative actions have no motion to abstract
+        return plain_pddl(problem)
     return plain_pddl(abstract_problem(problem, refinements or Refinements()))
 
 

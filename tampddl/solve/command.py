@@ -30,6 +30,7 @@ def inner_planner(name: str) -> str:
 def solve_command(args: argparse.Namespace) -> int:
     from tampddl.frontend import load
     from tampddl.lower.up import LoweringError, lower_to_up
+    from tampddl.lower.up_temporal import solve_refusal
     from tampddl.report.formatters import format_text
 
     unwritable = outputs_problem(args)
@@ -47,6 +48,9 @@ def solve_command(args: argparse.Namespace) -> int:
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+    if solve_refusal(task):
+        return finish(RunReport(Outcome.UNSUPPORTED), outputs.EXIT_INPUT_ERROR,
+                      f"tampddl: {solve_refusal(task)}")
     algorithm = None if args.planner_cmd else parse_planner(args.planner)
     if algorithm is not None:
         return solve_with_pddlstream(args, task, lowered.problem, algorithm)
@@ -287,6 +291,7 @@ def validate_command(args: argparse.Namespace) -> int:
     """`tampddl validate`: exit 0 when valid, 1 with the problems found, 2 for bad input."""
     from tampddl.frontend import load
     from tampddl.lower.up import LoweringError, lower_to_up
+    from tampddl.lower.up_temporal import solve_refusal
     from tampddl.report.formatters import format_text
     from tampddl.validate import validate
 
@@ -306,6 +311,9 @@ def validate_command(args: argparse.Namespace) -> int:
         print(f"tampddl: {error}", file=sys.stderr)
         return outputs.EXIT_INPUT_ERROR
     task = result.tasks[0]
+    if solve_refusal(task):
+        print(f"tampddl: {solve_refusal(task)}", file=sys.stderr)
+        return outputs.EXIT_INPUT_ERROR
     workspace = task.manifest.workspace if task.manifest is not None else None
     report = validate(lowered.problem, steps, paths, workspace, lowered.up_step)
     for line in report.problems:
