@@ -28,7 +28,8 @@ Definition = ast.Domain | ast.Problem
 
 # Time specifiers and timed initial literals, which only the lark path reads: the fast path
 # would take `(at start (p))` for an atom and declines durative actions anyway.
-TEMPORAL = re.compile(r"\(\s*(?:at\s+(?:start|end|[0-9])|over\s+all)", re.IGNORECASE)
+TEMPORAL = re.compile(r"\(\s*(?:(?:at\s+(?:start|end)|over\s+all)\s*\(|at\s+[0-9])",
+                      re.IGNORECASE)
 
 
 @functools.cache
