@@ -67,13 +67,13 @@ CODES: dict[str, CodeInfo] = {
     "D002": CodeInfo(E, "condition or effect of a durative action without a time"),
     "D003": CodeInfo(E, "`over all` on an effect"),
     "D004": CodeInfo(E, "duration missing or not of a form PDDL 2.1 allows"),
+    "D005": CodeInfo(E, "`#t` outside a continuous effect"),
     # PDDL 2.1 / 2.2 / 3 features that are recognised but not supported
     "U001": CodeInfo(E, "PDDL 3 preferences are not supported"),
     "U002": CodeInfo(E, "PDDL 3 state-trajectory constraints are not supported"),
     # (until 0.1: every timed initial literal, and every durative action)
     "U003": CodeInfo(E, "timed values of functions are not supported"),
-    "U004": CodeInfo(E, "continuous effects and motion constraints in durative actions "
-                        "are not supported"),
+    "U004": CodeInfo(E, "durative-action construct not supported yet"),
     # manifest
     "M001": CodeInfo(E, "YAML syntax error"),
     "M002": CodeInfo(E, "manifest does not match its schema"),

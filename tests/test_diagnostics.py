@@ -383,6 +383,8 @@ BY_CODE: dict[str, Case] = {
                  durative(":condition (and) :effect (over all (visited ?c))")),
     "D004": Case("D004", DOMAIN, 18, 77, durative(":effect (at end (visited ?c))",
                                                    duration="(= 1 ?duration)")),
+    "D005": Case("D005", DOMAIN, 18, 90, durative(":effect (at end (visited ?c))",
+                                                   duration="(= ?duration #t)")),
     # unsupported PDDL 2.1 / 2.2 / 3 features
     "U001": Case("U001", PROBLEM, 9, 27,
                  edit(PROBLEM, GOAL, "(:goal (and (visited g) (preference p1 (visited s))))")),

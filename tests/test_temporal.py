@@ -28,7 +28,7 @@ from tampddl.syntax.parser import parse_text
 DOMAIN = """(define (domain shop)
   (:requirements :strips :typing :durative-actions :duration-inequalities
                  :timed-initial-literals :numeric-fluents :conditional-effects
-                 :universal-preconditions :negative-preconditions)
+                 :universal-preconditions :negative-preconditions :continuous-effects)
   (:types item)
   (:predicates (open) (free) (sold ?i - item) (wanted ?i - item) (offered ?i - item))
   (:functions (slowness ?i - item) (takings))
@@ -37,7 +37,7 @@ DOMAIN = """(define (domain shop)
     :duration (and (>= ?duration 2) (<= ?duration (slowness ?i)))
     :condition (and (at start (free)) (over all (open)) (at end (open)))
     :effect (and (at start (not (free))) (at end (free)) (at end (sold ?i))
-                 (at end (increase (takings) 5))
+                 (at end (increase (takings) 5)) (increase (takings) (* #t 2))
                  (forall (?j - item) (when (at end (wanted ?j)) (at end (offered ?j))))))
   (:durative-action tidy
     :parameters ()
@@ -95,6 +95,8 @@ def test_lowers_to_what_pddl_reader_builds(tmp_path):
     assert set(map(str, sell.conditions)) == {"[start]", "(start, end)", "[end]"}
     assert sorted(map(str, ours.timed_effects)) == ["start + 1", "start + 41/2"]
     assert ours.quality_metrics[0].is_minimize_makespan()
+    (change,) = [e for effects in sell.continuous_effects.values() for e in effects]
+    assert (str(change.fluent), str(change.value)) == ("takings", "2")
 
 
 def test_a_fixed_duration_stands_for_duration_in_effects(tmp_path):
@@ -131,6 +133,8 @@ def test_without_a_lower_bound_a_duration_starts_at_zero(tmp_path):
 # ------------------------------------------------------------------ where times may stand
 
 MISPLACED = {
+    "time-tick-at-a-time": ("domain", "(at end (increase (takings) 5))",
+                            "(at end (increase (takings) (* #t 5)))", ("domain", 13, 49, "D005")),
     "time-in-a-goal": ("problem", "(:goal (and (sold a) (sold b)))",
                        "(:goal (and (sold a) (at end (sold b))))", ("problem", 5, 24, "D001")),
     "time-inside-a-time": ("domain", "(at end (open)))", "(at end (at end (open))))",
@@ -214,6 +218,14 @@ def test_lint_takes_it_clean_and_convert_writes_it(tmp_path, capsys):
     assert ":durative-action sell" in written and "(over all (open))" in written
 
 
+def test_convert_to_pddlstream_says_it_has_no_durative_actions(tmp_path, capsys):
+    domain, problem = write(tmp_path)
+    assert main(["convert", "--to", "pddlstream", "-o", str(tmp_path / "ps"), str(domain),
+                 str(problem)]) == 2
+    assert "domain.pddl:8:21: L002 error: PDDLStream has no durative actions" in \
+        capsys.readouterr().err
+
+
 @pytest.mark.parametrize("command", ["solve", "validate"])
 def test_solve_and_validate_refuse_in_one_line(tmp_path, capsys, command):
     domain, problem = write(tmp_path)
@@ -246,8 +258,8 @@ def test_ups_temporal_test_files_lower_as_pddl_reader_reads_them(name):
 
 def test_ups_temporal_examples_written_as_pddl_lower_as_pddl_reader_reads_them():
     """Every temporal example of UP's test suite that its PDDLWriter writes: read back by
-    us and by PDDLReader, the same problem. Left out: continuous effects (`#t`, U004) and
-    timed values of functions (U003), which tampddl does not take."""
+    us and by PDDLReader, the same problem (continuous effects included). Left out: timed
+    values of functions (U003), which tampddl does not take."""
     from unified_planning.test.examples import get_example_problems
 
     compared, folder = [], Path(tempfile.mkdtemp())
@@ -262,10 +274,8 @@ def test_ups_temporal_examples_written_as_pddl_lower_as_pddl_reader_reads_them()
         except Exception:  # the writer's own limits (timed goals, scheduling problems)
             continue
         domain, problem = write(folder, domain_text, problem_text)
-        if "#t" in domain_text:
-            continue
         ours = lowered(domain, problem)
         theirs = PDDLReader().parse_problem(str(domain), str(problem))
         assert compare_problems(ours, theirs) == [], name
         compared.append(name)
-    assert len(compared) >= 6, compared
+    assert len(compared) >= 10, compared

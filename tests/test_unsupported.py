@@ -1,5 +1,5 @@
-"""PDDL 2.1 / 3 features we do not take: one diagnostic per construct (U001, U002, U004), no
-cascade; durative actions and timed initial literals next to them are read.
+"""PDDL 3 features we do not take: one diagnostic per construct (U001, U002), no cascade;
+durative actions and timed initial literals next to them are read.
 
 The inputs are small files of our own, written to tmp_path.
 """
@@ -98,17 +98,6 @@ def test_constraints_next_to_timed_literals_and_durative_actions(tmp_path):
                                                                      ("2.5", True)]
     assert task.is_temporal and "serve" in task.actions  # `AT`: keywords ignore case
 
-
-def test_a_continuous_effect_is_cut_and_the_action_kept(tmp_path):
-    domain_text = TEMPORAL_DOMAIN.replace(
-        "(:predicates (open) (served) (tidy))",
-        "(:predicates (open) (served) (tidy)) (:functions (level))").replace(
-        ":effect (at end (served)))",
-        ":effect (and (at end (served))\n      (increase (level) (* #t 2))))")
-    domain, problem = write(tmp_path, domain=domain_text, problem=TEMPORAL_PROBLEM)
-    assert ("domain", 6, 7, "U004") in found(domain, problem)
-    effects = load(domain, [problem]).tasks[0].actions["serve"].effects
-    assert [e.when for e in effects] == ["end"]
 
 
 def test_what_is_left_is_still_checked_at_its_own_position(tmp_path):

@@ -202,6 +202,8 @@ def _transition_parts(t: Any, c: Canonicalizer) -> dict[str, list[str]]:
         parts["duration"] = [_duration(t.duration, c)]
         parts["conditions"] = [f"{i} {c.expr(x)}" for i, xs in t.conditions.items() for x in xs]
         parts["effects"] = [f"at {tm}: {c.effect(e)}" for tm, es in t.effects.items() for e in es]
+        parts["continuous effects"] = [f"over {i}: {c.effect(e)}"
+                                       for i, es in t.continuous_effects.items() for e in es]
         return parts
     parts["preconditions"] = [c.expr(x) for x in getattr(t, "preconditions", [])]
     parts["effects"] = [c.effect(e) for e in getattr(t, "effects", [])]

@@ -434,7 +434,8 @@ class ProblemChecker:
 
 def total_time(node, resolver: Resolver) -> t.FluentTerm | None:
     """PDDL 2.1's built-in `(total-time)` in a metric, unless the domain declares its own."""
-    if (isinstance(node, ast.FunctionTerm) and node.name.key == "total-time" and not node.args
-            and "total-time" not in resolver.functions):
+    bare = isinstance(node, ast.Constant)  # `(:metric minimize total-time)`
+    if ((bare or isinstance(node, ast.FunctionTerm) and not node.args)
+            and node.name.key == "total-time" and "total-time" not in resolver.functions):
         return t.FluentTerm(t.Function("total-time", (), (t.NUMBER,)), (), node.span)
     return None

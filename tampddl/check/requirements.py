@@ -19,9 +19,9 @@ KNOWN = frozenset({
     ":quantified-preconditions", ":conditional-effects", ":fluents", ":numeric-fluents",
     ":object-fluents", ":adl", ":action-costs", ":derived-predicates",
     ":motion-constraints", ":durative-actions", ":duration-inequalities",
-    ":timed-initial-literals",
+    ":timed-initial-literals", ":continuous-effects",
     # accepted so that real domains load; their constructs are rejected where used
-    ":continuous-effects", ":preferences", ":constraints", ":goal-utilities",
+    ":timed-initial-effects", ":preferences", ":constraints", ":goal-utilities",
     ":domain-axioms", ":expression-evaluation",
 })
 
@@ -43,6 +43,7 @@ NEEDS: dict[str, tuple[str, ...]] = {
     "durative-actions": (":durative-actions",),
     "duration-inequalities": (":duration-inequalities",),
     "timed-initial-literals": (":timed-initial-literals",),
+    "continuous-effects": (":continuous-effects",),
 }
 
 # Requirements whose omission changes how the file is read: an error, not a warning.

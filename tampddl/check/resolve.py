@@ -158,7 +158,7 @@ class Resolver:
 
     def value(self, node, scope: Scope):
         """A term or a numeric expression, whichever `node` is."""
-        if isinstance(node, (ast.Number, ast.Arithmetic)):
+        if isinstance(node, (ast.Number, ast.Arithmetic, ast.TimeTick)):
             return self.numeric(node, scope)
         if isinstance(node, ast.FunctionTerm):
             return self.fluent(node, scope)
@@ -185,8 +185,12 @@ class Resolver:
             # `(- 20 recharges)`: a 0-ary function without brackets, as planners accept
             return self.numeric(ast.FunctionTerm(node.name, (), node.span, False), scope)
         if isinstance(node, ast.Variable) and node.name.key == t.DURATION:
-            var = self.term(node, scope)  # bound (as a number) only in a durative action
-            return None if var is None else var
+            return self.term(node, scope)  # bound (as a number) only in a durative action
+        if isinstance(node, ast.TimeTick):
+            self.error(node.span, "D005", "`#t` stands only in a continuous effect of a "
+                       "durative action, `(increase f (* #t RATE))` or `(decrease ...)` "
+                       "directly under its `:effect` (not inside `at start` or `at end`)")
+            return None
         self.error(node.span, "T002",
                    f"`{source_text(node)}` is an object; a numeric expression was expected")
         return None
@@ -440,6 +444,8 @@ def source_text(node) -> str:
     """A short rendering of a term for messages."""
     if isinstance(node, (ast.Variable, ast.Constant)):
         return node.name.text
+    if isinstance(node, ast.TimeTick):
+        return "#t"
     if isinstance(node, ast.Number):
         return node.text
     if isinstance(node, ast.FunctionTerm):

@@ -269,6 +269,17 @@ class TimedEffect:
 
 
 @dataclass(frozen=True)
+class ContinuousEffect:
+    """`(increase f (* #t rate))` (or decrease): f changes at `rate` per time unit from the
+    action's start to its end."""
+
+    op: str  # increase | decrease
+    fluent: FluentTerm
+    rate: NumExpr
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
 class DurationBound:
     """One comparison of `:duration`: `?duration OP value`."""
 
@@ -280,7 +291,8 @@ class DurationBound:
 @dataclass(frozen=True)
 class DurativeAction:
     """A PDDL 2.1 durative action. `?duration` in its conditions and effects is a numeric
-    `Var` named DURATION. It has no motion constraints (refused, U004)."""
+    `Var` named DURATION. It has no motion constraints (refused, U004); `continuous`
+    are its effects over the whole duration."""
 
     name: str
     parameters: tuple[Var, ...]
@@ -290,6 +302,7 @@ class DurativeAction:
     span: Span | None = field(default=None, compare=False)
     name_span: Span | None = None
     motion: tuple[MotionConstraint, ...] = ()
+    continuous: tuple[ContinuousEffect, ...] = ()
 
     @property
     def precondition(self) -> Formula | None:

@@ -5,8 +5,10 @@ action's; what is new is where a time may stand. A condition is `(at start φ)`,
 or `(over all φ)`, an effect `(at start e)` or `(at end e)`, each possibly under `and` and
 `forall` (and an effect under `when`, with its condition at the same time). The parts are
 read in the order UP's PDDLReader reads them (breadth first), so the lowering adds them in
-the same order. Motion constraints and continuous effects in durative actions are refused
-(U004): they are not supported yet.
+the same order. A continuous effect, `(increase f (* #t RATE))` directly under `:effect`,
+changes f over the whole duration (UP's reader takes these forms: `#t`, `(* #t RATE)`,
+`(* RATE #t)`). Motion constraints in durative actions are refused (U004): not supported
+yet.
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ class DurativeChecker:
         self.resolver.error(span, code, message)
 
     def check(self, node: ast.DurativeAction) -> t.DurativeAction:
+        self.continuous: list[t.ContinuousEffect] = []
         self.features.use("durative-actions", node.span)
         parameters = self.resolver.variables(node.parameters, "parameter")
         scope: Scope = {v.name: v for v in parameters}
@@ -44,7 +47,8 @@ class DurativeChecker:
         conditions = self.conditions(node.condition, timed_scope)
         effects = self.effects(node.effect, timed_scope)
         return t.DurativeAction(node.name.key, parameters, duration, conditions, effects,
-                                node.span, node.name.span)
+                                node.span, node.name.span,
+                                continuous=tuple(self.continuous))
 
     # ------------------------------------------------------------ duration
 
@@ -143,9 +147,30 @@ class DurativeChecker:
                 timed = self.conditional_effect(node, scope, variables)
                 if timed is not None:
                     found.append(timed)
+            elif isinstance(node, ast.NumericEffect) and changes_over_time(node):
+                self.continuous_effect(node, scope, variables)
             else:
                 self.untimed_effect(node, scope)
         return tuple(found)
+
+    def continuous_effect(self, node: ast.NumericEffect, scope: Scope,
+                          variables: tuple[t.Var, ...]) -> None:
+        self.features.use("continuous-effects", node.span)
+        rate = rate_of(node.value)
+        if node.op not in ("increase", "decrease") or rate is None:
+            self.error(node.value.span if rate is None else node.span, "D005",
+                       "a continuous effect reads `(increase f (* #t RATE))` or "
+                       "`(decrease f (* #t RATE))`")
+            return
+        if variables:
+            self.error(node.span, "U004", "continuous effects under `forall` are not "
+                       "supported yet (nor by UP's reader)")
+            return
+        change = self.resolver.assignment(ast.NumericEffect(node.op, node.head, rate,
+                                                            node.span), scope)
+        if change is not None:
+            self.continuous.append(t.ContinuousEffect(change.op, change.fluent, change.value,
+                                                      node.span))
 
     def timed_effect(self, node: ast.TimedEffect, scope: Scope,
                      variables: tuple[t.Var, ...]) -> t.TimedEffect | None:
@@ -185,6 +210,25 @@ class DurativeChecker:
         span = node.atom.span if isinstance(node, ast.AddEffect) else node.span
         self.error(span, "D002", f"an effect of a durative action needs a time: {EFFECT_TIMES}")
         self.resolver.effect(node, scope)  # still report what is wrong inside
+
+
+def changes_over_time(node: ast.NumericEffect) -> bool:
+    value = node.value
+    return isinstance(value, ast.TimeTick) or isinstance(value, ast.Arithmetic) and any(
+        isinstance(a, ast.TimeTick) for a in value.args)
+
+
+def rate_of(value) -> ast.NumericExpr | None:
+    """The RATE of `#t` (1), `(* #t RATE)` or `(* RATE #t)`; None for other uses of `#t`."""
+    if isinstance(value, ast.TimeTick):
+        return ast.Number(1.0, "1", value.span)
+    if isinstance(value, ast.Arithmetic) and value.op == "*" and len(value.args) == 2:
+        first, second = value.args
+        if isinstance(first, ast.TimeTick) and not isinstance(second, ast.TimeTick):
+            return second
+        if isinstance(second, ast.TimeTick) and not isinstance(first, ast.TimeTick):
+            return first
+    return None
 
 
 def forall(variables: tuple[t.Var, ...], formula: t.Formula) -> t.Formula:

@@ -171,12 +171,24 @@ class PddlStreamLowerer:
         self.costs = False
         self.mesh_files: dict[str, Path] = {}  # movables' meshes, copied next to problem.py
 
+    def refuse_time(self) -> None:
+        """PDDLStream plans are sequences of instantaneous actions."""
+        durative = [a for a in self.task.actions.values() if isinstance(a, t.DurativeAction)]
+        if durative:
+            self.unsupported(durative[0].name_span, "PDDLStream has no durative actions")
+            raise LoweringError(self.sink)
+        if self.task.timed_init:
+            self.unsupported(self.task.timed_init[0].span, "PDDLStream has no timed initial "
+                             "literals", in_problem=True)
+            raise LoweringError(self.sink)
+
     def unsupported(self, span: Span | None, message: str, in_problem: bool = False) -> None:
         file = self.task.problem_file if in_problem and self.task.problem_file else \
             self.task.domain_file
         self.sink.add(file, span, "L002", message)
 
     def run(self) -> PddlStreamProblem:
+        self.refuse_time()
         self.declare_names()
         self.check_numbers()
         actions = [self.action(a) for a in self.task.actions.values()]

@@ -64,6 +64,11 @@ def lower_durative(lowerer, action: t.DurativeAction, up_action: upm.DurativeAct
     for effect in action.effects:
         lowerer.effect(AtTime(up_action, EFFECT_TIMINGS[effect.when]()), effect.effect,
                        timed_env, lowerer.em.TRUE(), ())
+    for change in action.continuous:
+        add = (up_action.add_increase_continuous_effect if change.op == "increase"
+               else up_action.add_decrease_continuous_effect)
+        add(upm.ClosedTimeInterval(upm.StartTiming(), upm.EndTiming()),
+            lowerer.term(change.fluent, timed_env), lowerer.term(change.rate, timed_env))
 
 
 def fixed_duration(action: t.DurativeAction) -> t.NumExpr | None:
@@ -88,7 +93,7 @@ def set_interval(lowerer, action: t.DurativeAction, up_action: upm.DurativeActio
 def refuse_duration_uses(lowerer, action: t.DurativeAction) -> bool:
     """False (and L001) when `?duration` appears in a condition or effect of an action
     whose duration is an interval."""
-    use = first_duration_use((action.conditions, action.effects))
+    use = first_duration_use((action.conditions, action.effects, action.continuous))
     if use is None:
         return True
     lowerer.unsupported(use.span, "`?duration` in a condition or effect needs a fixed "

@@ -83,13 +83,20 @@ class Number:
 
 
 @dataclass(frozen=True)
+class TimeTick:
+    """`#t`, the time since the start of a durative action, in a continuous effect."""
+
+    span: Span
+
+
+@dataclass(frozen=True)
 class Arithmetic:
     op: str
     args: tuple["NumericExpr", ...]
     span: Span
 
 
-NumericExpr = Union[Number, Arithmetic, Variable, Constant, FunctionTerm]
+NumericExpr = Union[Number, Arithmetic, Variable, Constant, FunctionTerm, TimeTick]
 
 
 # ------------------------------------------------------------------ goal descriptions

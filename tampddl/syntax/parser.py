@@ -326,6 +326,9 @@ class AstBuilder(Transformer):
         token = children[0]
         return ast.Number(float(token), str(token), token_span(token))
 
+    def time_tick(self, meta, children) -> ast.TimeTick:
+        return ast.TimeTick(token_span(children[0]))
+
     def arith(self, meta, children) -> ast.Arithmetic:
         op, *args = children
         return ast.Arithmetic(str(op), tuple(args), span_of(meta))
@@ -529,6 +532,10 @@ class AstBuilder(Transformer):
         _at, time, element = children
         number = ast.Number(float(time), str(time), token_span(time))
         return ast.TimedInit(number, element, span_of(meta))
+
+    def timed_change(self, meta, children) -> ast.InitAssign:
+        _op, head, value = children
+        return ast.InitAssign(head, value, span_of(meta))
 
     def goal_def(self, meta, children) -> Section:
         return Section(keyword_name(children[0]), children[1] if len(children) > 1 else None)

@@ -1,11 +1,11 @@
-"""PDDL 2.1 / 3 constructs tampddl does not take, named once each and cut out before parsing.
+"""PDDL 2.2 / 3 constructs tampddl does not take, named once each and cut out before parsing.
 
-Preferences, state-trajectory constraints and the continuous effects of durative actions
-(`#t`) are reported with their own code (U001, U002, U004) at the form that uses them. The
-form is then overwritten in place (same length, newlines kept, so every other position is
-unchanged): a preference or a continuous effect by `(and)`, anything else by blanks. The
-rest of the file is parsed and checked as usual, and nothing is reported as a consequence
-of the cut. (Durative actions and timed initial literals are read: see the grammar.)
+Preferences and state-trajectory constraints are reported with their own code (U001, U002)
+at the form that uses them. The form is then overwritten in place (same length, newlines
+kept, so every other position is unchanged): a preference by `(and)`, anything else by
+blanks. The rest of the file is parsed and checked as usual, and nothing is reported as a
+consequence of the cut. (Durative actions and timed initial literals are read: see the
+grammar.)
 """
 
 from __future__ import annotations
@@ -18,8 +18,7 @@ from tampddl.syntax.scan import scan_code
 # A cheap test first: most files use none of these, and need no form tree.
 # (Words searched in the lower-cased text: one case-insensitive regex alternation took
 # longer than parsing a small file.)
-TRIGGER_WORDS = ("preference", "is-violated", ":constraints", "#t")
-CONTINUOUS_CHANGES = ("increase", "decrease")
+TRIGGER_WORDS = ("preference", "is-violated", ":constraints")
 
 
 @dataclass
@@ -99,8 +98,6 @@ class Cutter:
     def section(self, section: Form) -> int:
         """Cut what the section does not allow; the number of preferences reported."""
         head = section.head
-        if head == ":durative-action":
-            self.continuous_effects(section)
         if head == ":constraints":
             self.report(section, "U002", "PDDL 3 state-trajectory constraints "
                         "(`:constraints`) are not supported; this section is skipped")
@@ -127,19 +124,6 @@ class Cutter:
                     self.cuts.append((form, True))
                     cut_end = form.end
         return count
-
-    def continuous_effects(self, action: Form) -> None:
-        """`(increase f (* #t k))`: change over the action's duration, which UP's reader
-        takes but tampddl does not lower yet. Cut to `(and)`, an effect that does nothing."""
-        cut_end = -1
-        for form in action.subforms():
-            if form.start < cut_end or form.head not in CONTINUOUS_CHANGES:
-                continue
-            if any("#t" in inner.words for inner in (form, *form.subforms())):
-                self.report(form, "U004", "continuous effects (`#t`, PDDL 2.1 level 4) are "
-                            "not supported yet; this effect is skipped")
-                self.cuts.append((form, True))
-                cut_end = form.end
 
     def metric(self, metric: Form, report: bool) -> None:
         uses = [f for f in metric.subforms() if f.head == "is-violated"]
