@@ -1,4 +1,5 @@
-"""PDDL 2.2 / 3 features we do not take: one diagnostic per construct (U001-U004), no cascade.
+"""PDDL 3 features we do not take: one diagnostic per construct (U001, U002), no cascade;
+durative actions and timed initial literals next to them are read.
 
 The inputs are small files of our own, written to tmp_path.
 """
@@ -85,16 +86,18 @@ def test_is_violated_is_reported_once_when_its_file_has_no_preference(tmp_path):
         ("problem", 7, 42, "U001")]
 
 
-def test_constraints_timed_literals_and_durative_actions(tmp_path):
+def test_constraints_next_to_timed_literals_and_durative_actions(tmp_path):
     domain, problem = write(tmp_path, domain=TEMPORAL_DOMAIN, problem=TEMPORAL_PROBLEM)
     assert found(domain, problem) == [
-        ("domain", 4, 3, "U004"),
         ("domain", 7, 3, "U002"),
-        ("problem", 2, 17, "U003"),
-        ("problem", 2, 38, "U003"),  # keywords are case-insensitive
         ("problem", 3, 3, "U002"),
         ("problem", 3, 40, "U001"),  # a preference inside the constraints is one too
-    ]  # and the total-time metric of the skipped durative actions is no N002
+    ]  # and the total-time metric of the durative actions is no N002
+    task = load(domain, [problem]).tasks[0]
+    assert [(v.time.text, v.value.value) for v in task.timed_init] == [("10", False),
+                                                                     ("2.5", True)]
+    assert task.is_temporal and "serve" in task.actions  # `AT`: keywords ignore case
+
 
 
 def test_what_is_left_is_still_checked_at_its_own_position(tmp_path):

@@ -93,7 +93,8 @@ class Resolver:
         if isinstance(node, ast.Variable):
             var = scope.get(node.name.key)
             if var is None:
-                self.error(node.span, "N006", f"variable `{node.name.text}` is not bound here")
+                self.error(node.span, "N006", f"variable `{node.name.text}` is not bound here"
+                           + duration_hint(node.name.key))
                 return None
             return t.Var(var.name, var.type, node.span)  # located where it is used
         if isinstance(node, ast.Constant):
@@ -157,7 +158,7 @@ class Resolver:
 
     def value(self, node, scope: Scope):
         """A term or a numeric expression, whichever `node` is."""
-        if isinstance(node, (ast.Number, ast.Arithmetic)):
+        if isinstance(node, (ast.Number, ast.Arithmetic, ast.TimeTick)):
             return self.numeric(node, scope)
         if isinstance(node, ast.FunctionTerm):
             return self.fluent(node, scope)
@@ -183,6 +184,13 @@ class Resolver:
         if isinstance(node, ast.Constant) and self.is_bare_function(node.name):
             # `(- 20 recharges)`: a 0-ary function without brackets, as planners accept
             return self.numeric(ast.FunctionTerm(node.name, (), node.span, False), scope)
+        if isinstance(node, ast.Variable) and node.name.key == t.DURATION:
+            return self.term(node, scope)  # bound (as a number) only in a durative action
+        if isinstance(node, ast.TimeTick):
+            self.error(node.span, "D005", "`#t` stands only in a continuous effect of a "
+                       "durative action, `(increase f (* #t RATE))` or `(decrease ...)` "
+                       "directly under its `:effect` (not inside `at start` or `at end`)")
+            return None
         self.error(node.span, "T002",
                    f"`{source_text(node)}` is an object; a numeric expression was expected")
         return None
@@ -223,6 +231,8 @@ class Resolver:
             return None if body is None else t.QuantF(node.kind, variables, body, node.span)
         if isinstance(node, ast.Comparison):
             return self.comparison(node, scope)
+        if isinstance(node, ast.Timed):
+            return self.misplaced_time(node)
         raise TypeError(f"unexpected node {node!r}")
 
     def atom(self, node: ast.Atom, scope: Scope) -> t.Formula | None:
@@ -365,7 +375,17 @@ class Resolver:
             return None if condition is None or body is None else t.WhenEff(condition, body)
         if isinstance(node, ast.NumericEffect):
             return self.assignment(node, scope)
+        if isinstance(node, ast.TimedEffect):
+            return self.misplaced_time(node)
         raise TypeError(f"unexpected effect {node!r}")
+
+    def misplaced_time(self, node) -> None:
+        """A time specifier anywhere but at the top of a durative action's parts."""
+        words = {t.START: "at start", t.END: "at end", t.OVER_ALL: "over all"}[node.when]
+        self.error(node.span, "D001", f"`({words} ...)` may stand only in a durative "
+                   "action's `:condition` or `:effect`, under `and`, `forall` or `when`, "
+                   "not here")
+        return None
 
     def effect_atom(self, node: ast.Atom, scope: Scope) -> t.PredAtom | None:
         if self.path_is_motion and node.predicate.key == "path":
@@ -399,6 +419,11 @@ class Resolver:
 # ------------------------------------------------------------------ helpers
 
 
+def duration_hint(name: str) -> str:
+    return (" (`?duration` is bound only in a durative action's conditions and effects)"
+            if name == t.DURATION else "")
+
+
 def term_type(term) -> t.TypeExpr:
     if isinstance(term, t.FluentTerm):
         return term.function.type
@@ -419,6 +444,8 @@ def source_text(node) -> str:
     """A short rendering of a term for messages."""
     if isinstance(node, (ast.Variable, ast.Constant)):
         return node.name.text
+    if isinstance(node, ast.TimeTick):
+        return "#t"
     if isinstance(node, ast.Number):
         return node.text
     if isinstance(node, ast.FunctionTerm):

@@ -71,6 +71,7 @@ def add_parser(commands) -> None:
 def run(args: argparse.Namespace) -> int:
     from tampddl.frontend import load
     from tampddl.lower.up import LoweringError, lower_to_up
+    from tampddl.lower.up_temporal import solve_refusal
     from tampddl.report.formatters import format_text
 
     unwritable = outputs_problem(args)
@@ -88,6 +89,9 @@ def run(args: argparse.Namespace) -> int:
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+    if solve_refusal(task):
+        return finish(RunReport(Outcome.UNSUPPORTED), outputs.EXIT_INPUT_ERROR,
+                      f"tampddl: {solve_refusal(task)}")
     chosen = args.planner is not None
     args.planner = args.planner or DEFAULT_PLANNER
     algorithm = None if args.planner_cmd else parse_planner(args.planner)

@@ -23,6 +23,7 @@ def run(args: argparse.Namespace) -> int:
     """`tampddl validate`: exit 0 when valid, 1 with the problems found, 2 for bad input."""
     from tampddl.frontend import load
     from tampddl.lower.up import LoweringError, lower_to_up
+    from tampddl.lower.up_temporal import solve_refusal
     from tampddl.report.formatters import format_text
     from tampddl.validate import validate
 
@@ -42,6 +43,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"tampddl: {error}", file=sys.stderr)
         return outputs.EXIT_INPUT_ERROR
     task = result.tasks[0]
+    if solve_refusal(task):
+        print(f"tampddl: {solve_refusal(task)}", file=sys.stderr)
+        return outputs.EXIT_INPUT_ERROR
     workspace = task.manifest.workspace if task.manifest is not None else None
     report = validate(lowered.problem, steps, paths, workspace, lowered.up_step)
     for line in report.problems:
