@@ -58,11 +58,20 @@ class Client:
         self.send({"method": method, "params": params})
 
     def request(self, method: str, params: dict) -> object:
-        self.next_id += 1
-        self.send({"id": self.next_id, "method": method, "params": params})
-        answer = self.wait(lambda m: m.get("id") == self.next_id and "method" not in m)
+        answer = self.answer(method, params)
         assert "error" not in answer, answer
         return answer["result"]
+
+    def refusal(self, method: str, params: dict) -> dict:
+        """The error a request is answered with (it must be one)."""
+        answer = self.answer(method, params)
+        assert "error" in answer, answer
+        return answer["error"]
+
+    def answer(self, method: str, params: dict) -> dict:
+        self.next_id += 1
+        self.send({"id": self.next_id, "method": method, "params": params})
+        return self.wait(lambda m: m.get("id") == self.next_id and "method" not in m)
 
     def wait(self, wanted) -> dict:
         while True:
@@ -97,6 +106,13 @@ def position_of(text: str, needle: str, offset: int = 0) -> dict:
     index = text.index(needle) + offset
     line = text.count("\n", 0, index)
     return {"line": line, "character": index - (text.rfind("\n", 0, index) + 1)}
+
+
+def range_of(text: str, marked: str) -> dict:
+    """The LSP range of the word between « and » in `marked`, a piece of `text`."""
+    start = position_of(text, marked.replace("«", "").replace("»", ""), marked.index("«"))
+    length = marked.index("»") - marked.index("«") - 1
+    return {"start": start, "end": {**start, "character": start["character"] + length}}
 
 
 def open_document(client: Client, path: Path, text: str, version: int = 1) -> str:
@@ -167,6 +183,238 @@ def test_completion_and_symbols(client, workspace) -> None:
     items = client.request("textDocument/completion",
                            {"textDocument": document, "position": inside})
     assert [i["label"] for i in items["items"]] == ["visited"]
+    assert client.close() == 0
+
+
+def locations(answer: list[dict], ws) -> list[tuple[str, dict]]:
+    """(file name, range) of each location of an answer."""
+    names = {ws.path(p.name).resolve().as_uri(): p.name for p in ws.root.iterdir()}
+    return [(names[place["uri"]], place["range"]) for place in answer]
+
+
+def test_references_across_domain_problems_and_manifest(client, workspace) -> None:
+    ws = workspace.copy("doors")
+    problem, manifest, domain = ws.read("doors-1.pddl"), ws.read("doors-1.yaml"), \
+        ws.read("domain.pddl")
+    uri = open_document(client, ws.path("doors-1.pddl"), problem)
+    assert client.diagnostics(uri) == []
+
+    def references(text: str, marked: str, declaration: bool, document: str = uri):
+        position = range_of(text, marked)["start"]
+        return locations(client.request("textDocument/references", {
+            "textDocument": {"uri": document}, "position": position,
+            "context": {"includeDeclaration": declaration}}), ws)
+
+    s_declared = ("doors-1.pddl", range_of(problem, "\n            «s» g"))
+    s_used = [("doors-1.pddl", range_of(problem, "(pose r1) «s»)")),
+              ("doors-1.yaml", range_of(manifest, "\n  «s»:"))]
+    assert references(problem, "(pose r1) «s»)", True) == [s_declared, *s_used]
+    assert references(problem, "(pose r1) «s»)", False) == s_used
+
+    # a type: its declaration, the typed lists of the domain and of each problem, and the
+    # `types:` entry of each manifest
+    domain_uri = open_document(client, ws.path("domain.pddl"), domain)
+    assert client.diagnostics(domain_uri) == []
+    door = references(domain, "(forall (?d - «door»)", False, domain_uri)
+    uses = [("domain.pddl", range_of(domain, line)) for line in (
+        "(door-pose ?d - «door»)", "(open-pose ?d - «door»)", "(button ?d - «door»)",
+        "(forall (?d - «door»)", "(?r - robot ?d - «door»)")]
+    for name in ("doors-1", "doors-2", "doors-4"):
+        text, yaml = ws.read(f"{name}.pddl"), ws.read(f"{name}.yaml")
+        uses += [(f"{name}.pddl", range_of(text, "- robot  d0" + " d1" * (name != "doors-1")
+                                           + " d2 d3" * (name == "doors-4") + " - «door»")),
+                 (f"{name}.yaml", range_of(yaml, "\n  «door»:"))]
+    assert door == sorted(uses, key=lambda u: (u[0], u[1]["start"]["line"]))
+    assert ("domain.pddl", range_of(domain, "(:types robot «door» - movable")) in \
+        references(domain, "(forall (?d - «door»)", True, domain_uri)
+
+    # a predicate, from a problem: the domain and every problem
+    visited = references(problem, "(:goal («visited» g)", True)
+    assert visited[:2] == [("domain.pddl", range_of(domain, "(«visited» ?c")),
+                           ("domain.pddl", range_of(domain, "(«visited» ?to)"))]
+    assert [name for name, _ in visited[2:]] == ["doors-1.pddl", "doors-2.pddl",
+                                                 "doors-4.pddl"]
+    # an action parameter: its action only
+    assert references(domain, "(= (pose ?r) «?from»)", True, domain_uri) == [
+        ("domain.pddl", range_of(domain, "?r - robot «?from» ?to")),
+        ("domain.pddl", range_of(domain, "(= (pose ?r) «?from»)")),
+        ("domain.pddl", range_of(domain, "(path ?r «?from» ?to"))]
+    assert client.close() == 0
+
+
+def apply(text: str, edits: list[dict]) -> str:
+    """`text` with LSP TextEdits applied (last first, so earlier ranges stay right)."""
+    lines = text.split("\n")
+    for edit in sorted(edits, key=lambda e: (e["range"]["start"]["line"],
+                                             e["range"]["start"]["character"]), reverse=True):
+        start, end = edit["range"]["start"], edit["range"]["end"]
+        assert start["line"] == end["line"]
+        line = lines[start["line"]]
+        lines[start["line"]] = line[:start["character"]] + edit["newText"] + \
+            line[end["character"]:]
+    return "\n".join(lines)
+
+
+def test_rename_across_files_keeps_the_problems_valid(client, workspace) -> None:
+    ws = workspace.copy("doors")
+    problem, manifest = ws.read("doors-1.pddl"), ws.read("doors-1.yaml")
+    uri = open_document(client, ws.path("doors-1.pddl"), problem)
+    assert client.diagnostics(uri) == []
+    document = {"uri": uri}
+
+    at_s = range_of(problem, "(pose r1) «s»)")
+    prepared = client.request("textDocument/prepareRename",
+                              {"textDocument": document, "position": at_s["start"]})
+    assert prepared == {"range": at_s, "placeholder": "s"}
+    edit = client.request("textDocument/rename", {"textDocument": document,
+                                                  "position": at_s["start"],
+                                                  "newName": "start"})
+    changes = {ws.path(n).resolve().as_uri(): n for n in ("doors-1.pddl", "doors-1.yaml")}
+    assert set(edit["changes"]) == set(changes)
+    renamed = {name: apply(ws.read(name), edit["changes"][u]) for u, name in changes.items()}
+    assert renamed["doors-1.yaml"] == manifest.replace("\n  s:", "\n  start:")
+    assert renamed["doors-1.pddl"] == problem.replace(" s g", " start g").replace(
+        "(pose r1) s)", "(pose r1) start)")
+    buffers = {ws.path(name).resolve(): text for name, text in renamed.items()}
+    assert analyse(ws.path("doors-1.pddl"), buffers).diagnostics == []
+
+    # a predicate: the domain and each of its problems; each still checks clean
+    at_visited = range_of(problem, "(:goal («visited» g)")["start"]
+    edit = client.request("textDocument/rename", {"textDocument": document,
+                                                  "position": at_visited, "newName": "Seen"})
+    files = {Path(to_path(u)).name: apply(Path(to_path(u)).read_text(), e)
+             for u, e in edit["changes"].items()}
+    assert sorted(files) == ["domain.pddl", "doors-1.pddl", "doors-2.pddl", "doors-4.pddl"]
+    assert files["domain.pddl"].count("(Seen ?") == 2 and "visited" not in files["domain.pddl"]
+    buffers = {ws.path(name).resolve(): text for name, text in files.items()}
+    for name in ("doors-1.pddl", "doors-2.pddl", "doors-4.pddl"):
+        assert analyse(ws.path(name), buffers).diagnostics == []
+    assert client.close() == 0
+
+
+def to_path(uri: str) -> str:
+    from urllib.parse import unquote, urlparse
+
+    return unquote(urlparse(uri).path)
+
+
+def test_rename_refuses_keywords_bad_names_and_clashes(client, workspace) -> None:
+    ws = workspace.copy("doors")
+    problem, domain = ws.read("doors-1.pddl"), ws.read("domain.pddl")
+    uri = open_document(client, ws.path("doors-1.pddl"), problem)
+    assert client.diagnostics(uri) == []
+    domain_uri = open_document(client, ws.path("domain.pddl"), domain)
+    assert client.diagnostics(domain_uri) == []
+
+    def refused(document: str, text: str, marked: str, new_name: str | None = None) -> str:
+        position = range_of(text, marked)["start"]
+        if new_name is None:
+            error = client.refusal("textDocument/prepareRename",
+                                   {"textDocument": {"uri": document}, "position": position})
+        else:
+            error = client.refusal("textDocument/rename", {
+                "textDocument": {"uri": document}, "position": position, "newName": new_name})
+        assert error["code"] == -32803
+        return error["message"]
+
+    assert "`=` is a built-in" in refused(uri, problem, "(:init («=» (pose r1)")
+    assert "`:typing` is a keyword" in refused(domain_uri, domain, "(:requirements «:typing»")
+    assert "`path` is tampddl's motion constraint" in \
+        refused(domain_uri, domain, "(«path» ?r")
+    assert "`movable` is a built-in type" in refused(domain_uri, domain, "door - «movable»")
+    assert "`2nd` is not a PDDL name" in refused(uri, problem, "(pose r1) «s»)", "2nd")
+    assert "`and` is a keyword" in refused(uri, problem, "(pose r1) «s»)", "and")
+    assert "only variables start with `?`" in refused(uri, problem, "(pose r1) «s»)", "?s")
+    assert "`G` is already declared" in refused(uri, problem, "(pose r1) «s»)", "G")
+    assert "a function `pose` is already declared" in \
+        refused(uri, problem, "(:goal («visited» g)", "pose")
+    assert "a type `robot-conf` is already declared" in \
+        refused(domain_uri, domain, "(forall (?d - «door»)", "robot-conf")
+    assert "`Movable` is a built-in type" in \
+        refused(domain_uri, domain, "(forall (?d - «door»)", "Movable")
+    assert "`?r` is already declared in this scope" in \
+        refused(domain_uri, domain, "(forall («?d» - door)", "?r")
+    assert client.close() == 0
+
+
+def test_from_the_manifest_back_to_the_pddl(client, workspace) -> None:
+    ws = workspace.copy("doors")
+    problem, manifest, domain = ws.read("doors-1.pddl"), ws.read("doors-1.yaml"), \
+        ws.read("domain.pddl")
+    uri = open_document(client, ws.path("doors-1.yaml"), manifest)
+    assert client.diagnostics(uri) == []
+    document = {"uri": uri}
+
+    def definition(marked: str) -> list[tuple[str, dict]]:
+        position = range_of(manifest, marked)["start"]
+        return locations(client.request("textDocument/definition",
+                                        {"textDocument": document, "position": position}), ws)
+
+    def hover(marked: str) -> str:
+        position = range_of(manifest, marked)["start"]
+        answer = client.request("textDocument/hover",
+                                {"textDocument": document, "position": position})
+        return answer["contents"]["value"]
+
+    assert definition("\n  «s»:") == [("doors-1.pddl", range_of(problem, "\n            «s» g"))]
+    assert "(:objects s - robot-conf)" in hover("\n  «s»:")
+    assert "coordinates: [3, 26, -1.5708]" in hover("\n  «s»:")
+    assert definition("\n  «r1»:") == [("doors-1.pddl", range_of(problem, "(:objects «r1»"))]
+    assert "motion: reeds-shepp, turning radius 2" in hover("\n  «r1»:")
+    assert definition("\n  «door»:") == [("domain.pddl",
+                                          range_of(domain, "(:types robot «door» - movable"))]
+    assert hover("\n  «door»:").startswith("```pddl\n(:types door - movable)")
+    position = range_of(manifest, "  «map»: doors-1.map.yaml")["start"]
+    assert client.request("textDocument/definition",
+                          {"textDocument": document, "position": position}) == []
+    assert client.close() == 0
+
+
+QUANTIFIED = """(define (domain tidy)
+  (:requirements :typing :universal-preconditions :existential-preconditions)
+  (:types block)
+  (:predicates (on ?a ?b - block) (clear ?a - block))
+  (:action tidy
+    :parameters (?b - block)
+    :precondition (and (clear ?b)
+                       (forall (?x - block) (exists (?y - block) (on ?x ?y)))
+                       (exists (?x - block) (on ?x ?b)))
+    :effect (clear ?b)))
+"""
+
+
+def test_quantifier_variables(client, tmp_path: Path) -> None:
+    path = tmp_path / "domain.pddl"
+    path.write_text(QUANTIFIED)
+    uri = open_document(client, path, QUANTIFIED)
+    assert client.diagnostics(uri) == []
+    document = {"uri": uri}
+    text = QUANTIFIED
+
+    def ask(method: str, marked: str, **more) -> object:
+        position = range_of(text, marked)["start"]
+        return client.request(method, {"textDocument": document, "position": position, **more})
+
+    forall_x = range_of(text, "(forall («?x» - block)")
+    used_x = range_of(text, "(on «?x» ?y)))")
+    hover = ask("textDocument/hover", "(on «?x» ?y)))")
+    assert hover["contents"]["value"] == "```pddl\n?x - block, bound by `forall`\n```"
+    assert ask("textDocument/hover", "(on ?x «?y»)))")["contents"]["value"] == \
+        "```pddl\n?y - block, bound by `exists`\n```"
+    assert [p["range"] for p in ask("textDocument/definition", "(on «?x» ?y)))")] == [forall_x]
+    # the other `?x`, bound by the second `exists`, is another variable
+    assert [p["range"] for p in ask("textDocument/definition", "(on «?x» ?b)))")] == \
+        [range_of(text, "(exists («?x» - block) (on ?x ?b)")]
+    assert [p["range"] for p in ask("textDocument/references", "(on «?x» ?y)))",
+                                    context={"includeDeclaration": True})] == [forall_x, used_x]
+    edit = ask("textDocument/rename", "(forall («?x»", newName="z")
+    assert [(e["range"], e["newText"]) for e in edit["changes"][uri]] == \
+        [(forall_x, "?z"), (used_x, "?z")]
+    for taken in ("?y", "?b"):
+        position = forall_x["start"]
+        error = client.refusal("textDocument/rename", {"textDocument": document,
+                                                       "position": position, "newName": taken})
+        assert f"`{taken}` is already" in error["message"]
     assert client.close() == 0
 
 

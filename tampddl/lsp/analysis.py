@@ -71,9 +71,7 @@ def analyse_manifest(path: Path, buffers: dict[Path, str]) -> Analysis:
     """The manifest's findings, through every problem beside it that names it."""
     found: dict[tuple, Diagnostic] = {}
     task = None
-    for problem, text in pddl_files(path.parent, buffers):
-        if not any(same_file(path.parent / m, path) for m in MAP_REFERENCE.findall(text)):
-            continue
+    for problem, text in problems_naming(path, buffers):
         domain = domain_for(problem, text, buffers)
         if domain is None:
             continue
@@ -84,11 +82,49 @@ def analyse_manifest(path: Path, buffers: dict[Path, str]) -> Analysis:
     return Analysis(path, sorted(found.values(), key=Diagnostic.sort_key), task)
 
 
-def domain_for(problem: Path, text: str, buffers: dict[Path, str]) -> Path | None:
-    """The domain file beside `problem` that defines the domain it names."""
+def file_group(path: Path, buffers: dict[Path, str], domain_setting: Path | None = None
+               ) -> tuple[Path, list[Path]] | None:
+    """The domain `path` belongs to and every problem checked with it (beside the domain,
+    beside `path`, or open), for references and rename across files."""
+    path = path.resolve()
+    if is_manifest(path):
+        problems = problems_naming(path, buffers)
+        domain = next((d for d in (domain_setting or domain_for(p, t, buffers)
+                                   for p, t in problems) if d is not None), None)
+    else:
+        text = buffers.get(path) or read_or_empty(path)
+        domain = path if DOMAIN_DEFINITION.search(text) else \
+            domain_setting or domain_for(path, text, buffers)
+    if domain is None:
+        return None
+    domain = domain.resolve()
+    folders = {domain.parent, path.parent} | {p.parent for p in buffers if p.suffix == ".pddl"}
+    return domain, [p for folder in sorted(folders)
+                    for p in problems_of(domain, folder, buffers, domain_setting)]
+
+
+def problems_of(domain: Path, folder: Path, buffers: dict[Path, str],
+                domain_setting: Path | None) -> list[Path]:
+    """The problems in `folder` that `lint` would check with `domain`."""
+    files = pddl_files(folder, buffers)
+    return [p for p, text in files if not DOMAIN_DEFINITION.search(text)
+            and (domain_setting or domain_for(p, text, buffers, files) or p).resolve() == domain]
+
+
+def problems_naming(manifest: Path, buffers: dict[Path, str]) -> list[tuple[Path, str]]:
+    """The problems beside `manifest` whose `(:map "...")` names it, with their texts."""
+    return [(problem, text) for problem, text in pddl_files(manifest.parent, buffers)
+            if any(same_file(manifest.parent / m, manifest)
+                   for m in MAP_REFERENCE.findall(text))]
+
+
+def domain_for(problem: Path, text: str, buffers: dict[Path, str],
+               files: list[tuple[Path, str]] | None = None) -> Path | None:
+    """The domain file beside `problem` that defines the domain it names; `files`: those
+    beside it with their texts, when already read."""
     named = PROBLEM_DOMAIN.search(text)
     wanted = named.group(1).lower() if named else None
-    candidates = sorted(pddl_files(problem.parent, buffers),
+    candidates = sorted(files if files is not None else pddl_files(problem.parent, buffers),
                         key=lambda item: (item[0].name != "domain.pddl", item[0].name))
     for candidate, candidate_text in candidates:
         defined = DOMAIN_DEFINITION.search(candidate_text)

@@ -9,19 +9,24 @@ checked for the document, so they keep working while a line is half typed.
 from __future__ import annotations
 
 import asyncio
+import logging
 from pathlib import Path
 
 from lsprotocol import types as lsp
+from pygls.exceptions import JsonRpcException
 from pygls.lsp.server import LanguageServer
 from pygls.uris import from_fs_path, to_fs_path
 
 from tampddl import __version__
 from tampddl.check.task import Task
 from tampddl.diagnostics import Diagnostic, Severity, Span
-from tampddl.lsp.analysis import Analysis, analyse
-from tampddl.lsp.navigation import Found, completions, find, symbols
+from tampddl.lsp.analysis import Analysis, analyse, file_group, is_manifest
+from tampddl.lsp.navigation import LOOKUPS, Found, Location, completions, find, symbols, word_at
+from tampddl.lsp.occurrences import Index, Occurrence, build_index
+from tampddl.lsp.rename import RenameRefused, declarations, references, rename, renamable
 
 DEBOUNCE_SECONDS = 0.3
+REFUSED = int(lsp.LSPErrorCodes.RequestFailed)  # the error code of a refused rename
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "diagnostics.md"
 SEVERITIES = {Severity.ERROR: lsp.DiagnosticSeverity.Error,
               Severity.WARNING: lsp.DiagnosticSeverity.Warning,
@@ -66,10 +71,47 @@ class TampddlServer(LanguageServer):
         self.pending = asyncio.get_running_loop().call_later(DEBOUNCE_SECONDS, self.check_all)
 
     def lookup(self, uri: str, position: lsp.Position) -> Found | None:
+        """What the name under the cursor declares: a `?variable` or a manifest key from
+        the current text, any other name from the last Task that checked."""
         task = self.tasks.get(uri)
         line = self.line(uri, position.line)
-        return None if task is None or line is None else \
-            find(task, line, position.line, position.character)
+        if line is None:
+            return None
+        path = Path(to_fs_path(uri)).resolve()
+        word = word_at(line, position.character)
+        if is_manifest(path) or (word and word[0].startswith("?")):
+            found = self.lookup_in_index(uri, position, task)
+            if found is not None or is_manifest(path):
+                return found
+        return None if task is None else find(task, line, position.line, position.character)
+
+    def lookup_in_index(self, uri: str, position: lsp.Position, task: Task | None
+                        ) -> Found | None:
+        index = self.index(uri)
+        path = Path(to_fs_path(uri)).resolve()
+        declared = [] if index is None else \
+            declarations(index, path, position.line, position.character)
+        if not declared:
+            return None
+        place = declared[0]
+        symbol = place.symbol
+        location = Location(place.file, place.span)
+        if symbol.kind == "variable":
+            binder = index.binders[symbol]
+            return Found("variable", place.text, f"{place.text} - {binder.type}, "
+                         f"{binder.description}", location)
+        found = LOOKUPS[symbol.kind](task, symbol.name) if task else None
+        if found is None:
+            return Found(symbol.kind, place.text, f"{symbol.kind} {place.text}", location)
+        # from the manifest, the way back is to the PDDL only
+        return Found(found.kind, found.name, found.detail, location, None, found.geometry)
+
+    def index(self, uri: str) -> Index | None:
+        """Every name of the domain, problems and manifests `uri` belongs to, as they are
+        in the editor now."""
+        buffers = self.buffers()
+        group = file_group(Path(to_fs_path(uri)), buffers, self.domain_setting)
+        return None if group is None else build_index(*group, buffers)
 
     def line(self, uri: str, number: int) -> str | None:
         lines = self.workspace.get_text_document(uri).lines
@@ -130,6 +172,50 @@ def definition(ls: TampddlServer, params: lsp.DefinitionParams) -> list[lsp.Loca
     return [lsp.Location(uri=from_fs_path(str(p.file)), range=to_range(p.span)) for p in places]
 
 
+@server.feature(lsp.TEXT_DOCUMENT_REFERENCES)
+def find_references(ls: TampddlServer, params: lsp.ReferenceParams) -> list[lsp.Location]:
+    index = ls.index(params.text_document.uri)
+    if index is None:
+        return []
+    path, position = Path(to_fs_path(params.text_document.uri)).resolve(), params.position
+    return [to_location(o) for o in references(index, path, position.line, position.character,
+                                               params.context.include_declaration)]
+
+
+@server.feature(lsp.TEXT_DOCUMENT_PREPARE_RENAME)
+def prepare_rename(ls: TampddlServer, params: lsp.PrepareRenameParams
+                   ) -> lsp.PrepareRenamePlaceholder:
+    uri, position = params.text_document.uri, params.position
+    occurrence = refused_as_error(lambda index, path, line: renamable(
+        index, path, position.line, position.character, line), ls, uri, position)
+    return lsp.PrepareRenamePlaceholder(range=to_range(occurrence.span),
+                                        placeholder=occurrence.text)
+
+
+@server.feature(lsp.TEXT_DOCUMENT_RENAME, lsp.RenameOptions(prepare_provider=True))
+def rename_symbol(ls: TampddlServer, params: lsp.RenameParams) -> lsp.WorkspaceEdit:
+    uri, position = params.text_document.uri, params.position
+    edits = refused_as_error(lambda index, path, line: rename(
+        index, path, position.line, position.character, line, params.new_name),
+        ls, uri, position)
+    return lsp.WorkspaceEdit(changes={
+        from_fs_path(str(file)): [lsp.TextEdit(range=to_range(span), new_text=text)
+                                  for span, text in places]
+        for file, places in edits.items()})
+
+
+def refused_as_error(action, ls: TampddlServer, uri: str, position: lsp.Position):
+    """Run `action(index, path, line text)`; a refusal becomes the request's error, whose
+    message the editor shows."""
+    index, line = ls.index(uri), ls.line(uri, position.line)
+    try:
+        if index is None or line is None:
+            raise RenameRefused("no domain found for this file: nothing to rename")
+        return action(index, Path(to_fs_path(uri)).resolve(), line)
+    except RenameRefused as refusal:
+        raise JsonRpcException(str(refusal), code=REFUSED) from None
+
+
 @server.feature(lsp.TEXT_DOCUMENT_COMPLETION,
                 lsp.CompletionOptions(trigger_characters=["(", "?", "-", " "]))
 def completion(ls: TampddlServer, params: lsp.CompletionParams) -> lsp.CompletionList:
@@ -172,6 +258,10 @@ def formatting(ls: TampddlServer, params: lsp.DocumentFormattingParams) -> list[
                          new_text=formatted.text)]
 
 
+def to_location(occurrence: Occurrence) -> lsp.Location:
+    return lsp.Location(uri=from_fs_path(str(occurrence.file)), range=to_range(occurrence.span))
+
+
 def to_range(span: Span | None) -> lsp.Range:
     """Our 1-based, end-exclusive spans as LSP's 0-based ranges; a whole-file finding at the
     start. Columns count characters; LSP counts UTF-16 units, which differ only for
@@ -195,6 +285,16 @@ def to_lsp(diagnostic: Diagnostic) -> lsp.Diagnostic:
                           source="tampddl")
 
 
+class QuietRefusals(logging.Filter):
+    """A refused rename is an answer to the user, not a failure of the server: keep its
+    traceback out of the log the editor shows."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        error = record.exc_info[1] if record.exc_info else None
+        return not (isinstance(error, JsonRpcException) and error.code == REFUSED)
+
+
 def serve() -> int:
+    logging.getLogger("pygls.protocol.json_rpc").addFilter(QuietRefusals())
     server.start_io()
     return 0
