@@ -17,9 +17,13 @@ from pathlib import Path
 
 import pytest
 
+from corpus import SKIP_REASON, corpus_pairs, corpus_root
 from tampddl.frontend import load
 from tampddl.lsp.analysis import analyse
 from tampddl.lsp.navigation import completions, find, word_at
+from tampddl.lsp.occurrences import Index, build_index
+from tampddl.lsp.rename import MEANINGFUL_FUNCTIONS
+from tampddl.sources import editor_buffers
 
 TIMEOUT = 60  # seconds for one answer; the first check imports the whole front end
 
@@ -367,6 +371,17 @@ def test_from_the_manifest_back_to_the_pddl(client, workspace) -> None:
     position = range_of(manifest, "  «map»: doors-1.map.yaml")["start"]
     assert client.request("textDocument/definition",
                           {"textDocument": document, "position": position}) == []
+    # a rename started in the manifest changes the problem too
+    at_g = range_of(manifest, "\n  «g»:")
+    assert client.request("textDocument/prepareRename", {
+        "textDocument": document, "position": at_g["start"]}) == {"range": at_g,
+                                                                  "placeholder": "g"}
+    edit = client.request("textDocument/rename", {"textDocument": document,
+                                                  "position": at_g["start"], "newName": "goal"})
+    assert {name: [e["range"] for e in edit["changes"][ws.path(name).resolve().as_uri()]]
+            for name in ("doors-1.pddl", "doors-1.yaml")} == {
+        "doors-1.pddl": [range_of(problem, "s «g» b0"), range_of(problem, "(visited «g»)")],
+        "doors-1.yaml": [at_g]} and len(edit["changes"]) == 2
     assert client.close() == 0
 
 
@@ -454,3 +469,70 @@ def test_lookups_by_context(examples_dir: Path) -> None:
     assert find(task, line, 13, line.index("?from")).detail.startswith("?from - robot-conf")
     assert find(task, "(nothing)", 0, 3) is None
     assert {f.name for f in completions(task, "  (:types x - mo", 16, 0)} == {"movable"}
+
+
+# ------------------------------------------------------------------ the index on the corpus
+
+SUFFIXES = {"predicate": "-p", "function": "-f", "action": "-a", "type": "-t", "object": "-o"}
+
+
+def renamed_everywhere(index: Index) -> dict[Path, str]:
+    """Every file of the index with each declared name renamed by its kind (`on` -> `on-p`)
+    and each variable by its binder (`?x` -> `?x-3`): a place the index missed, or a name it
+    resolved to the wrong declaration or binder, makes the result fail to check."""
+    binders = {symbol: n for n, symbol in enumerate(index.binders)}
+    declared = {o.symbol for o in index.occurrences if o.declaration}
+    edits: dict[Path, list[tuple]] = {}
+    for o in index.occurrences:
+        if o.symbol not in declared or o.symbol.name in MEANINGFUL_FUNCTIONS:
+            continue
+        suffix = f"-{binders[o.symbol]}" if o.symbol.kind == "variable" else \
+            SUFFIXES[o.symbol.kind]
+        edits.setdefault(o.file, []).append((o.span, o.text + suffix))
+    texts = {}
+    for file, places in edits.items():
+        lines = file.read_text(encoding="utf-8-sig").split("\n")
+        for span, text in sorted(places, key=lambda p: (p[0].line, p[0].column), reverse=True):
+            line = lines[span.line - 1]
+            lines[span.line - 1] = line[:span.column - 1] + text + line[span.end_column - 1:]
+        texts[file.resolve()] = "\n".join(lines)
+    return texts
+
+
+def findings(domain: Path, problem: Path, buffers: dict[Path, str]) -> list[str]:
+    with editor_buffers(buffers):
+        return sorted(d.code for d in load(domain, [problem]).diagnostics)
+
+
+def rename_check(pairs) -> list[str]:
+    """The pairs whose findings change when every name is renamed through the index."""
+    changed = []
+    for pair_id, domain, problem in pairs:
+        index = build_index(domain.resolve(), [problem], {})
+        before = findings(domain, problem, {})
+        after = findings(domain, problem, renamed_everywhere(index))
+        if after != before:
+            changed.append(f"{pair_id}: {before} -> {after}")
+    return changed
+
+
+def test_renaming_every_name_of_the_examples_keeps_them_valid(examples_dir: Path) -> None:
+    pairs = [(p.stem, p.parent / "domain.pddl", p)
+             for p in sorted(examples_dir.glob("*/*.pddl")) if p.name != "domain.pddl"]
+    assert pairs and rename_check(pairs) == []
+    index = build_index((examples_dir / "doors" / "domain.pddl").resolve(),
+                        [examples_dir / "doors" / "doors-1.pddl"], {})
+    manifest = (examples_dir / "doors" / "doors-1.yaml").resolve()
+    renamed = renamed_everywhere(index)[manifest]
+    assert "\n  s-o:  [3, 26" in renamed and "\n  door-t: {" in renamed and "\n  r1-o:" in renamed
+
+
+@pytest.mark.skipif(corpus_root() is None, reason=SKIP_REASON)
+def test_renaming_every_name_of_a_corpus_sample_keeps_its_findings() -> None:
+    assert rename_check(corpus_pairs()[::20]) == []
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(corpus_root() is None, reason=SKIP_REASON)
+def test_renaming_every_name_of_the_whole_corpus_keeps_its_findings() -> None:
+    assert rename_check(corpus_pairs()) == []

@@ -20,6 +20,7 @@ from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.manifest.yaml_nodes import parse_yaml
 from tampddl.sources import buffered_text, editor_buffers
 from tampddl.syntax import ast
+from tampddl.syntax.descent import collection_paused
 from tampddl.syntax.parser import parse_file
 
 # Built-in types: declared by no file, so never renamed.
@@ -90,7 +91,7 @@ def build_index(domain: Path, problems: Iterable[Path], buffers: dict[Path, str]
     """Parse the domain, its problems and their manifests (open buffers first) and index
     every name in them."""
     index = Index()
-    with editor_buffers(buffers):
+    with editor_buffers(buffers), collection_paused():
         domains, embedded = parsed(domain, index)
         if not domains:
             return index
@@ -134,10 +135,18 @@ class Indexer:
         self.path_is_predicate = "path" in predicates  # else `path` is the motion constraint
         self.objects: set[str] = set()
         self.object_scope: tuple = ()
+        self.symbols: dict[tuple, Symbol] = {}  # one Symbol per name: a large problem has many uses
+
+    def symbol(self, kind: str, name: str, scope: tuple = ()) -> Symbol:
+        key = (kind, name, scope)
+        found = self.symbols.get(key)
+        if found is None:
+            found = self.symbols[key] = Symbol(kind, name, scope)
+        return found
 
     def add(self, kind: str, name: ast.Name, scope: tuple = (), declaration: bool = False
             ) -> Symbol:
-        symbol = Symbol(kind, name.key, scope)
+        symbol = self.symbol(kind, name.key, scope)
         self.index.occurrences.append(Occurrence(symbol, self.file, name.span, name.text,
                                                  declaration))
         return symbol
@@ -148,10 +157,10 @@ class Indexer:
         d = self.ast
         for item in d.types:
             self.add("type", item.name, declaration=True)
-            self.type_ref(item.type)
+        self.type_refs(d.types)
         for item in d.constants:
             self.add("object", item.name, declaration=True)
-            self.type_ref(item.type)
+        self.type_refs(d.constants)
         for signature in d.predicates:
             self.signature("predicate", signature)
         for signature in d.functions:
@@ -179,7 +188,7 @@ class Indexer:
         self.objects = {o.name.key for o in problem.objects}
         for item in problem.objects:
             self.add("object", item.name, self.object_scope, declaration=True)
-            self.type_ref(item.type)
+        self.type_refs(problem.objects)
         for element in problem.init:
             self.walk(element, {})
         self.walk(problem.goal, {})
@@ -191,6 +200,11 @@ class Indexer:
         for name in ref.names if ref else ():
             self.add("type", name)
 
+    def type_refs(self, typed: tuple[ast.Typed, ...]) -> None:
+        """The types of a typed list: `a b - t` holds one `t`, shared by `a` and `b`."""
+        for ref in {id(item.type): item.type for item in typed}.values():
+            self.type_ref(ref)
+
     def bind(self, variables: tuple[ast.Typed, ...], region: Span, env: Env, what: str
              ) -> Env:
         """Declare `variables`, bound over `region`; the scope inside it."""
@@ -201,8 +215,8 @@ class Indexer:
             symbol = self.add("variable", item.name, scope, declaration=True)
             self.index.binders[symbol] = Binder(what, type_text(item.type), self.file, region,
                                                 visible)
-            self.type_ref(item.type)
             inner[item.name.key] = symbol
+        self.type_refs(variables)
         return inner
 
     # ------------------------------------------------------------ bodies
@@ -240,7 +254,8 @@ class Indexer:
                     self.walk(getattr(node, part.name), env)
 
     def variable(self, name: ast.Name, env: Env) -> None:
-        symbol = env.get(name.key) or Symbol("variable", name.key, ("unbound", str(self.file)))
+        symbol = env.get(name.key) or self.symbol("variable", name.key,
+                                                  ("unbound", str(self.file)))
         self.index.occurrences.append(Occurrence(symbol, self.file, name.span, name.text))
 
     def head(self, name: ast.Name) -> None:
@@ -284,12 +299,11 @@ class Indexer:
                     self.manifest_key(path, section, key, span)
 
     def manifest_key(self, path: Path, section: str, key: str, span: Span) -> None:
+        name = key.lower()
         if section == "types":
-            symbol = Symbol("type", key.lower())
-        elif key.lower() in self.objects:
-            symbol = Symbol("object", key.lower(), self.object_scope)
+            symbol = self.symbol("type", name)
         else:
-            symbol = Symbol("object", key.lower(), () if key.lower() in self.constants
-                            else self.object_scope)
+            constant = name in self.constants and name not in self.objects
+            symbol = self.symbol("object", name, () if constant else self.object_scope)
         self.index.occurrences.append(Occurrence(symbol, path, span, key))
 

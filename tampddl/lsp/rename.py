@@ -24,6 +24,8 @@ KEYWORDS = frozenset({
     "and", "or", "not", "imply", "forall", "exists", "when", "either", "define", "domain",
     "problem", "assign", "increase", "decrease", "scale-up", "scale-down", "minimize",
     "maximize", "path"})
+# Functions whose name means something to planners (the plan's cost, its duration).
+MEANINGFUL_FUNCTIONS = frozenset({"total-cost", "total-time"})
 OPERATORS = frozenset({"=", "<", "<=", ">", ">=", "+", "-", "*", "/"})
 KIND_NAMES = {"predicate": "predicate", "function": "function", "action": "action",
               "type": "type", "object": "object", "variable": "variable"}
@@ -55,6 +57,10 @@ def renamable(index: Index, file: Path, line: int, character: int, line_text: st
     symbol = occurrence.symbol
     if symbol.kind == "type" and symbol.name in BUILTIN_TYPES:
         raise RenameRefused(f"`{occurrence.text}` is a built-in type; it cannot be renamed")
+    if symbol.kind == "function" and symbol.name in MEANINGFUL_FUNCTIONS:
+        raise RenameRefused(f"`{occurrence.text}` means the plan's "
+                            f"{'cost' if symbol.name == 'total-cost' else 'duration'} to "
+                            "planners; it cannot be renamed")
     if not any(o.declaration for o in index.of({o.symbol for o in found})):
         what = "bound here" if symbol.kind == "variable" else "declared"
         raise RenameRefused(f"`{occurrence.text}` is not {what}; there is nothing to rename")
@@ -110,6 +116,9 @@ def valid_name(symbol: Symbol, text: str) -> str:
                             "digits, `-` or `_`")
     if text.lower() in KEYWORDS:
         raise RenameRefused(f"`{text}` is a keyword of PDDL; choose another name")
+    if text.lower() in MEANINGFUL_FUNCTIONS:
+        raise RenameRefused(f"`{text}` has a meaning of its own to planners; choose another "
+                            "name")
     return text
 
 
