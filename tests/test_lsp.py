@@ -66,6 +66,11 @@ class Client:
         assert "error" not in answer, answer
         return answer["result"]
 
+    def at(self, method: str, uri: str, text: str, marked: str, **more) -> object:
+        """A request at the start of the word marked in `text` (see `range_of`)."""
+        return self.request(method, {"textDocument": {"uri": uri},
+                                     "position": range_of(text, marked)["start"], **more})
+
     def refusal(self, method: str, params: dict) -> dict:
         """The error a request is answered with (it must be one)."""
         answer = self.answer(method, params)
@@ -204,10 +209,8 @@ def test_references_across_domain_problems_and_manifest(client, workspace) -> No
     assert client.diagnostics(uri) == []
 
     def references(text: str, marked: str, declaration: bool, document: str = uri):
-        position = range_of(text, marked)["start"]
-        return locations(client.request("textDocument/references", {
-            "textDocument": {"uri": document}, "position": position,
-            "context": {"includeDeclaration": declaration}}), ws)
+        return locations(client.at("textDocument/references", document, text, marked,
+                                   context={"includeDeclaration": declaration}), ws)
 
     s_declared = ("doors-1.pddl", range_of(problem, "\n            «s» g"))
     s_used = [("doors-1.pddl", range_of(problem, "(pose r1) «s»)")),
@@ -350,17 +353,13 @@ def test_from_the_manifest_back_to_the_pddl(client, workspace) -> None:
     document = {"uri": uri}
 
     def definition(marked: str) -> list[tuple[str, dict]]:
-        position = range_of(manifest, marked)["start"]
-        return locations(client.request("textDocument/definition",
-                                        {"textDocument": document, "position": position}), ws)
+        return locations(client.at("textDocument/definition", uri, manifest, marked), ws)
 
     def hover(marked: str) -> str:
-        position = range_of(manifest, marked)["start"]
-        answer = client.request("textDocument/hover",
-                                {"textDocument": document, "position": position})
-        return answer["contents"]["value"]
+        return client.at("textDocument/hover", uri, manifest, marked)["contents"]["value"]
 
-    assert definition("\n  «s»:") == [("doors-1.pddl", range_of(problem, "\n            «s» g"))]
+    assert definition("\n  «s»:") == [("doors-1.pddl",
+                                       range_of(problem, "\n            «s» g"))]
     assert "(:objects s - robot-conf)" in hover("\n  «s»:")
     assert "coordinates: [3, 26, -1.5708]" in hover("\n  «s»:")
     assert definition("\n  «r1»:") == [("doors-1.pddl", range_of(problem, "(:objects «r1»"))]
@@ -368,9 +367,7 @@ def test_from_the_manifest_back_to_the_pddl(client, workspace) -> None:
     assert definition("\n  «door»:") == [("domain.pddl",
                                           range_of(domain, "(:types robot «door» - movable"))]
     assert hover("\n  «door»:").startswith("```pddl\n(:types door - movable)")
-    position = range_of(manifest, "  «map»: doors-1.map.yaml")["start"]
-    assert client.request("textDocument/definition",
-                          {"textDocument": document, "position": position}) == []
+    assert definition("  «map»: doors-1.map.yaml") == []
     # a rename started in the manifest changes the problem too
     at_g = range_of(manifest, "\n  «g»:")
     assert client.request("textDocument/prepareRename", {
@@ -407,8 +404,7 @@ def test_quantifier_variables(client, tmp_path: Path) -> None:
     text = QUANTIFIED
 
     def ask(method: str, marked: str, **more) -> object:
-        position = range_of(text, marked)["start"]
-        return client.request(method, {"textDocument": document, "position": position, **more})
+        return client.at(method, uri, text, marked, **more)
 
     forall_x = range_of(text, "(forall («?x» - block)")
     used_x = range_of(text, "(on «?x» ?y)))")

@@ -3,7 +3,9 @@
 Diagnostics are published when a document opens and, debounced, after the user stops
 typing; every open document is re-checked then, since a change to a domain changes its
 problems' findings. Hover, definition, completion and symbols use the last Task that
-checked for the document, so they keep working while a line is half typed.
+checked for the document, so they keep working while a line is half typed. References,
+rename, `?variables` and the manifest's keys are read off the current text (an Index of
+every name of the domain, its problems and their manifests, built for each request).
 """
 
 from __future__ import annotations
@@ -185,35 +187,42 @@ def find_references(ls: TampddlServer, params: lsp.ReferenceParams) -> list[lsp.
 @server.feature(lsp.TEXT_DOCUMENT_PREPARE_RENAME)
 def prepare_rename(ls: TampddlServer, params: lsp.PrepareRenameParams
                    ) -> lsp.PrepareRenamePlaceholder:
-    uri, position = params.text_document.uri, params.position
-    occurrence = refused_as_error(lambda index, path, line: renamable(
-        index, path, position.line, position.character, line), ls, uri, position)
+    position = params.position
+    try:
+        index, path, line = rename_input(ls, params.text_document.uri, position)
+        occurrence = renamable(index, path, position.line, position.character, line)
+    except RenameRefused as refusal:
+        raise refused(refusal) from None
     return lsp.PrepareRenamePlaceholder(range=to_range(occurrence.span),
                                         placeholder=occurrence.text)
 
 
 @server.feature(lsp.TEXT_DOCUMENT_RENAME, lsp.RenameOptions(prepare_provider=True))
 def rename_symbol(ls: TampddlServer, params: lsp.RenameParams) -> lsp.WorkspaceEdit:
-    uri, position = params.text_document.uri, params.position
-    edits = refused_as_error(lambda index, path, line: rename(
-        index, path, position.line, position.character, line, params.new_name),
-        ls, uri, position)
+    position = params.position
+    try:
+        index, path, line = rename_input(ls, params.text_document.uri, position)
+        edits = rename(index, path, position.line, position.character, line, params.new_name)
+    except RenameRefused as refusal:
+        raise refused(refusal) from None
     return lsp.WorkspaceEdit(changes={
         from_fs_path(str(file)): [lsp.TextEdit(range=to_range(span), new_text=text)
                                   for span, text in places]
         for file, places in edits.items()})
 
 
-def refused_as_error(action, ls: TampddlServer, uri: str, position: lsp.Position):
-    """Run `action(index, path, line text)`; a refusal becomes the request's error, whose
-    message the editor shows."""
+def rename_input(ls: TampddlServer, uri: str, position: lsp.Position
+                 ) -> tuple[Index, Path, str]:
+    """The index, the document's path and the cursor's line, for a rename."""
     index, line = ls.index(uri), ls.line(uri, position.line)
-    try:
-        if index is None or line is None:
-            raise RenameRefused("no domain found for this file: nothing to rename")
-        return action(index, Path(to_fs_path(uri)).resolve(), line)
-    except RenameRefused as refusal:
-        raise JsonRpcException(str(refusal), code=REFUSED) from None
+    if index is None or line is None:
+        raise RenameRefused("no domain found for this file: nothing to rename")
+    return index, Path(to_fs_path(uri)).resolve(), line
+
+
+def refused(refusal: RenameRefused) -> JsonRpcException:
+    """The request's error, whose message the editor shows."""
+    return JsonRpcException(str(refusal), code=REFUSED)
 
 
 @server.feature(lsp.TEXT_DOCUMENT_COMPLETION,
