@@ -166,14 +166,20 @@ class Indexer:
         for signature in d.functions:
             self.signature("function", signature)
         for action in d.actions:
-            self.add("action", action.name, declaration=True)
-            env = self.bind(action.parameters, action.span, {},
-                            f"a parameter of action `{action.name.text}`")
-            self.walk(action.precondition, env)
-            self.walk(action.effect, env)
+            self.action(action)
         for derived in d.derived:
             env = self.signature("predicate", derived.head, derived.span, "derived predicate")
             self.walk(derived.body, env)
+
+    def action(self, action) -> None:
+        """An action, or any form with a name and parameters (a durative action): its
+        parameters are bound over every section of it."""
+        self.add("action", action.name, declaration=True)
+        env = self.bind(action.parameters, action.span, {},
+                        f"a parameter of action `{action.name.text}`")
+        for part in fields(action):
+            if part.name not in ("name", "parameters", "span", "sections"):
+                self.walk(getattr(action, part.name), env)
 
     def signature(self, kind: str, signature: ast.Signature, region: Span | None = None,
                   what: str | None = None) -> Env:
