@@ -18,11 +18,12 @@ from pathlib import Path
 import pytest
 
 from corpus import SKIP_REASON, corpus_pairs, corpus_root
+from tampddl.diagnostics import Span
 from tampddl.frontend import load
 from tampddl.lsp.analysis import analyse
 from tampddl.lsp.navigation import completions, find, word_at
 from tampddl.lsp.occurrences import Index, build_index
-from tampddl.lsp.rename import MEANINGFUL_FUNCTIONS
+from tampddl.lsp.rename import MEANINGFUL_FUNCTIONS, rename
 from tampddl.sources import editor_buffers
 
 TIMEOUT = 60  # seconds for one answer; the first check imports the whole front end
@@ -466,6 +467,16 @@ def test_lookups_by_context(examples_dir: Path) -> None:
     assert find(task, "(nothing)", 0, 3) is None
     assert {f.name for f in completions(task, "  (:types x - mo", 16, 0)} == {"movable"}
 
+
+
+def test_a_quoted_manifest_key_is_renamed_inside_its_quotes(workspace) -> None:
+    ws = workspace.copy("doors").edit("doors-1.yaml", "\n  s:", '\n  "s":')
+    index = build_index(ws.path("domain.pddl").resolve(), [ws.path("doors-1.pddl")], {})
+    problem = ws.read("doors-1.pddl")
+    at_s = range_of(problem, "(pose r1) «s»)")["start"]
+    edits = rename(index, ws.path("doors-1.pddl").resolve(), at_s["line"],
+                   at_s["character"], "", "start")
+    assert edits[ws.path("doors-1.yaml").resolve()] == [(Span(12, 4, 12, 5), "start")]
 
 # ------------------------------------------------------------------ the index on the corpus
 

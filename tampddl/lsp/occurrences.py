@@ -302,7 +302,7 @@ class Indexer:
                 keys.setdefault(section, set()).add(key)
                 span = document.key_spans.get((section, key))
                 if span is not None:
-                    self.manifest_key(path, section, key, span)
+                    self.manifest_key(path, section, key, unquoted(span, key))
 
     def manifest_key(self, path: Path, section: str, key: str, span: Span) -> None:
         name = key.lower()
@@ -313,3 +313,9 @@ class Indexer:
             symbol = self.symbol("object", name, () if constant else self.object_scope)
         self.index.occurrences.append(Occurrence(symbol, path, span, key))
 
+
+def unquoted(span: Span, key: str) -> Span:
+    """The span of a key's name without the quotes of `"s":`."""
+    if span.line == span.end_line and span.end_column - span.column == len(key) + 2:
+        return Span(span.line, span.column + 1, span.end_line, span.end_column - 1)
+    return span
