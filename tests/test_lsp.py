@@ -342,6 +342,12 @@ def test_rename_refuses_keywords_bad_names_and_clashes(client, workspace) -> Non
         refused(domain_uri, domain, "(forall (?d - «door»)", "Movable")
     assert "`?r` is already declared in this scope" in \
         refused(domain_uri, domain, "(forall («?d» - door)", "?r")
+    # the unsaved text counts: a domain with a syntax error hides its names
+    client.notify("textDocument/didChange", {
+        "textDocument": {"uri": domain_uri, "version": 2},
+        "contentChanges": [{"text": domain.replace("(visited ?to)))", "(visited ?to))")}]})
+    assert "cannot rename while domain.pddl has errors (S002)" in \
+        refused(uri, problem, "(:goal («visited» g)", "seen")
     assert client.close() == 0
 
 

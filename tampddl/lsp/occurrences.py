@@ -62,7 +62,8 @@ class Binder:
 class Index:
     occurrences: list[Occurrence] = field(default_factory=list)
     binders: dict[Symbol, Binder] = field(default_factory=dict)
-    unparsed: list[Path] = field(default_factory=list)  # files with syntax errors
+    # files read in part or not at all: the code of their first error (S, U or X)
+    unparsed: dict[Path, str] = field(default_factory=dict)
     manifest_keys: dict[Path, dict[str, set[str]]] = field(default_factory=dict)
 
     def at(self, file: Path, line: int, character: int) -> list[Occurrence]:
@@ -106,8 +107,9 @@ def build_index(domain: Path, problems: Iterable[Path], buffers: dict[Path, str]
 def parsed(path: Path, index: Index) -> tuple[list[ast.Domain], list[ast.Problem]]:
     sink = DiagnosticSink()
     definitions = parse_file(path, sink)
-    if any(d.is_error for d in sink.items):
-        index.unparsed.append(path)
+    errors = [d.code for d in sink.items if d.is_error]
+    if errors:
+        index.unparsed[path] = errors[0]
     return ([d for d in definitions if isinstance(d, ast.Domain)],
             [d for d in definitions if isinstance(d, ast.Problem)])
 

@@ -50,6 +50,11 @@ def declarations(index: Index, file: Path, line: int, character: int) -> list[Oc
 def renamable(index: Index, file: Path, line: int, character: int, line_text: str
               ) -> Occurrence:
     """The occurrence under the cursor, when its symbol may be renamed."""
+    for path, code in index.unparsed.items():  # names there cannot be seen, nor renamed
+        why = f"holds forms tampddl does not read ({code})" if code.startswith("U") else \
+            f"has errors ({code})"
+        raise RenameRefused(f"cannot rename while {path.name} {why}: its names cannot all "
+                            "be seen")
     found = index.at(file, line, character)
     if not found:
         raise RenameRefused(not_a_name(line_text, character))
@@ -64,9 +69,6 @@ def renamable(index: Index, file: Path, line: int, character: int, line_text: st
     if not any(o.declaration for o in index.of({o.symbol for o in found})):
         what = "bound here" if symbol.kind == "variable" else "declared"
         raise RenameRefused(f"`{occurrence.text}` is not {what}; there is nothing to rename")
-    if index.unparsed:
-        names = ", ".join(p.name for p in index.unparsed)
-        raise RenameRefused(f"cannot rename while {names} has syntax errors: fix them first")
     return occurrence
 
 
