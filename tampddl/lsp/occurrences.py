@@ -210,7 +210,7 @@ class Indexer:
 
     def type_refs(self, typed: tuple[ast.Typed, ...]) -> None:
         """The types of a typed list: `a b - t` holds one `t`, shared by `a` and `b`."""
-        for ref in {id(item.type): item.type for item in typed}.values():
+        for ref in {item.type.span: item.type for item in typed if item.type}.values():
             self.type_ref(ref)
 
     def bind(self, variables: tuple[ast.Typed, ...], region: Span, env: Env, what: str
