@@ -19,9 +19,9 @@ import random
 
 import numpy as np
 
-from tampddl.bench import draw
+from tampddl.bench import draw, world3d
 from tampddl.bench.instance import Instance, Pose, pose_lines
-from tampddl.bench.maze import TYPES
+from tampddl.bench.maze import TYPES, TYPES_3D
 
 SIZE = (236.2, 200.0)
 WALLS = (
@@ -64,6 +64,34 @@ GRIDS = {"paper": [(n, s, c) for n in DOOR_COUNTS for s in SETUPS for c in range
                    (2, (2, 2, 1, 0), 4)]}
 
 
+# 3D (the published 3D world: this layout at 0.3185 m per metre, walls 7.5 m tall around
+# z = 0, a 2 m cube robot and 0.5 x 7 x 6 m doors; only seven doors, d0..d6, and the
+# published 3D poses, axis-angle).
+PLACEMENT_3D = world3d.Placement(0.3185, (-37.53, -31.75))
+WALL_Z = BOUNDS_Z = (-3.75, 3.75)
+ROBOT_BOX, DOOR_BOX = (2.0, 2.0, 2.0), (0.5, 7.0, 6.0)
+DOORS_3D: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {   # (closed, open)
+    "d0": ((-19.0, 15.0, 0, 0, 0, 1, 1.57), (-24.0, 15.0, 0, 0, 0, 1, 1.57)),
+    "d1": ((-20, 0.5, 0, 0, 0, 0, 0), (-20, 4.0, 0, 0, 0, 0, 0)),
+    "d2": ((-31, -3, 0, 0, 0, 1, 1.57), (-25, -3, 0, 0, 0, 1, 1.57)),
+    "d3": ((-6, -2, 0, 0, 0, 0, 0), (-6, -7, 0, 0, 0, 0, 0)),
+    "d4": ((2, 5, 0, 0, 0, 0, 0), (2, 0.5, 0, 0, 0, 0, 0)),
+    "d5": ((32, 19, 0, 0, 0, 1, 1.57), (26, 19, 0, 0, 0, 1, 1.57)),
+    "d6": ((31, 0.5, 0, 0, 0, 0, 0), (31, 5, 0, 0, 0, 0, 0)),
+}
+ROBOT_CONFS_3D: dict[str, tuple[float, float]] = {    # (x, y); z = 0, no rotation
+    "c0": (-33.0, 25.0), "c1": (-20.0, 13.0), "c2": (-24, -9.0), "c3": (-4.0, -3.0),
+    "c4": (-4.0, 21.0), "c5": (5.0, 13.0), "c6": (16.0, 21.0), "c7": (26.0, 5.0),
+    "c8": (19.0, -3.0), "u1": (-8.0, -18.0), "u2": (-4.0, -18.0), "u3": (4.0, -18.0),
+    "u4": (8.0, -18.0), "u5": (-8.0, -22.0), "u6": (-4.0, -22.0), "u7": (4.0, -22.0),
+    "u8": (8.0, -22.0),
+}
+TOP_3D = 1.5  # the start c0 (y = 25) is above the top wall's edge: room for the robot there
+DOOR_COUNTS_3D = (1, 2, 4, 6)
+GRIDS_3D = {"paper": [(n, s, c) for n in DOOR_COUNTS_3D for s in SETUPS for c in range(1, 5)],
+            "small": GRIDS["small"]}
+
+
 def walls() -> np.ndarray:
     grid = draw.new_grid(*SIZE)
     for box in WALLS:
@@ -96,11 +124,13 @@ def static_facts(parcels: dict[str, str]) -> list[str]:
 
 
 def instance(doors: int, setup: tuple[int, int, int, int], capacity: int,
-             seed: int) -> Instance:
-    rng = random.Random(f"delivery-{seed}-{doors}-{setup}-{capacity}")
-    closed = sorted(rng.sample(sorted(DOORS), doors), key=lambda d: int(d[1:]))
+             seed: int, dim: str = "2d") -> Instance:
+    three = dim == "3d"
+    rng = random.Random(f"delivery{'3d' if three else ''}-{seed}-{doors}-{setup}-{capacity}")
+    closed = sorted(rng.sample(sorted(DOORS_3D if three else DOORS), doors),
+                    key=lambda d: int(d[1:]))
     parcels = placement(setup, rng)
-    name = f"delivery-{doors}-{''.join(map(str, setup))}-{capacity}"
+    name = f"delivery{'3d' if three else ''}-{doors}-{''.join(map(str, setup))}-{capacity}"
     spots = [f"t{k}" for k in range(1, 9)] + [f"q{k}" for k in range(5, 13)]
     taken = set(parcels.values())
     init = [f"(= (pose r1) c0) (= (carried r1) 0) (= (capacity r1) {capacity})"]
@@ -117,17 +147,39 @@ def instance(doors: int, setup: tuple[int, int, int, int], capacity: int,
                f" {' '.join(f'{d}-closed {d}-open' for d in closed)} - door-conf)\n"
                "  (:init " + "\n         ".join(init) + ")\n"
                f"  (:goal (and {' '.join(f'(delivered {p})' for p in parcels)})))\n")
-    poses = {"c0": START} | PICKUPS | UNLOADS
-    for d in closed:
-        poses |= {f"{d}-closed": DOORS[d][0], f"{d}-open": DOORS[d][1]}
-    manifest = ("version: 1\nworkspace:\n  map: delivery.map.yaml\n" + TYPES
-                + "configurations:\n" + "\n".join(pose_lines(poses)) + "\n")
-    return Instance(name, "delivery", "delivery", problem, manifest,
+    manifest = manifest_3d(closed) if three else manifest_2d(closed)
+    return Instance(name, "delivery", "delivery3d" if three else "delivery", problem, manifest,
                     {"doors": doors, "setup": ",".join(map(str, setup)), "capacity": capacity,
                      "closed": " ".join(closed), "parcels": " ".join(f"{p}@{s}" for p, s in
                                                                       parcels.items())})
 
 
-def generate(grid_name: str, seed: int) -> list[tuple[Instance, np.ndarray]]:
+def manifest_2d(closed: list[str]) -> str:
+    poses = {"c0": START} | PICKUPS | UNLOADS
+    for d in closed:
+        poses |= {f"{d}-closed": DOORS[d][0], f"{d}-open": DOORS[d][1]}
+    return ("version: 1\nworkspace:\n  map: delivery.map.yaml\n" + TYPES
+            + "configurations:\n" + "\n".join(pose_lines(poses)) + "\n")
+
+
+def world_3d() -> world3d.World3D:
+    return world3d.door_world([PLACEMENT_3D.rect(w) for w in WALLS], DOORS_3D, DOOR_BOX,
+                              WALL_Z, BOUNDS_Z, ROBOT_BOX, TOP_3D)
+
+
+def manifest_3d(closed: list[str]) -> str:
+    poses = {c: world3d.yaw_pose(x, y, 0.0, 0.0) for c, (x, y) in ROBOT_CONFS_3D.items()}
+    for d in closed:
+        poses |= {f"{d}-closed": world3d.axis_angle_pose(*DOORS_3D[d][0]),
+                  f"{d}-open": world3d.axis_angle_pose(*DOORS_3D[d][1])}
+    return ("version: 1\n" + world_3d().workspace_yaml("delivery3d")
+            + TYPES_3D.replace("0.5 x 6.15 x 2 m", "0.5 x 7 x 6 m")
+            + "configurations:\n" + "\n".join(world3d.pose3_lines(poses)) + "\n")
+
+
+def generate(grid_name: str, seed: int, dim: str = "2d") -> list[tuple[Instance, object]]:
+    if dim == "3d":
+        world = world_3d()
+        return [(instance(n, s, c, seed, dim), world) for n, s, c in GRIDS_3D[grid_name]]
     grid = walls()
     return [(instance(n, s, c, seed), grid) for n, s, c in GRIDS[grid_name]]

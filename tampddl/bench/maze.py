@@ -16,7 +16,7 @@ import random
 
 import numpy as np
 
-from tampddl.bench import draw
+from tampddl.bench import draw, world3d
 from tampddl.bench.instance import Instance, Pose, pose_lines
 
 SIZE = (236.2, 160.4)          # metres
@@ -60,6 +60,31 @@ objects:
 """
 
 
+# 3D (the published 3D world: this layout at 0.3177 m per metre, centred on the origin, walls
+# 2 m tall from z = -1; a 2 m cube robot and 0.5 x 6.15 x 2 m doors, long along y, at z = 0).
+PLACEMENT_3D = world3d.Placement(0.3177, (-37.41, -25.56))
+WALL_Z = (-1.0, 1.0)
+BOUNDS_Z = (-1.0, 2.9)  # floor at the walls; below 3 m so a 2 m cube cannot pass over them
+ROBOT_BOX, DOOR_BOX = (2.0, 2.0, 2.0), (0.5, 6.15, 2.0)
+DOORS_3D: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {   # published, axis-angle
+    "d0": ((-18.75, 9.375, 0, 0, 0, 1, 1.57), (-24.375, 9.375, 0, 0, 0, 1, 1.57)),
+    "d1": ((-21, -6.7485, 0, 0, 0, 0, 0), (-21, -1.685, 0, 0, 0, 0, 0)),
+    "d2": ((-32.25, -12.187, 0, 0, 0, 1, 1.57), (-26.25, -12.187, 0, 0, 0, 1, 1.57)),
+    "d3": ((-12.937, -14.437, 0, 0, 0, 0, 0), (-12.937, -9, 0, 0, 0, 0, 0)),
+    "d4": ((1.3875, -0.9375, 0, 0, 0, 0, 0), (1.3875, -6.975, 0, 0, 0, 0, 0)),
+    "d5": ((3.1125, 12, 0, 0, 0, 1, 1.57), (-1.875, 12, 0, 0, 0, 1, 1.57)),
+    "d6": ((10.4793, 4.5, 0, 0, 0, 1, 1.57), (5.3625, 4.5, 0, 0, 0, 1, 1.57)),
+    "d7": ((32.2976, 12.1875, 0, 0, 0, 1, 1.57), (27.375, 12.1875, 0, 0, 0, 1, 1.57)),
+    "d8": ((30.75, -7.5, 0, 0, 0, 0, 0), (30.75, -1.65, 0, 0, 0, 0, 0)),
+    "d9": ((18.375, -12.1875, 0, 0, 0, 1, 1.57), (12.75, -12.1875, 0, 0, 0, 1, 1.57)),
+}
+ROBOT_CONFS_3D: dict[str, tuple[float, float]] = {    # published (x, y); z = 0, no rotation
+    "c0": (-33.35, 14.25), "c1": (-25.125, 7.125), "c2": (-12.375, 0), "c3": (-22.5, -14.625),
+    "c4": (2.625, -14.625), "c5": (10.425, -7.5), "c6": (-3.375, 14.625), "c7": (18.375, 6.75),
+    "c8": (33, 14.625), "c9": (33, -0.375), "c10": (33, -15),
+}
+
+
 def walls() -> np.ndarray:
     grid = draw.new_grid(*SIZE)
     for box in WALLS:
@@ -74,9 +99,9 @@ def choose(doors: int, targets: int, seed: int) -> tuple[list[str], list[str]]:
             sorted(rng.sample(TARGETS, targets), key=lambda c: int(c[1:])))
 
 
-def instance(doors: int, targets: int, seed: int) -> Instance:
+def instance(doors: int, targets: int, seed: int, dim: str = "2d") -> Instance:
     closed, visit = choose(doors, targets, seed)
-    name = f"maze-{doors}-{targets}"
+    name = f"maze{'3d' if dim == '3d' else ''}-{doors}-{targets}"
     confs = " ".join(f"{d}-closed {d}-open" for d in closed)
     init = " ".join(f"(= (door-pose {d}) {d}-closed) (= (open-pose {d}) {d}-open)"
                     for d in closed)
@@ -88,16 +113,41 @@ def instance(doors: int, targets: int, seed: int) -> Instance:
   (:init (= (pose r1) c0) {init})
   (:goal (and {goal})))
 """
-    poses = dict(ROBOT_CONFS)
-    for d in closed:
-        poses |= {f"{d}-closed": DOORS[d][0], f"{d}-open": DOORS[d][1]}
-    manifest = ("version: 1\nworkspace:\n  map: maze.map.yaml\n" + TYPES + "configurations:\n"
-                + "\n".join(pose_lines(poses)) + "\n")
-    return Instance(name, "maze", "maze", problem, manifest,
+    manifest = manifest_3d(closed) if dim == "3d" else manifest_2d(closed)
+    return Instance(name, "maze", "maze3d" if dim == "3d" else "maze", problem, manifest,
                     {"doors": doors, "targets": targets, "closed": " ".join(closed),
                      "visit": " ".join(visit)})
 
 
-def generate(grid_name: str, seed: int) -> list[tuple[Instance, np.ndarray]]:
-    grid = walls()
-    return [(instance(d, c, seed), grid) for d, c in GRIDS[grid_name]]
+def manifest_2d(closed: list[str]) -> str:
+    poses = dict(ROBOT_CONFS)
+    for d in closed:
+        poses |= {f"{d}-closed": DOORS[d][0], f"{d}-open": DOORS[d][1]}
+    return ("version: 1\nworkspace:\n  map: maze.map.yaml\n" + TYPES + "configurations:\n"
+            + "\n".join(pose_lines(poses)) + "\n")
+
+
+TYPES_3D = """types:
+  door: {mesh: door.stl, motion: {model: se3}}     # 0.5 x 6.15 x 2 m
+objects:
+  r1: {mesh: robot.stl, motion: {model: se3}}      # a 2 m cube
+"""
+
+
+def world_3d() -> world3d.World3D:
+    return world3d.door_world([PLACEMENT_3D.rect(w) for w in WALLS], DOORS_3D, DOOR_BOX,
+                              WALL_Z, BOUNDS_Z, ROBOT_BOX)
+
+
+def manifest_3d(closed: list[str]) -> str:
+    poses = {c: world3d.yaw_pose(x, y, 0.0, 0.0) for c, (x, y) in ROBOT_CONFS_3D.items()}
+    for d in closed:
+        poses |= {f"{d}-closed": world3d.axis_angle_pose(*DOORS_3D[d][0]),
+                  f"{d}-open": world3d.axis_angle_pose(*DOORS_3D[d][1])}
+    return ("version: 1\n" + world_3d().workspace_yaml("maze3d") + TYPES_3D
+            + "configurations:\n" + "\n".join(world3d.pose3_lines(poses)) + "\n")
+
+
+def generate(grid_name: str, seed: int, dim: str = "2d") -> list[tuple[Instance, object]]:
+    world = world_3d() if dim == "3d" else walls()
+    return [(instance(d, c, seed, dim), world) for d, c in GRIDS[grid_name]]

@@ -14,6 +14,15 @@ Semantics, and how they differ from 2D:
 - Meshes are surfaces: a moving mesh wholly inside a closed obstacle mesh (no triangles
   crossing) is not detected. Slabs are solid boxes, so leaving the bounds always is.
 - An obstacle given only a 2D footprint is extruded into a prism over the bounds' height.
+- ``resolution`` (planning moves no point of the body farther than this between two checked
+  states) is 1% of the bounds' longest side, but at most a quarter of the moving body's
+  thinnest extent, so that a thin body is checked often enough for its size.
+- ``check`` and ``is_free``, which planning uses, test the moving body's convex hull grown by
+  ``margin`` = resolution / 2 on every face against the workspace mesh and the obstacles: a
+  collision between two checked states is then seen at one of them (every point of the body
+  is within resolution / 2 of where it was at the nearer one), as the 2D check's slack does.
+  The bounds are tested with the body itself, so a body may rest on the floor of the box.
+  ``check_exact`` tests the body itself against everything; the validator uses it.
 """
 
 from __future__ import annotations
@@ -31,6 +40,7 @@ from tampddl.motion.collision2d import BatchReport, as_poses, convex_pieces
 from tampddl.motion.types import CollisionReport, Obstacle, Pose
 
 RESOLUTION_FRACTION = 0.01  # resolution = 1% of the bounds' longest side, as OMPL's default
+BODY_FRACTION = 0.25  # ... and at most this fraction of the moving body's thinnest extent
 BOUNDS_GAP = 1e-6  # slabs start this fraction of the box's size outside it
 
 FREE = CollisionReport(False)
@@ -89,6 +99,25 @@ def geometry_mesh(geometry: Geometry, bounds: Bounds3) -> Any:
     return load_mesh(geometry.mesh) if geometry.mesh is not None else prism(geometry, bounds)
 
 
+def inflated(mesh: Any, margin: float) -> Any:
+    """The convex hull of ``mesh`` with every face moved out by ``margin``: it contains every
+    point within ``margin`` of the mesh. A flat mesh gets its grown bounding box instead."""
+    import trimesh
+    from scipy.spatial import HalfspaceIntersection
+
+    hull = mesh.convex_hull
+    if not hull.is_volume or hull.volume <= 0:
+        low, high = np.asarray(mesh.bounds) + [[-margin] * 3, [margin] * 3]
+        box = trimesh.creation.box(extents=high - low)
+        box.apply_translation((low + high) / 2)
+        return box
+    normals = np.asarray(hull.face_normals)
+    offsets = np.einsum("ij,ij->i", normals, np.asarray(hull.triangles_center)) + margin
+    halfspaces = np.column_stack([normals, -offsets])
+    corners = HalfspaceIntersection(halfspaces, np.asarray(hull.centroid)).intersections
+    return trimesh.Trimesh(vertices=corners).convex_hull
+
+
 def transform(pose: Pose) -> Any:
     """The FCL transform of a pose (x, y, z, qx, qy, qz, qw); FCL wants (w, x, y, z)."""
     import fcl
@@ -99,8 +128,8 @@ def transform(pose: Pose) -> Any:
     norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if not norm > 0:  # also NaN
         raise ValueError(f"pose {tuple(pose)} has no rotation (quaternion of length {norm})")
-    quaternion = np.array([qw, qx, qy, qz]) / norm
-    return fcl.Transform(quaternion, np.array([x, y, z]))
+    # tuples, not numpy arrays: half the time of this call, which every check makes
+    return fcl.Transform((qw / norm, qx / norm, qy / norm, qz / norm), (x, y, z))
 
 
 # -- the checker -------------------------------------------------------------------------
@@ -115,9 +144,10 @@ class _Body:
 class MeshChecker:
     """Collision checker of one mesh in a 3D workspace (see the module docstring).
 
-    ``workspace_mesh`` may be None (an empty box). ``resolution`` defaults to
-    RESOLUTION_FRACTION of the bounds' longest side. Not thread-safe: the moving object's
-    transform is set in place.
+    ``workspace_mesh`` may be None (an empty box). ``resolution`` defaults as the module
+    docstring says; ``margin`` (default resolution / 2) grows the moving body for ``check``
+    and ``is_free`` (not ``check_exact``). Not thread-safe: the moving objects' transforms are
+    set in place.
     """
 
     dimension = 3
@@ -129,6 +159,7 @@ class MeshChecker:
         moving_mesh: Any,
         obstacles: Sequence[Obstacle] = (),
         resolution: float | None = None,
+        margin: float | None = None,
     ) -> None:
         import fcl
 
@@ -136,11 +167,18 @@ class MeshChecker:
         if not (x0 < x1 and y0 < y1 and z0 < z1):
             raise ValueError(f"bounds {bounds} must have each minimum below its maximum")
         self._bounds = bounds
-        self.resolution = resolution or RESOLUTION_FRACTION * max(x1 - x0, y1 - y0, z1 - z0)
-        self.radius = float(np.linalg.norm(np.asarray(moving_mesh.vertices), axis=1).max())
-        self.moving = fcl.CollisionObject(bvh_model(moving_mesh), fcl.Transform())
-        fixed = [] if workspace_mesh is None else [bvh_model(workspace_mesh)]
-        self._fixed = [fcl.CollisionObject(g, fcl.Transform()) for g in fixed] + self._slabs()
+        thinnest = float(np.min(np.asarray(moving_mesh.extents)))
+        self.resolution = resolution or min(RESOLUTION_FRACTION * max(x1 - x0, y1 - y0, z1 - z0),
+                                            BODY_FRACTION * thinnest if thinnest > 0 else math.inf)
+        self.margin = self.resolution / 2 if margin is None else margin
+        self.exact = fcl.CollisionObject(bvh_model(moving_mesh), fcl.Transform())
+        grown = inflated(moving_mesh, self.margin) if self.margin > 0 else moving_mesh
+        self.moving = fcl.CollisionObject(bvh_model(grown), fcl.Transform())
+        self.radius = float(np.linalg.norm(np.asarray(grown.vertices), axis=1).max())
+        self._reach = float(np.linalg.norm(np.asarray(moving_mesh.vertices), axis=1).max())
+        self._walls = ([] if workspace_mesh is None
+                       else [fcl.CollisionObject(bvh_model(workspace_mesh), fcl.Transform())])
+        self._box = self._slabs()
         self._obstacles = [
             _Body(o.name, fcl.CollisionObject(bvh_model(geometry_mesh(o.geometry, bounds))))
             for o in obstacles
@@ -155,11 +193,23 @@ class MeshChecker:
         return self._bounds
 
     def check(self, pose: Pose) -> CollisionReport:
+        """What the body grown by ``margin`` at ``pose`` meets (planning's check); the bounds
+        with the body itself."""
+        return self._check(self.moving, pose)
+
+    def check_exact(self, pose: Pose) -> CollisionReport:
+        """What the body itself at ``pose`` meets (no margin)."""
+        return self._check(self.exact, pose)
+
+    def _check(self, body: Any, pose: Pose) -> CollisionReport:
         if self._outside(pose):
             return FIXED
-        self.moving.setTransform(transform(pose))
-        fixed = any(self._collides(o) for o in self._fixed)
-        hits = frozenset(b.name for b in self._obstacles if self._collides(b.obj))
+        place = transform(pose)
+        body.setTransform(place)
+        self.exact.setTransform(place)
+        fixed = (any(self._collides(o, self.exact) for o in self._near_slabs(pose))
+                 or any(self._collides(o, body) for o in self._walls))
+        hits = frozenset(b.name for b in self._obstacles if self._collides(b.obj, body))
         if not hits:
             return FIXED if fixed else FREE
         return CollisionReport(fixed, hits)
@@ -167,11 +217,13 @@ class MeshChecker:
     def is_free(self, pose: Pose) -> bool:
         if self._outside(pose):
             return False
-        self.moving.setTransform(transform(pose))
+        place = transform(pose)
+        self.moving.setTransform(place)
+        self.exact.setTransform(place)
         collides = self._collides
-        return not any(collides(o) for o in self._fixed) and not any(
-            collides(b.obj) for b in self._obstacles
-        )
+        return (not any(collides(o, self.exact) for o in self._near_slabs(pose))
+                and not any(collides(o) for o in self._walls)
+                and not any(collides(b.obj) for b in self._obstacles))
 
     def check_batch(self, poses: Iterable[Pose] | np.ndarray) -> BatchReport:
         """``check`` for an (N, 7) array of poses (one FCL query each)."""
@@ -186,10 +238,19 @@ class MeshChecker:
 
     # -- internals -----------------------------------------------------------------------
 
-    def _collides(self, other: Any) -> bool:
+    def _collides(self, other: Any, body: Any = None) -> bool:
         import fcl
 
-        return fcl.collide(self.moving, other, self._request, fcl.CollisionResult()) > 0
+        return fcl.collide(self.moving if body is None else body, other, self._request, fcl.CollisionResult()) > 0
+
+    def _near_slabs(self, pose: Pose) -> list[Any]:
+        """The slabs of the faces the body reaches (the others cannot be hit): FCL calls are
+        most of a check's time."""
+        low, high = self._bounds
+        r = self._reach
+        return [self._box[2 * axis + side] for axis in range(3) for side in (0, 1)
+                if (float(pose[axis]) - r < low[axis] if side == 0
+                    else float(pose[axis]) + r > high[axis])]
 
     def _outside(self, pose: Pose) -> bool:
         """Wholly outside the bounds: farther out than the mesh reaches (NaN counts too)."""
