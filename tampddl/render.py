@@ -14,7 +14,7 @@ from PIL import Image, ImageDraw, ImageFont
 from tampddl.check import task as t
 from tampddl.check.binding import place
 from tampddl.check.types import TypeHierarchy
-from tampddl.manifest.model import MapWorkspace
+from tampddl.manifest.model import MapWorkspace, MeshWorkspace
 from tampddl.poses import initial_poses
 
 TARGET_WIDTH = 900  # pixels: enough to read names on the paper's maps
@@ -23,7 +23,7 @@ MOVABLE_COLOURS = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189)
 
 
 class RenderError(Exception):
-    """The problem has nothing to draw (no 2D map bound)."""
+    """The problem has nothing to draw (no map or mesh workspace loaded)."""
 
 
 @dataclass(frozen=True)
@@ -54,13 +54,16 @@ def render_problem(task: t.Task, output: Path, steps=None, paths=None) -> Path:
 
 def draw_frame(task: t.Task, poses: dict[str, str], paths, text: str) -> Image.Image:
     workspace = getattr(task.manifest, "workspace", None)
-    if not isinstance(workspace, MapWorkspace) or workspace.grid is None:
-        raise RenderError("only problems with a loaded 2D map can be drawn")
-    grid = workspace.grid
-    (xmin, ymin), (xmax, ymax) = grid.bounds
-    scale = TARGET_WIDTH / (xmax - xmin)
-    frame = Frame(xmin, ymax, scale)
-    image = map_image(grid.occupied, scale * grid.resolution)
+    if isinstance(workspace, MeshWorkspace):
+        frame, image = mesh_background(workspace)
+    elif isinstance(workspace, MapWorkspace) and workspace.grid is not None:
+        grid = workspace.grid
+        (xmin, ymin), (xmax, ymax) = grid.bounds
+        scale = TARGET_WIDTH / (xmax - xmin)
+        frame = Frame(xmin, ymax, scale)
+        image = map_image(grid.occupied, scale * grid.resolution)
+    else:
+        raise RenderError("only problems with a loaded 2D map or 3D mesh workspace can be drawn")
     draw = ImageDraw.Draw(image, "RGBA")
     draw_movables(draw, frame, task, poses)
     draw_configurations(draw, frame, task)
@@ -122,6 +125,44 @@ def poses_in(state, fluents, problem, em) -> dict[str, str]:
     return poses
 
 
+def mesh_background(workspace: MeshWorkspace) -> tuple[Frame, Image.Image]:
+    """A 3D workspace seen from above: the bounds' (x, y) box, every triangle of the mesh
+    projected onto it in dark grey."""
+    from tampddl.motion.collision3d import load_mesh
+
+    (xmin, ymin, _), (xmax, ymax, _) = workspace.bounds
+    scale = TARGET_WIDTH / (xmax - xmin)
+    frame = Frame(xmin, ymax, scale)
+    image = Image.new("RGB", (TARGET_WIDTH, max(1, round((ymax - ymin) * scale))), (255,) * 3)
+    mesh = workspace.loaded if workspace.loaded not in (None, False) else \
+        load_mesh(workspace.mesh)
+    draw = ImageDraw.Draw(image)
+    for triangle in np.asarray(mesh.triangles):
+        draw.polygon([frame.point(x, y) for x, y, _ in triangle], fill=(60,) * 3)
+    return frame, image
+
+
+def top_view(mesh_path, pose) -> list[tuple[float, float]]:
+    """The outline (convex hull) of a mesh at a 3D pose seen from above."""
+    from scipy.spatial import ConvexHull
+    from scipy.spatial.transform import Rotation
+
+    from tampddl.motion.collision3d import load_mesh
+
+    vertices = Rotation.from_quat(pose[3:7]).apply(np.asarray(load_mesh(mesh_path).vertices))
+    points = vertices[:, :2] + np.asarray(pose[:2])
+    hull = ConvexHull(points)
+    return [tuple(points[i]) for i in hull.vertices]
+
+
+def planar(pose) -> tuple[float, float, float]:
+    """(x, y, yaw) of a 2D pose, or of a 3D pose's position and its heading about z."""
+    if len(pose) == 3:
+        return tuple(pose)
+    x, y, _, qx, qy, qz, qw = pose
+    return (x, y, math.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz)))
+
+
 def map_image(occupied: np.ndarray, pixels_per_cell: float) -> Image.Image:
     """Occupied cells dark grey, free white; rows flipped so that north is up."""
     pixels = np.where(occupied[::-1], 60, 255).astype(np.uint8)
@@ -138,11 +179,18 @@ def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
         decl = task.all_objects[movable]
         geometry = manifest.geometry_for(movable, hierarchy.most_specific_first(decl.type[0]))
         pose = manifest.configurations.get(conf)
-        if geometry is None or geometry.footprint is None or pose is None or len(pose) != 3:
+        if geometry is None or pose is None:
+            continue
+        if len(pose) == 7 and geometry.mesh is not None:
+            outline = top_view(geometry.mesh, pose)
+        elif len(pose) == 3 and geometry.footprint is not None:
+            outline = place(geometry.footprint, pose)
+        else:
             continue
         colour = MOVABLE_COLOURS[index % len(MOVABLE_COLOURS)]
-        polygon = [frame.point(x, y) for x, y in place(geometry.footprint, pose)]
+        polygon = [frame.point(x, y) for x, y in outline]
         draw.polygon(polygon, fill=colour + (150,), outline=colour + (255,))
+        pose = planar(pose)
         heading_mark(draw, frame, pose, colour)
         cx, cy = frame.point(pose[0], pose[1])
         draw.text((cx + 4, cy - 14), movable, fill=colour + (255,), font=ImageFont.load_default())
@@ -157,7 +205,7 @@ def heading_mark(draw: ImageDraw.ImageDraw, frame: Frame, pose, colour) -> None:
 def draw_configurations(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task) -> None:
     font = ImageFont.load_default()
     for name, pose in sorted(task.manifest.configurations.items()):
-        if len(pose) != 3 or name not in task.all_objects:
+        if len(pose) not in (3, 7) or name not in task.all_objects:
             continue
         cx, cy = frame.point(pose[0], pose[1])
         draw.ellipse([cx - 3, cy - 3, cx + 3, cy + 3], fill=(0, 0, 0, 255))

@@ -74,12 +74,12 @@ def test_nothing_is_replaced_without_force(tmp_path: Path, capsys) -> None:
     assert (tmp_path / "domain.pddl").read_text() != "mine"
 
 
-def test_bad_outputs_and_3d_are_refused_plainly(tmp_path: Path, capsys) -> None:
+def test_bad_outputs_and_3d_doors_are_refused_plainly(tmp_path: Path, capsys) -> None:
     (tmp_path / "file").write_text("x")
     assert generate(tmp_path / "file", "maze") == 2
     assert "not a folder" in capsys.readouterr().err
-    assert generate(tmp_path / "out", "maze", "--dim", "3d") == 2
-    assert "3d" in capsys.readouterr().err
+    assert generate(tmp_path / "out", "doors", "--dim", "3d") == 2
+    assert "2D only" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
 
 

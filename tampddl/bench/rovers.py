@@ -13,11 +13,12 @@ is rock or soil is drawn from the seed.
 
 from __future__ import annotations
 
+import math
 import random
 
 import numpy as np
 
-from tampddl.bench import draw
+from tampddl.bench import draw, world3d
 from tampddl.bench.instance import Instance, Pose, pose_lines
 
 PITCH = 109.6
@@ -34,22 +35,68 @@ TYPES = """types:
 """
 
 
-def walls(rovers: int) -> np.ndarray:
+def wall_rects(rovers: int) -> list[tuple[float, float, float, float]]:
     """Columns side by side under one corridor; each column a room above a sample room."""
     width = PITCH * rovers + SEPARATOR[1]
-    grid = draw.new_grid(width, HEIGHT)
-    box = lambda *b: draw.fill(grid, draw.Box(*b), True)  # noqa: E731
-    box(0, 175.2, width, HEIGHT)                                    # top
-    box(0, 0.2, width, 4.7)                                         # bottom
+    rects = [(0, 175.2, width, HEIGHT), (0, 0.2, width, 4.7)]       # top, bottom
     for k in range(rovers + 1):
         x = PITCH * k
-        box(x + SEPARATOR[0], 0.2, x + SEPARATOR[1], HEIGHT if k == rovers else 140.7)
+        rects.append((x + SEPARATOR[0], 0.2, x + SEPARATOR[1], HEIGHT if k == rovers else 140.7))
     for i in range(rovers):
         x = PITCH * i
-        box(x + 9.5, 135.2, x + 105.5, 140.7)                       # the room's ceiling
-        box(x + SEPARATOR[1], 42.2, x + 46.3, 47.7)                 # the wall with the door
-        box(x + 68.9, 42.2, x + PITCH + SEPARATOR[0], 47.7)
+        rects += [(x + 9.5, 135.2, x + 105.5, 140.7),               # the room's ceiling
+                  (x + SEPARATOR[1], 42.2, x + 46.3, 47.7),         # the wall with the door
+                  (x + 68.9, 42.2, x + PITCH + SEPARATOR[0], 47.7)]
+    return rects
+
+
+def walls(rovers: int) -> np.ndarray:
+    grid = draw.new_grid(PITCH * rovers + SEPARATOR[1], HEIGHT)
+    for rect in wall_rects(rovers):
+        draw.fill(grid, draw.Box(*rect), True)
     return grid
+
+
+# 3D (the published 3D worlds: these maps at about 0.3347 m per metre, centred on the origin,
+# walls 7.5 m tall around z = 0, a 2 m cube rover, 0.5 x 7 x 6 m doors long along y, turned a
+# quarter about z to lie along x as the 2D doors do). The published data has no 3D poses for
+# Rovers: ours are the 2D ones placed the same way as the walls, at z = 0.
+SCALE_3D = 0.3347
+BOTTOM_3D = -30.08            # where y = 0 of the 2D map goes
+WALL_Z = BOUNDS_Z = (-3.75, 3.75)
+ROBOT_BOX, DOOR_BOX = (2.0, 2.0, 2.0), (0.5, 7.0, 6.0)
+DOOR_KINDS = ("c", "o")       # door configurations: closed, open
+TYPES_3D = """types:
+  door: {mesh: door.stl}                               # 0.5 x 7 x 6 m
+  rover: {mesh: robot.stl, motion: {model: se3}}       # a 2 m cube
+"""
+
+
+def placement_3d(rovers: int) -> world3d.Placement:
+    width = PITCH * rovers + SEPARATOR[1] - SEPARATOR[0]
+    return world3d.Placement(SCALE_3D, (-SCALE_3D * (SEPARATOR[0] + width / 2), BOTTOM_3D))
+
+
+def poses_3d(rovers: int, poses: dict[str, Pose]) -> dict[str, world3d.Pose3]:
+    place = placement_3d(rovers)
+    return {name: world3d.yaw_pose(*place.point(x, y), 0.0,
+                                   math.pi / 2 if name[0] in DOOR_KINDS else 0.0)
+            for name, (x, y, _) in poses.items()}
+
+
+def world_3d(rovers: int) -> world3d.World3D:
+    place = placement_3d(rovers)
+    doors = {}
+    for i in range(rovers):
+        column = poses_3d(rovers, column_poses(i))
+        doors[f"d{i}"] = tuple(_axis_angle(column[f"{k}{i}"]) for k in DOOR_KINDS)
+    return world3d.door_world([place.rect(r) for r in wall_rects(rovers)], doors, DOOR_BOX,
+                              WALL_Z, BOUNDS_Z, ROBOT_BOX)
+
+
+def _axis_angle(pose: world3d.Pose3) -> tuple[float, ...]:
+    x, y, z, _, _, qz, qw = pose
+    return (x, y, z, 0, 0, 1, 2 * math.atan2(qz, qw))
 
 
 def column_poses(i: int) -> dict[str, Pose]:
@@ -61,10 +108,11 @@ def column_poses(i: int) -> dict[str, Pose]:
     return {name: (round(px, 2), py, yaw) for name, (px, py, yaw) in poses.items()}
 
 
-def instance(rovers: int, objectives: int, seed: int) -> Instance:
+def instance(rovers: int, objectives: int, seed: int, dim: str = "2d") -> Instance:
+    three = dim == "3d"
     rng = random.Random(f"rovers-{seed}-{rovers}-{objectives}")
     kinds = [rng.choice(("rock", "soil")) for _ in range(rovers)]
-    name = f"rovers-{rovers}-{objectives}"
+    name = f"rovers{'3d' if three else ''}-{rovers}-{objectives}"
     cols = range(rovers)
     views = [f"v{i}-{k}" for i in cols for k in range(objectives)]
     objects = (f"{' '.join(f'r{i}' for i in cols)} - rover {' '.join(f'd{i}' for i in cols)} - door"
@@ -86,12 +134,21 @@ def instance(rovers: int, objectives: int, seed: int) -> Instance:
     for i in cols:
         poses |= {n: p for n, p in column_poses(i).items()
                   if not n.startswith("v") or n in views}
-    manifest = (f"version: 1\nworkspace:\n  map: rovers-{rovers}.map.yaml\n" + TYPES
-                + "configurations:\n" + "\n".join(pose_lines(poses)) + "\n")
-    return Instance(name, "rovers", f"rovers-{rovers}", problem, manifest,
+    if three:
+        stem = f"rovers3d-{rovers}"
+        manifest = ("version: 1\n" + world_3d(rovers).workspace_yaml(stem) + TYPES_3D
+                    + "configurations:\n"
+                    + "\n".join(world3d.pose3_lines(poses_3d(rovers, poses))) + "\n")
+    else:
+        stem = f"rovers-{rovers}"
+        manifest = (f"version: 1\nworkspace:\n  map: {stem}.map.yaml\n" + TYPES
+                    + "configurations:\n" + "\n".join(pose_lines(poses)) + "\n")
+    return Instance(name, "rovers", stem, problem, manifest,
                     {"rovers": rovers, "objectives": objectives, "kinds": " ".join(kinds)})
 
 
-def generate(grid_name: str, seed: int) -> list[tuple[Instance, np.ndarray]]:
-    maps: dict[int, np.ndarray] = {}
-    return [(instance(n, c, seed), maps.setdefault(n, walls(n))) for n, c in GRIDS[grid_name]]
+def generate(grid_name: str, seed: int, dim: str = "2d") -> list[tuple[Instance, object]]:
+    maps: dict[int, object] = {}
+    make = world_3d if dim == "3d" else walls
+    return [(instance(n, c, seed, dim), maps.setdefault(n, make(n)))
+            for n, c in GRIDS[grid_name]]
