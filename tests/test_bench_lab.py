@@ -61,3 +61,25 @@ def test_slurm_variant_writes_its_job_files(tmp_path: Path) -> None:
 
         for path in LAB.glob(f"experiments/{name}*"):
             shutil.rmtree(path, ignore_errors=True)
+
+
+def test_3d_domains_are_campaign_domains(tmp_path: Path) -> None:
+    name = f"slurm-3d-test-{tmp_path.name}"
+    done = subprocess.run([sys.executable, str(LAB / "experiment.py"), "--domains", "maze3d:1",
+                           "--planners", "tampest", "--refinements", "all", "--name", name,
+                           "build"], capture_output=True, text=True, timeout=300)
+    try:
+        assert done.returncode == 0, done.stderr[-2000:]
+        runs = list((LAB / "experiments" / name).glob("runs-*/*/run"))
+        assert len(runs) == 1 and "maze3d-1-0.pddl" in runs[0].read_text()
+        manifest = LAB / "data" / "small-seed0" / "maze3d" / "maze3d-1-0.yaml"
+        assert "mesh: maze3d.stl" in manifest.read_text()
+        unknown = subprocess.run([sys.executable, str(LAB / "experiment.py"), "--domains",
+                                  "doors3d", "--name", name, "build"], capture_output=True,
+                                 text=True, timeout=300)
+        assert unknown.returncode != 0 and "unknown domain 'doors3d'" in unknown.stderr
+    finally:
+        import shutil
+
+        for path in LAB.glob(f"experiments/{name}*"):
+            shutil.rmtree(path, ignore_errors=True)

@@ -27,6 +27,7 @@ from parser import make_parser  # noqa: E402  (benchmarks/lab/parser.py)
 HERE = Path(__file__).resolve().parent
 PROJECT = HERE.parents[1]
 DOMAINS = ("doors", "maze", "delivery", "rovers")
+DOMAINS_3D = ("maze3d", "delivery3d", "rovers3d")   # --domains maze3d:2 etc.; not by default
 PLANNERS = {"meta-tamer": "tamer", "meta-enhsp": "enhsp", "meta-fd": "fast-downward",
             "tampest": "tampest"}
 ATTRIBUTES = ["coverage", "error", "outcome", "total_time", "plan_length",
@@ -41,7 +42,8 @@ def options(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument("--memory-limit", type=int, default=8192,
                         help="MiB of address space per process of a run (Lab's limit)")
     parser.add_argument("--domains", default=",".join(DOMAINS),
-                        help="comma-separated, each NAME or NAME:N (its first N instances)")
+                        help="comma-separated, each NAME or NAME:N (its first N instances); "
+                        f"{', '.join(DOMAINS_3D)} are the 3D worlds")
     parser.add_argument("--planners", default=",".join(PLANNERS),
                         help=f"of {', '.join(PLANNERS)}, pddlstream (when installed)")
     parser.add_argument("--refinements", help="modes, comma-separated (default all,none; "
@@ -62,10 +64,15 @@ def options(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
 
 def instances(domain: str, grid: str, seed: int) -> list[tuple[Path, Path]]:
     """(domain, problem) files of a generated grid, generated first when missing."""
+    if domain not in DOMAINS + DOMAINS_3D:
+        sys.exit(f"experiment.py: unknown domain {domain!r} (one of "
+                 f"{', '.join(DOMAINS + DOMAINS_3D)})")
     folder = HERE / "data" / f"{grid}-seed{seed}" / domain
+    base, dim = (domain[:-2], "3d") if domain in DOMAINS_3D else (domain, "2d")
     if not (folder / "index.tsv").is_file():
-        subprocess.run([sys.executable, "-m", "tampddl", "bench", "generate", domain, "--grid",
-                        grid, "--seed", str(seed), "-o", str(folder), "--force"], check=True)
+        subprocess.run([sys.executable, "-m", "tampddl", "bench", "generate", base, "--dim", dim,
+                        "--grid", grid, "--seed", str(seed), "-o", str(folder), "--force"],
+                       check=True)
     rows = (folder / "index.tsv").read_text().splitlines()[1:]
     return [(folder / "domain.pddl", folder / row.split("\t")[1]) for row in rows]
 
