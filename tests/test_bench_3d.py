@@ -131,7 +131,8 @@ def collada_triangles(path: Path) -> np.ndarray:
 
     def triangles_of(geometry) -> np.ndarray:
         mesh = geometry.find(COLLADA + "mesh")
-        sources = {s.get("id"): s.find(COLLADA + "float_array") for s in mesh.findall(COLLADA + "source")}
+        sources = {s.get("id"): s.find(COLLADA + "float_array")
+                   for s in mesh.findall(COLLADA + "source")}
         vertex_source = mesh.find(COLLADA + "vertices").find(COLLADA + "input").get("source")[1:]
         positions = np.array(sources[vertex_source].text.split(), float).reshape(-1, 3)
         out = []

@@ -241,7 +241,8 @@ class MeshChecker:
     def _collides(self, other: Any, body: Any = None) -> bool:
         import fcl
 
-        return fcl.collide(self.moving if body is None else body, other, self._request, fcl.CollisionResult()) > 0
+        moving = self.moving if body is None else body
+        return fcl.collide(moving, other, self._request, fcl.CollisionResult()) > 0
 
     def _near_slabs(self, pose: Pose) -> list[Any]:
         """The slabs of the faces the body reaches (the others cannot be hit): FCL calls are
