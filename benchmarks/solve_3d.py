@@ -4,6 +4,7 @@ validate` on each instance chosen, one process each. Prints a Markdown table: ou
 time, and where it went (motion planning, failed SE(3) searches, task planning).
 
 Usage: python benchmarks/solve_3d.py [--timeout 600] [--seed 0] [--planners tamer,tampest]
+                                    [--domains maze,delivery,rovers]
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import tempfile
 from pathlib import Path
 
 INSTANCES = (("maze", "maze3d-1-0"), ("delivery", "delivery3d-1-1000-1"),
-             ("rovers", "rovers3d-2-0"))
+             ("rovers", "rovers3d-2-1"))  # rovers-2-0 (no objective): Tamer fails, in 2D too
 
 
 def tampddl(*args: str, timeout: float) -> subprocess.CompletedProcess:
@@ -50,12 +51,15 @@ def main() -> None:
     parser.add_argument("--timeout", type=float, default=600)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--planners", default="tamer,tampest")
+    parser.add_argument("--domains", default="maze,delivery,rovers")
     args = parser.parse_args()
     print("| instance | planner | outcome | valid | total s | motion s | failed searches "
           "| task s |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     with tempfile.TemporaryDirectory() as tmp:
         for domain, name in INSTANCES:
+            if domain not in args.domains.split(","):
+                continue
             folder = Path(tmp) / domain
             tampddl("bench", "generate", domain, "--dim", "3d", "--grid", "small",
                     "--seed", str(args.seed), "-o", str(folder), timeout=300).check_returncode()
