@@ -5,6 +5,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 
 class Severity(str, enum.Enum):
@@ -13,9 +14,11 @@ class Severity(str, enum.Enum):
     NOTE = "note"
 
 
-@dataclass(frozen=True, order=True)
-class Span:
-    """A region of a source file: 1-based lines and columns, end exclusive."""
+class Span(NamedTuple):
+    """A region of a source file: 1-based lines and columns, end exclusive.
+
+    A named tuple, not a dataclass: a parse makes one per name and form, and a tuple is
+    the smallest and quickest object to make (ordered and hashed by its fields alike)."""
 
     line: int
     column: int

@@ -3,6 +3,10 @@
 Names are stored lower-cased (PDDL is case-insensitive); `text` keeps what the user wrote
 for messages. The AST is purely syntactic: whether `(f x)` is a predicate, a function or an
 object fluent is decided by the checker.
+
+Nodes are slotted dataclasses (a large problem makes millions of them: no `__dict__` each)
+and are not frozen, because a frozen dataclass's `__init__` costs four times as much;
+nothing changes a node once it is built. They hash by value as frozen ones did.
 """
 
 from __future__ import annotations
@@ -13,7 +17,7 @@ from typing import Union
 from tampddl.diagnostics import Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Name:
     text: str
     span: Span
@@ -21,10 +25,10 @@ class Name:
     key: str = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "key", self.text.lower())
+        self.key = self.text.lower()
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class TypeRef:
     """A type in a typed list: one name, or `(either a b ...)`."""
 
@@ -33,7 +37,7 @@ class TypeRef:
     either: bool = False
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Typed:
     """One entry of a typed list: `?x - t` or `a - t`; `type` is None when omitted."""
 
@@ -44,7 +48,7 @@ class Typed:
 # ------------------------------------------------------------------ terms and numbers
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Variable:
     name: Name
 
@@ -53,7 +57,7 @@ class Variable:
         return self.name.span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Constant:
     name: Name
 
@@ -62,7 +66,7 @@ class Constant:
         return self.name.span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class FunctionTerm:
     """`(f t1 ... tn)` or a bare 0-ary `f` in a function head."""
 
@@ -75,14 +79,14 @@ class FunctionTerm:
 Term = Union[Variable, Constant, FunctionTerm]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Number:
     value: float
     text: str
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Arithmetic:
     op: str
     args: tuple["NumericExpr", ...]
@@ -95,14 +99,14 @@ NumericExpr = Union[Number, Arithmetic, Variable, Constant, FunctionTerm]
 # ------------------------------------------------------------------ goal descriptions
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Atom:
     predicate: Name
     args: tuple[Term, ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Obstacle:
     """`(MOVABLE CONF)` or `(forall (VARS) (MOVABLE CONF))` inside `:avoid`."""
 
@@ -112,7 +116,7 @@ class Obstacle:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class PathAtom:
     """`(path MOVABLE START WAYPOINT+ :avoid OBSTACLE*)` as written.
 
@@ -128,32 +132,32 @@ class PathAtom:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class And:
     parts: tuple["Formula", ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Or:
     parts: tuple["Formula", ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Not:
     part: "Formula"
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Imply:
     left: "Formula"
     right: "Formula"
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Quantified:
     kind: str  # "forall" | "exists"
     variables: tuple[Typed, ...]
@@ -161,7 +165,7 @@ class Quantified:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Comparison:
     op: str  # = < <= > >=
     left: NumericExpr
@@ -175,18 +179,18 @@ Formula = Union[Atom, PathAtom, And, Or, Not, Imply, Quantified, Comparison]
 # ------------------------------------------------------------------ effects
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class AddEffect:
     atom: Atom
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class DeleteEffect:
     atom: Atom
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class NumericEffect:
     op: str  # assign increase decrease scale-up scale-down
     head: FunctionTerm
@@ -194,20 +198,20 @@ class NumericEffect:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class AndEffect:
     parts: tuple["Effect", ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class ForallEffect:
     variables: tuple[Typed, ...]
     body: "Effect"
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class WhenEffect:
     condition: Formula
     body: "Effect"
@@ -220,7 +224,7 @@ Effect = Union[AddEffect, DeleteEffect, NumericEffect, AndEffect, ForallEffect, 
 # ------------------------------------------------------------------ definitions
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Requirement:
     text: str
     span: Span
@@ -230,7 +234,7 @@ class Requirement:
         return self.text.lower()
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Signature:
     """A predicate or function declaration; `type` is the function's value type."""
 
@@ -240,7 +244,7 @@ class Signature:
     type: TypeRef | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Action:
     name: Name
     parameters: tuple[Typed, ...]
@@ -251,14 +255,14 @@ class Action:
     sections: tuple[Name, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Derived:
     head: Signature
     body: Formula
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Domain:
     name: Name
     file: str
@@ -274,14 +278,14 @@ class Domain:
     sections: tuple[Name, ...] = field(default=())
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class InitAssign:
     head: FunctionTerm
     value: NumericExpr
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class InitNot:
     atom: Atom
     span: Span
@@ -290,20 +294,20 @@ class InitNot:
 InitElement = Union[Atom, InitAssign, InitNot]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Metric:
     direction: str  # minimize | maximize
     expression: NumericExpr
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class MapRef:
     path: str
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Problem:
     name: Name
     file: str

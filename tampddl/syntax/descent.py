@@ -76,66 +76,40 @@ def collection_paused() -> Iterator[None]:
             gc.enable()
 
 
-# Spans and names are most of what the parser allocates. These fill a new instance's
-# __dict__ directly; the frozen dataclasses' own __init__ calls object.__setattr__ per
-# field and costs three times as much. The result is the same object (equal, same hash).
+# Spans and names are most of what the parser allocates: spans are named tuples, made by
+# tuple.__new__ without a call to their constructor, and nodes are slotted dataclasses
+# whose slots are filled in place (equal to what their constructors make).
 new = object.__new__
+new_tuple = tuple.__new__
+Name, Atom, Constant, Variable = ast.Name, ast.Atom, ast.Constant, ast.Variable
 
 
 def make_span(line: int, column: int, end_line: int, end_column: int) -> Span:
-    span = new(Span)
-    fields = span.__dict__
-    fields["line"] = line
-    fields["column"] = column
-    fields["end_line"] = end_line
-    fields["end_column"] = end_column
-    return span
+    return new_tuple(Span, (line, column, end_line, end_column))
 
 
-def make_name(text: str, span: Span) -> ast.Name:
-    name = new(ast.Name)
-    fields = name.__dict__
-    fields["text"] = text
-    fields["span"] = span
-    fields["key"] = text.lower()
+def make_name(text: str, key: str, span: Span) -> ast.Name:
+    name = new(Name)
+    name.text = text
+    name.key = key
+    name.span = span
     return name
 
 
-def make_leaf(cls: type, name: ast.Name):
-    """An `ast.Constant` or `ast.Variable`."""
-    leaf = new(cls)
-    leaf.__dict__["name"] = name
-    return leaf
-
-
-def make_atom(predicate: ast.Name, args: tuple, span: Span) -> ast.Atom:
-    atom = new(ast.Atom)
-    fields = atom.__dict__
-    fields["predicate"] = predicate
-    fields["args"] = args
-    fields["span"] = span
-    return atom
-
-
-def word_name(token: Token) -> ast.Name:
-    """The name a word token stands for (the span made inline: this is the hottest call)."""
-    text, line, column = token
-    span = new(Span)
-    fields = span.__dict__
-    fields["line"] = line
-    fields["column"] = column
-    fields["end_line"] = line
-    fields["end_column"] = column + len(text)
-    return make_name(text, span)
+def spelled(text: str) -> tuple[str, str]:
+    """A name's text and its lower-cased key, the same string when it is lower-case
+    already (most PDDL is)."""
+    key = text.lower()
+    return text, text if key == text else key
 
 
 def word_span(token: Token) -> Span:
     text, line, column = token
-    return make_span(line, column, line, column + len(text))
+    return new_tuple(Span, (line, column, line, column + len(text)))
 
 
 def form_span(opened: Token, closed: Token) -> Span:
-    return make_span(opened[1], opened[2], closed[1], closed[2] + 1)
+    return new_tuple(Span, (opened[1], opened[2], closed[1], closed[2] + 1))
 
 
 def wrap_effect(node):
@@ -151,6 +125,19 @@ class Descent:
         self.pos = 0
         self.file = file
         self.nesting = 0
+        # each spelling once: its text and key, shared by every name written so
+        self.spellings: dict[str, tuple[str, str]] = {}
+
+    def word_name(self, token: Token) -> ast.Name:
+        """The name a word token stands for (inlined where it is hottest: `term`)."""
+        text, line, column = token
+        known = self.spellings.get(text)
+        if known is None:
+            known = self.spellings[text] = spelled(text)
+        name = new(Name)
+        name.text, name.key = known
+        name.span = new_tuple(Span, (line, column, line, column + len(text)))
+        return name
 
     # ------------------------------------------------------------ tokens
 
@@ -178,20 +165,20 @@ class Descent:
         token = self.take()
         if token[0].lower() not in words:
             raise Unsure
-        return word_name(token)
+        return self.word_name(token)
 
     def name(self) -> ast.Name:
         token = self.tokens[self.pos]
         self.pos += 1
         if NAME(token[0]) is None:
             raise Unsure
-        return word_name(token)
+        return self.word_name(token)
 
     def variable(self) -> ast.Name:
         token = self.take()
         if VARIABLE(token[0]) is None:
             raise Unsure
-        return word_name(token)
+        return self.word_name(token)
 
     def deeper(self) -> None:
         self.nesting += 1
@@ -335,7 +322,7 @@ class Descent:
             if NAME(text, 1) is None:
                 raise Unsure
             span = make_span(line, column + 1, line, column + len(text))
-            return ast.TypeRef((make_name(text[1:], span),), span)
+            return ast.TypeRef((make_name(*spelled(text[1:]), span),), span)
         if self.peek() != "(":
             name = self.name()
             return ast.TypeRef((name,), name.span)
@@ -453,7 +440,12 @@ class Descent:
         while True:
             text = tokens[self.pos][0]  # (peek() inlined: atoms are most of a problem)
             if text == ")":
-                return make_atom(name, tuple(args), form_span(opened, self.take()))
+                closed = self.take()
+                atom = new(Atom)
+                atom.predicate = name
+                atom.args = tuple(args)
+                atom.span = new_tuple(Span, (opened[1], opened[2], closed[1], closed[2] + 1))
+                return atom
             if avoid and text.lower() == ":avoid":
                 return self.path_atom(opened, name, tuple(args))
             args.append(self.term())
@@ -488,16 +480,25 @@ class Descent:
     # ------------------------------------------------------------ terms and numbers
 
     def term(self):
-        token = self.tokens[self.pos]  # (take() inlined: terms are most of the tokens)
+        # take() and word_name() inlined: terms are most of the tokens
+        token = self.tokens[self.pos]
         self.pos += 1
-        text = token[0]
+        text, line, column = token
         if text == "(":
             return self.function_term(token)
         if NAME(text) is not None:
-            return make_leaf(ast.Constant, word_name(token))
-        if VARIABLE(text) is None:
+            leaf = new(Constant)
+        elif VARIABLE(text) is not None:
+            leaf = new(Variable)
+        else:
             raise Unsure
-        return make_leaf(ast.Variable, word_name(token))
+        known = self.spellings.get(text)
+        if known is None:
+            known = self.spellings[text] = spelled(text)
+        leaf.name = name = new(Name)
+        name.text, name.key = known
+        name.span = new_tuple(Span, (line, column, line, column + len(text)))
+        return leaf
 
     def function_term(self, opened: Token) -> ast.FunctionTerm:
         self.deeper()
