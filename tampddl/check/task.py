@@ -1,7 +1,10 @@
 """The checked model ("Task"): names resolved, types known, motion constraints explicit.
 
 Every later stage (lowering, solving, validation) reads this, never the AST. Expressions
-are small immutable trees; each node keeps the span of its source for later diagnostics.
+are small trees, never changed once built; each node keeps the span of its source for
+later diagnostics. Nodes are slotted and not frozen, as the AST's are (a frozen dataclass's
+`__init__` costs four times as much, and a large `:init` makes millions of them); they
+hash by value as frozen ones did.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ UNKNOWN = "?unknown"
 TypeExpr = tuple[str, ...]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class TypeDecl:
     name: str
     parent: str | None  # None only for `object`
@@ -32,21 +35,21 @@ class TypeDecl:
     either_parents: TypeExpr = ()  # `a - (either b c)`: a is a subtype of each member
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Parameter:
     name: str  # with its `?`
     type: TypeExpr
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Predicate:
     name: str
     parameters: tuple[Parameter, ...]
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Function:
     name: str
     parameters: tuple[Parameter, ...]
@@ -58,7 +61,7 @@ class Function:
         return self.type == (NUMBER,)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class ObjectDecl:
     name: str
     type: TypeExpr
@@ -69,21 +72,21 @@ class ObjectDecl:
 # ------------------------------------------------------------------ expressions
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Var:
     name: str
     type: TypeExpr
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Obj:
     name: str
     type: TypeExpr
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class FluentTerm:
     function: Function
     args: tuple["Term", ...]
@@ -93,14 +96,14 @@ class FluentTerm:
 Term = Union[Var, Obj, FluentTerm]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Num:
     value: float
     text: str
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Arith:
     op: str  # + - * /  (unary minus has one argument)
     args: tuple["NumExpr", ...]
@@ -110,14 +113,14 @@ class Arith:
 NumExpr = Union[Num, Arith, FluentTerm]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class PredAtom:
     predicate: Predicate
     args: tuple[Term, ...]
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Equals:
     """Equality of objects: variables, constants or object fluents."""
 
@@ -126,7 +129,7 @@ class Equals:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Compare:
     """A numeric comparison; `=` between numbers lands here too."""
 
@@ -136,32 +139,32 @@ class Compare:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class AndF:
     parts: tuple["Formula", ...]
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class OrF:
     parts: tuple["Formula", ...]
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class NotF:
     part: "Formula"
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class ImplyF:
     left: "Formula"
     right: "Formula"
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class QuantF:
     kind: str  # forall | exists
     variables: tuple[Var, ...]
@@ -175,17 +178,17 @@ Formula = Union[PredAtom, Equals, Compare, AndF, OrF, NotF, ImplyF, QuantF]
 # ------------------------------------------------------------------ effects
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class AddEff:
     atom: PredAtom
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class DelEff:
     atom: PredAtom
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class AssignEff:
     op: str  # assign increase decrease scale-up scale-down
     fluent: FluentTerm
@@ -193,18 +196,18 @@ class AssignEff:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class AndEff:
     parts: tuple["Effect", ...]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class ForallEff:
     variables: tuple[Var, ...]
     body: "Effect"
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class WhenEff:
     condition: Formula
     body: "Effect"
@@ -216,7 +219,7 @@ Effect = Union[AddEff, DelEff, AssignEff, AndEff, ForallEff, WhenEff]
 # ------------------------------------------------------------------ motion
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class ObstacleSpec:
     """`(MOVABLE CONF)`, or a `forall` over `variables` of such pairs."""
 
@@ -226,7 +229,7 @@ class ObstacleSpec:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class MotionConstraint:
     movable: Term
     start: Term
@@ -235,7 +238,7 @@ class MotionConstraint:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Action:
     name: str
     parameters: tuple[Var, ...]
@@ -246,7 +249,7 @@ class Action:
     name_span: Span | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class DerivedPredicate:
     predicate: Predicate
     variables: tuple[Var, ...]
@@ -257,7 +260,7 @@ class DerivedPredicate:
 # ------------------------------------------------------------------ task
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class InitValue:
     """A true atom, or a fluent's initial value (number or object)."""
 
@@ -266,7 +269,7 @@ class InitValue:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class MetricSpec:
     direction: str  # minimize | maximize
     expression: NumExpr
