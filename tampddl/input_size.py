@@ -14,6 +14,9 @@ from pathlib import Path
 from tampddl.diagnostics import DiagnosticSink
 
 MEMORY_PER_BYTE = 400
+# Inputs needing less than this are never refused (Python itself needs more to start), so
+# the editor's many small checks do not read /proc/meminfo each time.
+ALWAYS_AVAILABLE = 64 << 20
 
 
 def available_memory() -> int | None:
@@ -33,11 +36,11 @@ def check_input_size(paths: list[Path], sink: DiagnosticSink) -> bool:
     """False, with an X003 error on the largest file, when the files would need more
     memory than is available."""
     sizes = {path: os.path.getsize(path) for path in paths if os.path.isfile(path)}
-    available = available_memory()
-    if not sizes or available is None:
-        return True
     needed = sum(sizes.values()) * MEMORY_PER_BYTE
-    if needed <= available:
+    if needed <= ALWAYS_AVAILABLE:
+        return True
+    available = available_memory()
+    if available is None or needed <= available:
         return True
     largest = max(sizes, key=sizes.get)
     sink.add(str(largest), None, "X003",

@@ -96,11 +96,17 @@ def make_name(text: str, key: str, span: Span) -> ast.Name:
     return name
 
 
-def spelled(text: str) -> tuple[str, str]:
-    """A name's text and its lower-cased key, the same string when it is lower-case
-    already (most PDDL is)."""
+# What a word is, decided once per spelling
+OTHER, IS_NAME, IS_VARIABLE = 0, 1, 2
+
+
+def spelled(text: str) -> tuple[str, str, int]:
+    """A word's text, its lower-cased key (the same string when it is lower-case already,
+    as most PDDL is) and whether it is a name, a variable or neither."""
     key = text.lower()
-    return text, text if key == text else key
+    kind = (IS_NAME if NAME(text) is not None else
+            IS_VARIABLE if VARIABLE(text) is not None else OTHER)
+    return text, text if key == text else key, kind
 
 
 def word_span(token: Token) -> Span:
@@ -125,17 +131,22 @@ class Descent:
         self.pos = 0
         self.file = file
         self.nesting = 0
-        # each spelling once: its text and key, shared by every name written so
-        self.spellings: dict[str, tuple[str, str]] = {}
+        # each spelling once: `spelled(word)`, its strings shared by every name written so
+        self.spellings: dict[str, tuple[str, str, int]] = {}
 
-    def word_name(self, token: Token) -> ast.Name:
-        """The name a word token stands for (inlined where it is hottest: `term`)."""
-        text, line, column = token
-        known = self.spellings.get(text)
+    def word_name(self, token: Token, kind: int = OTHER) -> ast.Name:
+        """The name a word token stands for; Unsure unless the word is of `kind` (any
+        word for OTHER). Inlined where it is hottest: `term`."""
+        word, line, column = token
+        known = self.spellings.get(word)
         if known is None:
-            known = self.spellings[text] = spelled(text)
+            known = self.spellings[word] = spelled(word)
+        text, key, is_kind = known
+        if kind and is_kind != kind:
+            raise Unsure
         name = new(Name)
-        name.text, name.key = known
+        name.text = text
+        name.key = key
         name.span = new_tuple(Span, (line, column, line, column + len(text)))
         return name
 
@@ -162,23 +173,18 @@ class Descent:
         return token
 
     def keyword(self, *words: str) -> ast.Name:
-        token = self.take()
-        if token[0].lower() not in words:
+        name = self.word_name(self.take())
+        if name.key not in words:
             raise Unsure
-        return self.word_name(token)
+        return name
 
     def name(self) -> ast.Name:
         token = self.tokens[self.pos]
         self.pos += 1
-        if NAME(token[0]) is None:
-            raise Unsure
-        return self.word_name(token)
+        return self.word_name(token, IS_NAME)
 
     def variable(self) -> ast.Name:
-        token = self.take()
-        if VARIABLE(token[0]) is None:
-            raise Unsure
-        return self.word_name(token)
+        return self.word_name(self.take(), IS_VARIABLE)
 
     def deeper(self) -> None:
         self.nesting += 1
@@ -322,7 +328,7 @@ class Descent:
             if NAME(text, 1) is None:
                 raise Unsure
             span = make_span(line, column + 1, line, column + len(text))
-            return ast.TypeRef((make_name(*spelled(text[1:]), span),), span)
+            return ast.TypeRef((make_name(*spelled(text[1:])[:2], span),), span)
         if self.peek() != "(":
             name = self.name()
             return ast.TypeRef((name,), name.span)
@@ -483,20 +489,22 @@ class Descent:
         # take() and word_name() inlined: terms are most of the tokens
         token = self.tokens[self.pos]
         self.pos += 1
-        text, line, column = token
-        if text == "(":
+        word, line, column = token
+        if word == "(":
             return self.function_term(token)
-        if NAME(text) is not None:
+        known = self.spellings.get(word)
+        if known is None:
+            known = self.spellings[word] = spelled(word)
+        text, key, kind = known
+        if kind == IS_NAME:
             leaf = new(Constant)
-        elif VARIABLE(text) is not None:
+        elif kind == IS_VARIABLE:
             leaf = new(Variable)
         else:
             raise Unsure
-        known = self.spellings.get(text)
-        if known is None:
-            known = self.spellings[text] = spelled(text)
         leaf.name = name = new(Name)
-        name.text, name.key = known
+        name.text = text
+        name.key = key
         name.span = new_tuple(Span, (line, column, line, column + len(text)))
         return leaf
 
