@@ -138,12 +138,18 @@ class Resolver:
             return None
         args: list[t.Term] = []
         ok = True
+        objects = self.objects
         for parameter, node in zip(parameters, nodes):
-            arg = self.term(node, scope)
-            if arg is None:
-                ok = False
-                continue
-            actual = term_type(arg)
+            # a declared constant is `term`'s most common case (all of `:init`): inlined
+            decl = objects.get(node.name.key) if node.__class__ is ast.Constant else None
+            if decl is not None:
+                arg = t.Obj(decl.name, decl.type, node.name.span)
+            else:
+                arg = self.term(node, scope)
+                if arg is None:
+                    ok = False
+                    continue
+            actual = arg.function.type if arg.__class__ is t.FluentTerm else arg.type
             if actual != parameter.type and not self.hierarchy.fits(actual, parameter.type):
                 self.error(node.span, "T001",
                            f"argument {parameter.name} of `{head.text}` must be "
