@@ -20,8 +20,10 @@ from tampddl.syntax import ast
 Token = tuple[str, int, int]  # text, line, column (1-based, as lark counts them)
 
 # Per line: brackets, a string, a comment, or a word (anything up to a delimiter). A lone
-# `"` is a token too, so that nothing but lark's whitespace is ever skipped.
+# `"` is a token too, so that nothing but lark's whitespace is ever skipped. Most lines
+# have no comment: those are read without the comment alternative and its test.
 TOKEN = re.compile(r'[()]|[^ \t\f\r();"]+|"[^"]*"|;.*|"')
+UNCOMMENTED_TOKEN = re.compile(r'[()]|[^ \t\f\r();"]+|"[^"]*"|"')
 NAME = re.compile(r"[a-zA-Z_][a-zA-Z0-9_\-]*").fullmatch
 VARIABLE = re.compile(r"\?[a-zA-Z_][a-zA-Z0-9_\-]*").fullmatch
 NUMBER = re.compile(r"-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?").fullmatch
@@ -43,12 +45,16 @@ class Unsure(Exception):
 def tokenize(text: str) -> list[Token]:
     tokens: list[Token] = []
     append = tokens.append
-    finditer = TOKEN.finditer
+    plain, commented = UNCOMMENTED_TOKEN.finditer, TOKEN.finditer
     for number, line in enumerate(text.split("\n"), 1):
-        for match in finditer(line):
-            word = match.group()
-            if word[0] != ";":
-                append((word, number, match.start() + 1))
+        if ";" in line:
+            for match in commented(line):
+                word = match[0]
+                if word[0] != ";":
+                    append((word, number, match.start() + 1))
+        else:
+            for match in plain(line):
+                append((match[0], number, match.start() + 1))
     return tokens
 
 
@@ -161,13 +167,15 @@ class Descent:
         return self.tokens[self.pos][0]
 
     def open(self) -> Token:
-        token = self.take()
+        token = self.tokens[self.pos]
+        self.pos += 1
         if token[0] != "(":
             raise Unsure
         return token
 
     def close(self) -> Token:
-        token = self.take()
+        token = self.tokens[self.pos]
+        self.pos += 1
         if token[0] != ")":
             raise Unsure
         return token
@@ -452,7 +460,7 @@ class Descent:
                 atom.args = tuple(args)
                 atom.span = new_tuple(Span, (opened[1], opened[2], closed[1], closed[2] + 1))
                 return atom
-            if avoid and text.lower() == ":avoid":
+            if avoid and text[0] == ":" and text.lower() == ":avoid":
                 return self.path_atom(opened, name, tuple(args))
             args.append(self.term())
 
@@ -585,8 +593,8 @@ class Descent:
         elements = []
         while self.peek() != ")":
             opened = self.open()
-            key = self.peek().lower()
-            if key == "not":
+            key = self.tokens[self.pos][0]
+            if key == "not" or key.lower() == "not":
                 self.pos += 1
                 atom = self.atom(self.open())
                 elements.append(ast.InitNot(atom, form_span(opened, self.close())))
