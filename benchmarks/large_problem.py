@@ -1,9 +1,13 @@
-"""`tampddl lint` on a valid Blocksworld problem of a given size: seconds and peak memory.
+"""The front end on valid Blocksworld problems of given sizes: seconds and peak memory.
 
 The problem is written here (towers of blocks, goal: the towers reversed), so nothing is
-copied from elsewhere. Each size runs `python -m tampddl lint` as a child process and reads
-its peak resident memory from the kernel (getrusage of children).
-Usage: python benchmarks/large_problem.py [MEGABYTES ...] (default: 1 5 10)
+copied from elsewhere. Each size runs in fresh child processes, one per reader:
+- `tampddl.frontend.load` without map (parse + check, what the editor and `lint` do first);
+- Fast Downward's translator parser `pddl_parser.open` (from the up-fast-downward wheel);
+- with `--lint`, the whole `python -m tampddl lint` (which also lowers the task to UP).
+Peak memory is the child's maximum resident size above its size just before reading
+(ru_maxrss against /proc/self/statm), also given in bytes per byte of the problem.
+Usage: python benchmarks/large_problem.py [--lint] [MEGABYTES ...] (default: 1 4 16)
 """
 
 from __future__ import annotations
@@ -58,6 +62,40 @@ def write_problem(path: Path, megabytes: float) -> int:
     return blocks
 
 
+# Run in the child: read the problem with one reader, print seconds and peak bytes.
+CHILD = """
+import resource, sys, time
+from pathlib import Path
+domain, problem, reader = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
+if reader == "fd":
+    sys.path.insert(0, sys.argv[4])
+    from parse_corpus import fast_downward_parser
+    read = fast_downward_parser()
+else:
+    from tampddl.frontend import load
+    def read(domain, problem):
+        if load(domain, [problem], bind_maps=False).has_errors:
+            sys.exit("unexpected findings")
+with open("/proc/self/statm") as statm:
+    before = int(statm.read().split()[1]) * resource.getpagesize()
+started = time.perf_counter()
+read(domain, problem)
+seconds = time.perf_counter() - started
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+print(seconds, peak - before)
+"""
+
+
+def measure(reader: str, domain: Path, problem: Path) -> tuple[float, int]:
+    """Seconds and peak bytes of one reader on the problem, in a fresh process."""
+    run = subprocess.run([sys.executable, "-c", CHILD, str(domain), str(problem), reader,
+                          str(Path(__file__).parent)], capture_output=True, text=True)
+    if run.returncode != 0:
+        raise RuntimeError(f"{reader} on {problem}: {run.stderr.strip()[-300:]}")
+    seconds, peak = run.stdout.split()
+    return float(seconds), int(peak)
+
+
 def lint(domain: Path, problem: Path) -> tuple[int, float, float, str]:
     """Exit status, seconds, peak memory of the child in MB, and the last line it printed."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
@@ -70,18 +108,28 @@ def lint(domain: Path, problem: Path) -> tuple[int, float, float, str]:
     return run.returncode, seconds, max(peak, before) / 1024, lines[-1][:100]
 
 
-def main(sizes: list[float]) -> None:
-    print(f"{'MB':>6} {'blocks':>8} {'exit':>4} {'seconds':>8} {'peak MB':>8}  last line")
+def main(sizes: list[float], with_lint: bool) -> None:
+    print(f"{'MB':>5} {'blocks':>7} | {'tampddl s':>9} {'peak MB':>8} {'B/byte':>6} | "
+          f"{'FD s':>6} {'peak MB':>8} {'B/byte':>6} | {'FD/tampddl':>10}"
+          + ("  | lint s, peak MB" if with_lint else ""))
     with tempfile.TemporaryDirectory() as folder:
         domain = Path(folder) / "domain.pddl"
         domain.write_text(DOMAIN)
         for size in sizes:
             problem = Path(folder) / f"p{size}.pddl"
             blocks = write_problem(problem, size)
-            status, seconds, peak, last = lint(domain, problem)
-            real = problem.stat().st_size / 1e6
-            print(f"{real:6.1f} {blocks:8d} {status:4d} {seconds:8.1f} {peak:8.0f}  {last}")
+            real = problem.stat().st_size
+            ours, ours_peak = measure("tampddl", domain, problem)
+            fd, fd_peak = measure("fd", domain, problem)
+            line = (f"{real / 1e6:5.1f} {blocks:7d} | {ours:9.2f} {ours_peak / 1e6:8.0f} "
+                    f"{ours_peak / real:6.0f} | {fd:6.2f} {fd_peak / 1e6:8.0f} "
+                    f"{fd_peak / real:6.0f} | {fd / ours:9.2f}x")
+            if with_lint:
+                status, seconds, peak, last = lint(domain, problem)
+                line += f"  | {seconds:.1f} s, {peak:.0f} MB (exit {status}: {last[:40]})"
+            print(line, flush=True)
 
 
 if __name__ == "__main__":
-    main([float(a) for a in sys.argv[1:]] or [1, 5, 10])
+    arguments = sys.argv[1:]
+    main([float(a) for a in arguments if a != "--lint"] or [1, 4, 16], "--lint" in arguments)

@@ -128,6 +128,18 @@ def test_examples_parse_as_with_lark(path: Path) -> None:
     assert_same(text)
 
 
+def test_a_small_window_of_tokens_reads_the_same(monkeypatch) -> None:
+    """Tokens are read a window at a time: with a window of 32 tokens, each example reads
+    as with lark, and the fast path still reads those whose list elements fit in it."""
+    monkeypatch.setattr(descent, "WINDOW", 32)
+    read = 0
+    for path in example_files():
+        text = path.read_text(encoding="utf-8")
+        assert_same(text)
+        read += descent.parse(text, FILE) is not None
+    assert read >= 3
+
+
 def test_mutated_examples_parse_as_with_lark() -> None:
     """Broken and almost-valid files: same AST and same diagnostics, or lark decides."""
     compared = 0

@@ -36,6 +36,11 @@ ARITH = frozenset({"+", "*", "/"})
 # (the bracket check reports more than MAX_DEPTH open brackets; this leaves room for the
 # few levels of `define` and sections around them).
 MAX_NESTING = 100
+# Tokens are read a window at a time, not all at once (the list of every token of a large
+# problem was as large as its AST). Between two elements of a list (sections, `:init`
+# atoms, conjuncts, typed names) the descent has at least this many tokens ahead; an
+# element longer than that (none in the corpus) is left to lark.
+WINDOW = 1 << 14
 
 
 class Unsure(Exception):
@@ -43,6 +48,11 @@ class Unsure(Exception):
 
 
 def tokenize(text: str) -> list[Token]:
+    return [token for chunk in token_chunks(text) for token in chunk]
+
+
+def token_chunks(text: str) -> Iterator[list[Token]]:
+    """The tokens of `text`, in lists of at least WINDOW tokens (but the last)."""
     tokens: list[Token] = []
     append = tokens.append
     plain, commented = UNCOMMENTED_TOKEN.finditer, TOKEN.finditer
@@ -55,15 +65,19 @@ def tokenize(text: str) -> list[Token]:
         else:
             for match in plain(line):
                 append((match[0], number, match.start() + 1))
-    return tokens
+        if len(tokens) >= WINDOW:
+            yield tokens
+            tokens = []
+            append = tokens.append
+    yield tokens
 
 
 def parse(text: str, file: str) -> list[ast.Domain | ast.Problem] | None:
     """All `define` forms of the text, or None when lark should parse it instead."""
     with collection_paused():
         try:
-            tokens = tokenize(text)
-            return Descent(tokens, file).definitions() if tokens else None
+            descent = Descent(token_chunks(text), file)
+            return descent.definitions() if descent.tokens else None
         except (Unsure, IndexError, RecursionError):
             return None
 
@@ -132,9 +146,11 @@ def wrap_effect(node):
 class Descent:
     """Recursive descent over the token list; each method consumes one grammar rule."""
 
-    def __init__(self, tokens: list[Token], file: str):
-        self.tokens = tokens
+    def __init__(self, chunks: Iterator[list[Token]], file: str):
+        self.chunks = chunks
+        self.tokens = next(chunks)  # the window: tokens[pos] is the next one
         self.pos = 0
+        self.refill_at = len(self.tokens) - WINDOW  # read ahead when pos reaches this
         self.file = file
         self.nesting = 0
         # each spelling once: `spelled(word)`, its strings shared by every name written so
@@ -157,6 +173,26 @@ class Descent:
         return name
 
     # ------------------------------------------------------------ tokens
+
+    def read_ahead(self) -> bool:
+        """Called between the elements of a list once pos reaches refill_at: drop the
+        tokens read (but the last) and read the next chunk. True, for the loops' tests."""
+        tokens = self.tokens
+        chunk = next(self.chunks, None)
+        if not chunk:
+            self.refill_at = len(tokens) + 1  # the end of the text is in the window
+            return True
+        del tokens[:max(self.pos - 1, 0)]
+        self.pos = min(self.pos, 1)
+        tokens.extend(chunk)
+        self.refill_at = len(tokens) - WINDOW
+        return True
+
+    def more(self) -> bool:
+        """Between two elements of a list: whether another one follows (not `)`)."""
+        if self.pos >= self.refill_at:
+            self.read_ahead()
+        return self.tokens[self.pos][0] != ")"
 
     def take(self) -> Token:
         token = self.tokens[self.pos]
@@ -203,7 +239,7 @@ class Descent:
 
     def definitions(self) -> list[ast.Domain | ast.Problem]:
         found = []
-        while self.pos < len(self.tokens):
+        while (self.pos < self.refill_at or self.read_ahead()) and self.pos < len(self.tokens):
             opened = self.open()
             self.keyword("define")
             self.open()
@@ -211,7 +247,7 @@ class Descent:
             name = self.name()
             self.close()
             items = []
-            while self.peek() != ")":
+            while self.more():
                 items.append(self.domain_item() if kind == "domain" else self.problem_item())
             span = form_span(opened, self.close())
             build = build_domain if kind == "domain" else build_problem
@@ -315,6 +351,8 @@ class Descent:
         result: list[ast.Typed] = []
         pending: list[ast.Name] = []
         while True:
+            if self.pos >= self.refill_at:
+                self.read_ahead()
             text = self.peek()
             if text == ")":
                 break
@@ -349,7 +387,7 @@ class Descent:
 
     def signatures(self) -> tuple[ast.Signature, ...]:
         found = []
-        while self.peek() != ")":
+        while self.more():
             found.append(self.signature())
         return tuple(found)
 
@@ -409,7 +447,7 @@ class Descent:
 
     def gd_list(self, opened: Token, node):
         parts = []
-        while self.peek() != ")":
+        while self.more():
             parts.append(self.gd())
         return node(tuple(parts), form_span(opened, self.close()))
 
@@ -563,7 +601,7 @@ class Descent:
 
     def eff_and(self, opened: Token) -> ast.AndEffect:
         parts = []
-        while self.peek() != ")":
+        while self.more():
             parts.append(wrap_effect(self.effect()))
         return ast.AndEffect(tuple(parts), form_span(opened, self.close()))
 
@@ -591,7 +629,7 @@ class Descent:
 
     def init(self) -> tuple:
         elements = []
-        while self.peek() != ")":
+        while self.more():
             opened = self.open()
             key = self.tokens[self.pos][0]
             if key == "not" or key.lower() == "not":
