@@ -86,13 +86,18 @@ def parse(text: str, file: str) -> list[ast.Domain | ast.Problem] | None:
 def collection_paused() -> Iterator[None]:
     """No cyclic garbage collection inside: the tokens, the AST and the checker's task
     hold no cycles, and collecting while they grow only rescans them (more than half of
-    the parse time on large files). Cycles made meanwhile are collected afterwards."""
+    the parse time on large files). At the end, what was made meanwhile goes to the
+    oldest generation unscanned (freeze, then unfreeze): one collection of all of it when
+    collection resumes cost a twentieth of `load`, for no garbage. A cycle made meanwhile
+    is collected by the next full collection."""
     collecting = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
         if collecting:
+            gc.freeze()
+            gc.unfreeze()
             gc.enable()
 
 
