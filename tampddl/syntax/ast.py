@@ -3,6 +3,10 @@
 Names are stored lower-cased (PDDL is case-insensitive); `text` keeps what the user wrote
 for messages. The AST is purely syntactic: whether `(f x)` is a predicate, a function or an
 object fluent is decided by the checker.
+
+Nodes are slotted dataclasses (a large problem makes millions of them: no `__dict__` each)
+and are not frozen, because a frozen dataclass's `__init__` costs four times as much;
+nothing changes a node once it is built. They hash by value as frozen ones did.
 """
 
 from __future__ import annotations
@@ -13,7 +17,7 @@ from typing import Union
 from tampddl.diagnostics import Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Name:
     text: str
     span: Span
@@ -21,10 +25,10 @@ class Name:
     key: str = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "key", self.text.lower())
+        self.key = self.text.lower()
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class TypeRef:
     """A type in a typed list: one name, or `(either a b ...)`."""
 
@@ -33,7 +37,7 @@ class TypeRef:
     either: bool = False
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Typed:
     """One entry of a typed list: `?x - t` or `a - t`; `type` is None when omitted."""
 
@@ -44,7 +48,7 @@ class Typed:
 # ------------------------------------------------------------------ terms and numbers
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Variable:
     name: Name
 
@@ -53,7 +57,7 @@ class Variable:
         return self.name.span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Constant:
     name: Name
 
@@ -62,7 +66,7 @@ class Constant:
         return self.name.span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class FunctionTerm:
     """`(f t1 ... tn)` or a bare 0-ary `f` in a function head."""
 
@@ -75,21 +79,21 @@ class FunctionTerm:
 Term = Union[Variable, Constant, FunctionTerm]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Number:
     value: float
     text: str
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class TimeTick:
     """`#t`, the time since the start of a durative action, in a continuous effect."""
 
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Arithmetic:
     op: str
     args: tuple["NumericExpr", ...]
@@ -102,14 +106,14 @@ NumericExpr = Union[Number, Arithmetic, Variable, Constant, FunctionTerm, TimeTi
 # ------------------------------------------------------------------ goal descriptions
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Atom:
     predicate: Name
     args: tuple[Term, ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Obstacle:
     """`(MOVABLE CONF)` or `(forall (VARS) (MOVABLE CONF))` inside `:avoid`."""
 
@@ -119,7 +123,7 @@ class Obstacle:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class PathAtom:
     """`(path MOVABLE START WAYPOINT+ :avoid OBSTACLE*)` as written.
 
@@ -135,32 +139,32 @@ class PathAtom:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class And:
     parts: tuple["Formula", ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Or:
     parts: tuple["Formula", ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Not:
     part: "Formula"
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Imply:
     left: "Formula"
     right: "Formula"
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Quantified:
     kind: str  # "forall" | "exists"
     variables: tuple[Typed, ...]
@@ -168,7 +172,7 @@ class Quantified:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Comparison:
     op: str  # = < <= > >=
     left: NumericExpr
@@ -176,7 +180,7 @@ class Comparison:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Timed:
     """`(at start φ)`, `(at end φ)`, `(over all φ)`: `when` is start, end or all."""
 
@@ -191,18 +195,18 @@ Formula = Union[Atom, PathAtom, And, Or, Not, Imply, Quantified, Comparison, Tim
 # ------------------------------------------------------------------ effects
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class AddEffect:
     atom: Atom
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class DeleteEffect:
     atom: Atom
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class NumericEffect:
     op: str  # assign increase decrease scale-up scale-down
     head: FunctionTerm
@@ -210,27 +214,27 @@ class NumericEffect:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class AndEffect:
     parts: tuple["Effect", ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class ForallEffect:
     variables: tuple[Typed, ...]
     body: "Effect"
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class WhenEffect:
     condition: Formula
     body: "Effect"
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class TimedEffect:
     """`(at start e)` or `(at end e)` (`over all` parses too; the checker refuses it)."""
 
@@ -246,7 +250,7 @@ Effect = Union[AddEffect, DeleteEffect, NumericEffect, AndEffect, ForallEffect, 
 # ------------------------------------------------------------------ definitions
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Requirement:
     text: str
     span: Span
@@ -256,7 +260,7 @@ class Requirement:
         return self.text.lower()
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Signature:
     """A predicate or function declaration; `type` is the function's value type."""
 
@@ -266,7 +270,7 @@ class Signature:
     type: TypeRef | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Action:
     name: Name
     parameters: tuple[Typed, ...]
@@ -277,7 +281,7 @@ class Action:
     sections: tuple[Name, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class DurativeAction:
     """A PDDL 2.1 `(:durative-action ...)`; `duration` is the formula over `?duration`."""
 
@@ -290,14 +294,14 @@ class DurativeAction:
     sections: tuple[Name, ...] = ()
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Derived:
     head: Signature
     body: Formula
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Domain:
     name: Name
     file: str
@@ -313,20 +317,20 @@ class Domain:
     sections: tuple[Name, ...] = field(default=())
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class InitAssign:
     head: FunctionTerm
     value: NumericExpr
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class InitNot:
     atom: Atom
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class TimedInit:
     """A PDDL 2.2 timed initial literal `(at TIME LITERAL)`."""
 
@@ -338,20 +342,20 @@ class TimedInit:
 InitElement = Union[Atom, InitAssign, InitNot, TimedInit]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Metric:
     direction: str  # minimize | maximize
     expression: NumericExpr
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class MapRef:
     path: str
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True, unsafe_hash=True)
 class Problem:
     name: Name
     file: str

@@ -20,8 +20,10 @@ from tampddl.syntax import ast
 Token = tuple[str, int, int]  # text, line, column (1-based, as lark counts them)
 
 # Per line: brackets, a string, a comment, or a word (anything up to a delimiter). A lone
-# `"` is a token too, so that nothing but lark's whitespace is ever skipped.
+# `"` is a token too, so that nothing but lark's whitespace is ever skipped. Most lines
+# have no comment: those are read without the comment alternative and its test.
 TOKEN = re.compile(r'[()]|[^ \t\f\r();"]+|"[^"]*"|;.*|"')
+UNCOMMENTED_TOKEN = re.compile(r'[()]|[^ \t\f\r();"]+|"[^"]*"|"')
 NAME = re.compile(r"[a-zA-Z_][a-zA-Z0-9_\-]*").fullmatch
 VARIABLE = re.compile(r"\?[a-zA-Z_][a-zA-Z0-9_\-]*").fullmatch
 NUMBER = re.compile(r"-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?").fullmatch
@@ -34,6 +36,11 @@ ARITH = frozenset({"+", "*", "/"})
 # (the bracket check reports more than MAX_DEPTH open brackets; this leaves room for the
 # few levels of `define` and sections around them).
 MAX_NESTING = 100
+# Tokens are read a window at a time, not all at once (the list of every token of a large
+# problem was as large as its AST). Between two elements of a list (sections, `:init`
+# atoms, conjuncts, typed names) the descent has at least this many tokens ahead; an
+# element longer than that (none in the corpus) is left to lark.
+WINDOW = 1 << 14
 
 
 class Unsure(Exception):
@@ -41,23 +48,36 @@ class Unsure(Exception):
 
 
 def tokenize(text: str) -> list[Token]:
+    return [token for chunk in token_chunks(text) for token in chunk]
+
+
+def token_chunks(text: str) -> Iterator[list[Token]]:
+    """The tokens of `text`, in lists of at least WINDOW tokens (but the last)."""
     tokens: list[Token] = []
     append = tokens.append
-    finditer = TOKEN.finditer
+    plain, commented = UNCOMMENTED_TOKEN.finditer, TOKEN.finditer
     for number, line in enumerate(text.split("\n"), 1):
-        for match in finditer(line):
-            word = match.group()
-            if word[0] != ";":
-                append((word, number, match.start() + 1))
-    return tokens
+        if ";" in line:
+            for match in commented(line):
+                word = match[0]
+                if word[0] != ";":
+                    append((word, number, match.start() + 1))
+        else:
+            for match in plain(line):
+                append((match[0], number, match.start() + 1))
+        if len(tokens) >= WINDOW:
+            yield tokens
+            tokens = []
+            append = tokens.append
+    yield tokens
 
 
 def parse(text: str, file: str) -> list[ast.Domain | ast.Problem] | None:
     """All `define` forms of the text, or None when lark should parse it instead."""
     with collection_paused():
         try:
-            tokens = tokenize(text)
-            return Descent(tokens, file).definitions() if tokens else None
+            descent = Descent(token_chunks(text), file)
+            return descent.definitions() if descent.tokens else None
         except (Unsure, IndexError, RecursionError):
             return None
 
@@ -66,76 +86,61 @@ def parse(text: str, file: str) -> list[ast.Domain | ast.Problem] | None:
 def collection_paused() -> Iterator[None]:
     """No cyclic garbage collection inside: the tokens, the AST and the checker's task
     hold no cycles, and collecting while they grow only rescans them (more than half of
-    the parse time on large files). Cycles made meanwhile are collected afterwards."""
+    the parse time on large files). At the end, what was made meanwhile goes to the
+    oldest generation unscanned (freeze, then unfreeze): one collection of all of it when
+    collection resumes cost a twentieth of `load`, for no garbage. A cycle made meanwhile
+    is collected by the next full collection."""
     collecting = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
         if collecting:
+            gc.freeze()
+            gc.unfreeze()
             gc.enable()
 
 
-# Spans and names are most of what the parser allocates. These fill a new instance's
-# __dict__ directly; the frozen dataclasses' own __init__ calls object.__setattr__ per
-# field and costs three times as much. The result is the same object (equal, same hash).
+# Spans and names are most of what the parser allocates: spans are named tuples, made by
+# tuple.__new__ without a call to their constructor, and nodes are slotted dataclasses
+# whose slots are filled in place (equal to what their constructors make).
 new = object.__new__
+new_tuple = tuple.__new__
+Name, Atom, Constant, Variable = ast.Name, ast.Atom, ast.Constant, ast.Variable
 
 
 def make_span(line: int, column: int, end_line: int, end_column: int) -> Span:
-    span = new(Span)
-    fields = span.__dict__
-    fields["line"] = line
-    fields["column"] = column
-    fields["end_line"] = end_line
-    fields["end_column"] = end_column
-    return span
+    return new_tuple(Span, (line, column, end_line, end_column))
 
 
-def make_name(text: str, span: Span) -> ast.Name:
-    name = new(ast.Name)
-    fields = name.__dict__
-    fields["text"] = text
-    fields["span"] = span
-    fields["key"] = text.lower()
+def make_name(text: str, key: str, span: Span) -> ast.Name:
+    name = new(Name)
+    name.text = text
+    name.key = key
+    name.span = span
     return name
 
 
-def make_leaf(cls: type, name: ast.Name):
-    """An `ast.Constant` or `ast.Variable`."""
-    leaf = new(cls)
-    leaf.__dict__["name"] = name
-    return leaf
+# What a word is, decided once per spelling
+OTHER, IS_NAME, IS_VARIABLE = 0, 1, 2
 
 
-def make_atom(predicate: ast.Name, args: tuple, span: Span) -> ast.Atom:
-    atom = new(ast.Atom)
-    fields = atom.__dict__
-    fields["predicate"] = predicate
-    fields["args"] = args
-    fields["span"] = span
-    return atom
-
-
-def word_name(token: Token) -> ast.Name:
-    """The name a word token stands for (the span made inline: this is the hottest call)."""
-    text, line, column = token
-    span = new(Span)
-    fields = span.__dict__
-    fields["line"] = line
-    fields["column"] = column
-    fields["end_line"] = line
-    fields["end_column"] = column + len(text)
-    return make_name(text, span)
+def spelled(text: str) -> tuple[str, str, int]:
+    """A word's text, its lower-cased key (the same string when it is lower-case already,
+    as most PDDL is) and whether it is a name, a variable or neither."""
+    key = text.lower()
+    kind = (IS_NAME if NAME(text) is not None else
+            IS_VARIABLE if VARIABLE(text) is not None else OTHER)
+    return text, text if key == text else key, kind
 
 
 def word_span(token: Token) -> Span:
     text, line, column = token
-    return make_span(line, column, line, column + len(text))
+    return new_tuple(Span, (line, column, line, column + len(text)))
 
 
 def form_span(opened: Token, closed: Token) -> Span:
-    return make_span(opened[1], opened[2], closed[1], closed[2] + 1)
+    return new_tuple(Span, (opened[1], opened[2], closed[1], closed[2] + 1))
 
 
 def wrap_effect(node):
@@ -146,13 +151,53 @@ def wrap_effect(node):
 class Descent:
     """Recursive descent over the token list; each method consumes one grammar rule."""
 
-    def __init__(self, tokens: list[Token], file: str):
-        self.tokens = tokens
+    def __init__(self, chunks: Iterator[list[Token]], file: str):
+        self.chunks = chunks
+        self.tokens = next(chunks)  # the window: tokens[pos] is the next one
         self.pos = 0
+        self.refill_at = len(self.tokens) - WINDOW  # read ahead when pos reaches this
         self.file = file
         self.nesting = 0
+        # each spelling once: `spelled(word)`, its strings shared by every name written so
+        self.spellings: dict[str, tuple[str, str, int]] = {}
+
+    def word_name(self, token: Token, kind: int = OTHER) -> ast.Name:
+        """The name a word token stands for; Unsure unless the word is of `kind` (any
+        word for OTHER). Inlined where it is hottest: `term`."""
+        word, line, column = token
+        known = self.spellings.get(word)
+        if known is None:
+            known = self.spellings[word] = spelled(word)
+        text, key, is_kind = known
+        if kind and is_kind != kind:
+            raise Unsure
+        name = new(Name)
+        name.text = text
+        name.key = key
+        name.span = new_tuple(Span, (line, column, line, column + len(text)))
+        return name
 
     # ------------------------------------------------------------ tokens
+
+    def read_ahead(self) -> bool:
+        """Called between the elements of a list once pos reaches refill_at: drop the
+        tokens read (but the last) and read the next chunk. True, for the loops' tests."""
+        tokens = self.tokens
+        chunk = next(self.chunks, None)
+        if not chunk:
+            self.refill_at = len(tokens) + 1  # the end of the text is in the window
+            return True
+        del tokens[:max(self.pos - 1, 0)]
+        self.pos = min(self.pos, 1)
+        tokens.extend(chunk)
+        self.refill_at = len(tokens) - WINDOW
+        return True
+
+    def more(self) -> bool:
+        """Between two elements of a list: whether another one follows (not `)`)."""
+        if self.pos >= self.refill_at:
+            self.read_ahead()
+        return self.tokens[self.pos][0] != ")"
 
     def take(self) -> Token:
         token = self.tokens[self.pos]
@@ -163,35 +208,32 @@ class Descent:
         return self.tokens[self.pos][0]
 
     def open(self) -> Token:
-        token = self.take()
+        token = self.tokens[self.pos]
+        self.pos += 1
         if token[0] != "(":
             raise Unsure
         return token
 
     def close(self) -> Token:
-        token = self.take()
+        token = self.tokens[self.pos]
+        self.pos += 1
         if token[0] != ")":
             raise Unsure
         return token
 
     def keyword(self, *words: str) -> ast.Name:
-        token = self.take()
-        if token[0].lower() not in words:
+        name = self.word_name(self.take())
+        if name.key not in words:
             raise Unsure
-        return word_name(token)
+        return name
 
     def name(self) -> ast.Name:
         token = self.tokens[self.pos]
         self.pos += 1
-        if NAME(token[0]) is None:
-            raise Unsure
-        return word_name(token)
+        return self.word_name(token, IS_NAME)
 
     def variable(self) -> ast.Name:
-        token = self.take()
-        if VARIABLE(token[0]) is None:
-            raise Unsure
-        return word_name(token)
+        return self.word_name(self.take(), IS_VARIABLE)
 
     def deeper(self) -> None:
         self.nesting += 1
@@ -202,7 +244,7 @@ class Descent:
 
     def definitions(self) -> list[ast.Domain | ast.Problem]:
         found = []
-        while self.pos < len(self.tokens):
+        while (self.pos < self.refill_at or self.read_ahead()) and self.pos < len(self.tokens):
             opened = self.open()
             self.keyword("define")
             self.open()
@@ -210,7 +252,7 @@ class Descent:
             name = self.name()
             self.close()
             items = []
-            while self.peek() != ")":
+            while self.more():
                 items.append(self.domain_item() if kind == "domain" else self.problem_item())
             span = form_span(opened, self.close())
             build = build_domain if kind == "domain" else build_problem
@@ -314,6 +356,8 @@ class Descent:
         result: list[ast.Typed] = []
         pending: list[ast.Name] = []
         while True:
+            if self.pos >= self.refill_at:
+                self.read_ahead()
             text = self.peek()
             if text == ")":
                 break
@@ -335,7 +379,7 @@ class Descent:
             if NAME(text, 1) is None:
                 raise Unsure
             span = make_span(line, column + 1, line, column + len(text))
-            return ast.TypeRef((make_name(text[1:], span),), span)
+            return ast.TypeRef((make_name(*spelled(text[1:])[:2], span),), span)
         if self.peek() != "(":
             name = self.name()
             return ast.TypeRef((name,), name.span)
@@ -348,7 +392,7 @@ class Descent:
 
     def signatures(self) -> tuple[ast.Signature, ...]:
         found = []
-        while self.peek() != ")":
+        while self.more():
             found.append(self.signature())
         return tuple(found)
 
@@ -408,7 +452,7 @@ class Descent:
 
     def gd_list(self, opened: Token, node):
         parts = []
-        while self.peek() != ")":
+        while self.more():
             parts.append(self.gd())
         return node(tuple(parts), form_span(opened, self.close()))
 
@@ -453,8 +497,13 @@ class Descent:
         while True:
             text = tokens[self.pos][0]  # (peek() inlined: atoms are most of a problem)
             if text == ")":
-                return make_atom(name, tuple(args), form_span(opened, self.take()))
-            if avoid and text.lower() == ":avoid":
+                closed = self.take()
+                atom = new(Atom)
+                atom.predicate = name
+                atom.args = tuple(args)
+                atom.span = new_tuple(Span, (opened[1], opened[2], closed[1], closed[2] + 1))
+                return atom
+            if avoid and text[0] == ":" and text.lower() == ":avoid":
                 return self.path_atom(opened, name, tuple(args))
             args.append(self.term())
 
@@ -488,16 +537,27 @@ class Descent:
     # ------------------------------------------------------------ terms and numbers
 
     def term(self):
-        token = self.tokens[self.pos]  # (take() inlined: terms are most of the tokens)
+        # take() and word_name() inlined: terms are most of the tokens
+        token = self.tokens[self.pos]
         self.pos += 1
-        text = token[0]
-        if text == "(":
+        word, line, column = token
+        if word == "(":
             return self.function_term(token)
-        if NAME(text) is not None:
-            return make_leaf(ast.Constant, word_name(token))
-        if VARIABLE(text) is None:
+        known = self.spellings.get(word)
+        if known is None:
+            known = self.spellings[word] = spelled(word)
+        text, key, kind = known
+        if kind == IS_NAME:
+            leaf = new(Constant)
+        elif kind == IS_VARIABLE:
+            leaf = new(Variable)
+        else:
             raise Unsure
-        return make_leaf(ast.Variable, word_name(token))
+        leaf.name = name = new(Name)
+        name.text = text
+        name.key = key
+        name.span = new_tuple(Span, (line, column, line, column + len(text)))
+        return leaf
 
     def function_term(self, opened: Token) -> ast.FunctionTerm:
         self.deeper()
@@ -546,7 +606,7 @@ class Descent:
 
     def eff_and(self, opened: Token) -> ast.AndEffect:
         parts = []
-        while self.peek() != ")":
+        while self.more():
             parts.append(wrap_effect(self.effect()))
         return ast.AndEffect(tuple(parts), form_span(opened, self.close()))
 
@@ -574,10 +634,10 @@ class Descent:
 
     def init(self) -> tuple:
         elements = []
-        while self.peek() != ")":
+        while self.more():
             opened = self.open()
-            key = self.peek().lower()
-            if key == "not":
+            key = self.tokens[self.pos][0]
+            if key == "not" or key.lower() == "not":
                 self.pos += 1
                 atom = self.atom(self.open())
                 elements.append(ast.InitNot(atom, form_span(opened, self.close())))
