@@ -1,11 +1,9 @@
-"""`tampddl bench generate DOMAIN -o DIR`: a grid of instances in one folder, with the shared
-domain file, each map once, and `index.tsv` (one line per instance: name, problem, parameters)
-that the campaign scripts read. Nothing already in DIR is replaced without --force."""
+"""A grid of instances in one folder, with the shared domain file, each map once, and
+`index.tsv` (one line per instance: name, problem, parameters) that the campaign scripts
+read; the command is `tampddl bench generate` (tampddl/commands/bench.py)."""
 
 from __future__ import annotations
 
-import argparse
-import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -15,7 +13,6 @@ from tampddl.bench import draw
 from tampddl.bench.instance import Instance, write_instance
 from tampddl.bench.world3d import World3D
 
-EXIT_CLEAN, EXIT_INPUT_ERROR = 0, 2
 World = np.ndarray | World3D      # a 2D occupancy grid or a 3D world's meshes
 DIMENSIONS = {"doors": ("2d",), "maze": ("2d", "3d"), "delivery": ("2d", "3d"),
               "rovers": ("2d", "3d")}
@@ -67,45 +64,3 @@ def write_grid(folder: Path, instances: list[tuple[Instance, World]]) -> Path:
     index = folder / "index.tsv"
     index.write_text("name\tproblem\tparameters\n" + "\n".join(lines) + "\n")
     return index
-
-
-def run_generate(args: argparse.Namespace) -> int:
-    if args.dim not in DIMENSIONS[args.domain]:
-        print(f"tampddl: {args.domain} is 2D only (as in the paper); --dim 3d is for maze, "
-              "delivery and rovers", file=sys.stderr)
-        return EXIT_INPUT_ERROR
-    if args.output.exists() and not args.output.is_dir():
-        print(f"tampddl: {args.output} exists and is not a folder", file=sys.stderr)
-        return EXIT_INPUT_ERROR
-    instances = generate_grid(args.domain, args.grid, args.seed, args.dim)
-    existing = [n for n in planned_files(instances) if (args.output / n).exists()]
-    if existing and not args.force:
-        print(f"tampddl: {args.output / existing[0]} exists ({len(existing)} file(s) would be "
-              "replaced); pass --force to replace them", file=sys.stderr)
-        return EXIT_INPUT_ERROR
-    try:
-        write_grid(args.output, instances)
-    except OSError as error:
-        print(f"tampddl: cannot write {args.output}: {error.strerror or error}",
-              file=sys.stderr)
-        return EXIT_INPUT_ERROR
-    print(f"wrote {len(instances)} {args.domain} {args.dim.upper()} instance(s) ({args.grid} "
-          f"grid, seed {args.seed}) to {args.output}")
-    return EXIT_CLEAN
-
-
-def add_parser(commands) -> None:
-    """`tampddl bench generate` on the command line's subparsers."""
-    bench = commands.add_parser("bench", help="benchmark instances: the paper's four domains")
-    actions = bench.add_subparsers(dest="bench_command", required=True, metavar="ACTION")
-    gen = actions.add_parser("generate", help="write a grid of instances to a folder")
-    gen.add_argument("domain", choices=["doors", "maze", "delivery", "rovers"])
-    gen.add_argument("--dim", choices=["2d", "3d"], default="2d",
-                     help="2d: PNG maps; 3d: STL meshes and SE(3) poses (not for doors)")
-    gen.add_argument("--grid", choices=["paper", "small"], default="paper",
-                     help="paper: the paper's instance grid; small: a few quick instances")
-    gen.add_argument("--seed", type=int, default=0,
-                     help="seeds the random choices (extra poses, closed doors, targets)")
-    gen.add_argument("-o", "--output", type=Path, required=True, help="output folder")
-    gen.add_argument("--force", action="store_true", help="replace files that exist")
-    gen.set_defaults(run=run_generate)
