@@ -9,7 +9,13 @@
    against the obstacles;
 5. only then a search with the obstacles.
 
-With `proofs=False` only 1 and 5 run: the paper's exact behaviour, for comparison.
+On 2D maps the searches of 4 and 5 first follow a route (`routes.py`): the motion is cut at
+the corners of the shortest chain of coarse cells where the body fits, and the planner plans
+the short legs in turn (most are direct motions); only when that fails does the ordinary
+search run, with the time left.
+
+With `proofs=False` only 1 and 5 run, without routes: the paper's exact behaviour, for
+comparison.
 """
 
 from __future__ import annotations
@@ -24,11 +30,14 @@ from tampddl.motion.checkers import make_checker
 from tampddl.motion.collision2d import footprint_of
 from tampddl.motion.planning import plan
 from tampddl.motion.proofs import DiscProver
+from tampddl.motion.routes import RouteFinder, routed_waypoints
 from tampddl.motion.types import CollisionChecker, MotionQuery, MotionResult, Pose
 
 PROVEN = "Impossible (proven: disconnected)"
 REUSED = "Exact solution (reused)"
 FIXED_MAP = "Exact solution (fixed map)"
+ROUTED = "Exact solution (routed)"
+ROUTE_SHARE = 0.75  # of a search's time limit, at most, for following a route first
 
 # How a query was answered, as counted in MotionStatistics.
 CACHE, PROOF, REUSE, FIXED, SEARCH, FAILED = (
@@ -43,6 +52,8 @@ class MotionStatistics:
     times: dict[str, float] = field(default_factory=dict)
     proof_attempts: int = 0  # proofs tried (answered or "don't know")
     proof_attempt_time: float = 0.0
+    routed: int = 0  # searches answered by following a route (routes.py)
+    route_attempts: int = 0
 
     def add(self, how: str, seconds: float) -> None:
         self.counts[how] = self.counts.get(how, 0) + 1
@@ -67,6 +78,7 @@ class MotionAnswerer:
     cache: MotionCache = field(default_factory=MotionCache)
     stats: MotionStatistics = field(default_factory=MotionStatistics)
     _provers: dict[Any, DiscProver | None] = field(default_factory=dict, repr=False)
+    _routes: dict[Any, RouteFinder | None] = field(default_factory=dict, repr=False)
 
     def answer(self, query: MotionQuery, time_limit: float) -> Answer:
         known = self.cache.lookup(query, time_limit)
@@ -134,8 +146,48 @@ class MotionAnswerer:
 
     def _search(self, query: MotionQuery, checker: CollisionChecker,
                 time_limit: float) -> MotionResult:
+        if self.proofs:
+            began = time.perf_counter()
+            routed = self._follow_route(query, checker, time_limit * ROUTE_SHARE)
+            if routed is not None:
+                return routed
+            time_limit = max(0.0, time_limit - (time.perf_counter() - began))
         return plan(query, checker, planner=self.planner, time_limit=time_limit,
                     seed=self.seed, simplify=True, interpolate=True)
+
+    def _follow_route(self, query: MotionQuery, checker: CollisionChecker,
+                      time_limit: float) -> MotionResult | None:
+        """The query planned leg by leg along routes between its points; None when there
+        is no route or a leg fails (the ordinary search then runs)."""
+        finder = self._route_finder(query)
+        if finder is None:
+            return None
+        self.stats.route_attempts += 1
+        reverses = query.geometry.motion is None or query.geometry.motion.model != "dubins"
+        points: list[Pose] = []
+        for a, b in zip((query.start, *query.waypoints), query.waypoints):
+            corners = finder.route(a, b, query.obstacles)
+            if corners is None:
+                return None
+            points += routed_waypoints(corners, points[-1] if points else a, b, reverses)
+        if len(points) == len(query.waypoints):
+            return None  # no corners: the ordinary search tries the direct motion first
+        legs = replace(query, waypoints=tuple(points))
+        result = plan(legs, checker, planner=self.planner, time_limit=time_limit,
+                      seed=self.seed, interpolate=True)
+        if not result.solved:
+            return None
+        self.stats.routed += 1
+        return replace(result, status=ROUTED)
+
+    def _route_finder(self, query: MotionQuery) -> RouteFinder | None:
+        """The route finder of the query's footprint on a 2D map; None in 3D."""
+        if not isinstance(self.workspace, MapWorkspace) or self.workspace.grid is None:
+            return None
+        footprint = footprint_of(query.geometry)
+        if footprint not in self._routes:
+            self._routes[footprint] = RouteFinder(self.workspace.grid, footprint)
+        return self._routes[footprint]
 
     def _counted(self, answer: Answer) -> Answer:
         self.stats.add(answer.how, answer.seconds)

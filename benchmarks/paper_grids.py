@@ -1,0 +1,113 @@
+"""Solved counts and times on a generated grid of the paper's domains, per solver.
+
+Generates the instances with `tampddl bench generate DOMAIN --grid GRID`, then solves each
+one with each solver, one `tampddl solve` process at a time (seed 0), and prints per
+instance the outcome, the solve's own time and task-planner calls, then the solved count
+and the median time per solver. `--tree` runs another source tree's `tampddl` (e.g. the
+main checkout) on the same instances, for a before/after comparison: `--tree A --tree B`
+prints both side by side.
+
+Usage: python benchmarks/paper_grids.py maze,delivery [--grid small|paper]
+           [--solvers tampest,tamp[tamer]] [--timeout 60] [--tree DIR ...] [--limit N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parents[1]
+
+
+@dataclass
+class Run:
+    outcome: str
+    seconds: float  # the solve's own total time (wall clock when there are no statistics)
+    calls: int
+
+    @property
+    def solved(self) -> bool:
+        return self.outcome == "solved"
+
+
+def generate(domain: str, grid: str, folder: Path) -> list[tuple[str, Path, Path]]:
+    """The grid's instances as (name, domain file, problem file)."""
+    target = folder / domain
+    subprocess.run([sys.executable, "-m", "tampddl", "bench", "generate", domain, "--grid",
+                    grid, "-o", str(target)], check=True, stdout=subprocess.DEVNULL,
+                   env=environment(HERE))
+    problems = sorted(p for p in target.glob(f"{domain}-*.pddl"))
+    return [(p.stem, target / "domain.pddl", p) for p in problems]
+
+
+def environment(tree: Path) -> dict[str, str]:
+    return {**os.environ, "PYTHONPATH": str(tree)}
+
+
+def solve(tree: Path, domain: Path, problem: Path, solver: str, timeout: float,
+          folder: Path) -> Run:
+    stats = folder / f"stats-{time.monotonic_ns()}.json"
+    began = time.monotonic()
+    subprocess.run([sys.executable, "-m", "tampddl", "solve", str(domain), str(problem),
+                    "--planner", solver, "--timeout", str(timeout), "--seed", "0",
+                    "--stats-file", str(stats)], cwd=problem.parent, env=environment(tree),
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
+    if not stats.exists():
+        return Run("no statistics", time.monotonic() - began, 0)
+    document = json.loads(stats.read_text())
+    return Run(document["outcome"], document["total_time"], document["task_planner_calls"])
+
+
+def cell(run: Run) -> str:
+    if run.solved:
+        return f"solved, {run.seconds:.1f} s, {run.calls} calls"
+    return f"{run.outcome}, {run.seconds:.0f} s"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("domains", help="comma-separated: doors, maze, delivery, rovers")
+    parser.add_argument("--grid", default="small", choices=("small", "paper"))
+    parser.add_argument("--solvers", default="tampest,tamp[tamer]")
+    parser.add_argument("--timeout", type=float, default=60.0)
+    parser.add_argument("--tree", action="append", type=Path,
+                        help="source tree to run (repeat for a comparison; default: this one)")
+    parser.add_argument("--limit", type=int, help="only the first N instances per domain")
+    args = parser.parse_args()
+    trees = [t.resolve() for t in (args.tree or [HERE])]
+    solvers = args.solvers.split(",")
+    columns = [(tree, solver) for solver in solvers for tree in trees]
+    names = {tree: tree.name for tree in trees}
+    runs: dict[tuple[Path, str], list[Run]] = {column: [] for column in columns}
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch)
+        print(f"load average at start: {os.getloadavg()[0]:.1f}; limit {args.timeout:.0f} s")
+        print("| instance | " + " | ".join(f"{s} ({names[t]})" for t, s in columns) + " |")
+        print("| --- " * (len(columns) + 1) + "|")
+        for domain in args.domains.split(","):
+            for name, domain_file, problem in generate(domain, args.grid, folder)[: args.limit]:
+                found = []
+                for column in columns:
+                    run = solve(column[0], domain_file, problem, column[1], args.timeout,
+                                folder)
+                    runs[column].append(run)
+                    found.append(cell(run))
+                print(f"| {name} | " + " | ".join(found) + " |", flush=True)
+        print("| solved | " + " | ".join(
+            f"{sum(r.solved for r in runs[c])}/{len(runs[c])}" for c in columns) + " |")
+        print("| median time, solved | " + " | ".join(
+            f"{statistics.median([r.seconds for r in runs[c] if r.solved]):.1f} s"
+            if any(r.solved for r in runs[c]) else "-" for c in columns) + " |")
+        print(f"load average at end: {os.getloadavg()[0]:.1f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,273 @@
+"""Routes on a 2D map: a guide that turns a long motion into short, easy ones.
+
+A sampling planner finds a path through a large map slowly: on the paper's Maze map
+(236 x 160 m, a 10 x 10 m Reeds-Shepp robot, 20 m corridors) RRTConnect needs 1-4 s for a
+motion across the maze, so at a 1 s motion limit most such motions fail although they are
+possible, and each failure teaches the task planner something false. Here the map is
+coarsened, the cells where the body's disc fits are found from a distance transform, and
+Dijkstra's algorithm gives the shortest chain of such cells from the start to the target;
+line-of-sight shortcuts make it a polyline of a few corners. `routed_waypoints` turns the
+corners into poses (heading along the next leg), and the motion planner plans the legs
+in turn: most are free direct motions (no search), the rest short searches.
+
+A route is only a guide: every leg is planned and checked by the planner with the real
+footprint, so a route never makes a motion look possible that is not. When it fails the
+caller runs its ordinary search.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from tampddl.manifest.model import Footprint
+from tampddl.manifest.rosmap import OccupancyGrid
+from tampddl.motion.collision2d import (convex_pieces, footprint_of, grid_cached, inner_radius,
+                                        pieces_distance, rotation)
+from tampddl.motion.raster import footprint_radius
+from tampddl.motion.types import Obstacle, Pose
+
+CELL_FRACTION = 0.2  # a route cell's side is about this fraction of the inscribed radius
+MAX_CELLS = 250_000  # coarser cells past this (Dijkstra's time grows with the cells)
+PLACEMENTS_KEPT = 32  # obstacle placements whose route grids are kept per finder
+CROWDING = 3.0  # extra cost per cell of clearance missing (keeps routes mid-corridor)
+STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))  # half the 8-neighbourhood (edges are undirected)
+
+
+class RouteFinder:
+    """Routes for one footprint on one grid; the fixed map's coarse cells are cached per
+    grid, the obstacles' per placement."""
+
+    def __init__(self, grid: OccupancyGrid, footprint: Footprint) -> None:
+        self.grid = grid
+        res = float(grid.resolution)
+        self.inner = inner_radius(footprint)
+        self.outer = footprint_radius(footprint)
+        rows, cols = grid.occupied.shape
+        k = max(1, round(CELL_FRACTION * max(self.inner, res) / res))
+        while (rows / k) * (cols / k) > MAX_CELLS:
+            k += 1
+        self.k, self.size = k, k * res
+        self.x0, self.y0 = float(grid.origin[0]), float(grid.origin[1])
+        self.blocked = grid_cached(grid, ("route cells", k), self._coarse_blocked)
+        self._grids: dict[tuple, _RouteGrid] = {}
+
+    def route(self, start: Pose, goal: Pose,
+              obstacles: Sequence[Obstacle] = ()) -> list[tuple[float, float]] | None:
+        """Corners of a route from the start's position to the goal's, both included, for
+        the widest disc that has one (the body turning freely first, its inscribed disc
+        last); None when even the inscribed disc has none on the coarse cells."""
+        grid = self._route_grid(obstacles)
+        for radius in self.radii():
+            found = grid.path(self.cell_of(start), self.cell_of(goal), radius,
+                              reach=self.outer + self.size)
+            if found is not None:
+                corners = _shortcut(*found, grid.clearance)
+                points = [self.centre_of(cell) for cell in corners]
+                return _spaced([tuple(start[:2]), *points[1:-1], tuple(goal[:2])],
+                               self.outer)
+        return None
+
+    def radii(self) -> list[float]:
+        """Clearances tried, widest first: room to turn, the body at any heading, half-way
+        to the inscribed disc, the inscribed disc."""
+        slack = self.size * math.sqrt(0.5)
+        widest = [self.outer + 2 * slack, self.outer + slack,
+                  (self.outer + self.inner) / 2 + slack, self.inner + slack]
+        return sorted(set(widest), reverse=True)
+
+    def cell_of(self, pose: Pose) -> tuple[int, int]:
+        return (math.floor((pose[1] - self.y0) / self.size),
+                math.floor((pose[0] - self.x0) / self.size))
+
+    def centre_of(self, cell: tuple[int, int]) -> tuple[float, float]:
+        return (self.x0 + (cell[1] + 0.5) * self.size, self.y0 + (cell[0] + 0.5) * self.size)
+
+    def _route_grid(self, obstacles: Sequence[Obstacle]) -> "_RouteGrid":
+        key = tuple((footprint_of(o.geometry), o.pose) for o in obstacles)
+        found = self._grids.get(key)
+        if found is None:
+            if len(self._grids) >= PLACEMENTS_KEPT:
+                self._grids.pop(next(iter(self._grids)))
+            blocked = self.blocked.copy()
+            for obstacle in obstacles:
+                self._mark(blocked, obstacle)
+            found = self._grids[key] = _RouteGrid(blocked, self.size)
+        return found
+
+    def _mark(self, blocked: np.ndarray, obstacle: Obstacle) -> None:
+        """Block the coarse cells an obstacle's footprint reaches into."""
+        pieces = [p @ rotation(float(obstacle.pose[2])).T + np.array(obstacle.pose[:2])
+                  for p in convex_pieces(footprint_of(obstacle.geometry))]
+        points = np.vstack(pieces)
+        low = self.cell_of((points[:, 0].min(), points[:, 1].min(), 0.0))
+        high = self.cell_of((points[:, 0].max(), points[:, 1].max(), 0.0))
+        r0, c0 = max(0, low[0]), max(0, low[1])
+        r1, c1 = min(blocked.shape[0], high[0] + 1), min(blocked.shape[1], high[1] + 1)
+        if r1 <= r0 or c1 <= c0:
+            return
+        xs = self.x0 + (np.arange(c0, c1) + 0.5) * self.size
+        ys = self.y0 + (np.arange(r0, r1) + 0.5) * self.size
+        gx, gy = np.meshgrid(xs, ys)
+        near = pieces_distance(pieces, gx.ravel(), gy.ravel()).reshape(gx.shape)
+        blocked[r0:r1, c0:c1] |= near <= self.size * math.sqrt(0.5)
+
+    def _coarse_blocked(self) -> np.ndarray:
+        """A coarse cell is blocked when any map cell in it is (the map's edge is blocked:
+        the last partial cells are padded with blocked cells)."""
+        k = self.k
+        occupied = self.grid.occupied
+        rows, cols = -(-occupied.shape[0] // k) * k, -(-occupied.shape[1] // k) * k
+        padded = np.ones((rows, cols), dtype=bool)
+        padded[: occupied.shape[0], : occupied.shape[1]] = occupied
+        return padded.reshape(rows // k, k, cols // k, k).any(axis=(1, 3))
+
+
+class _RouteGrid:
+    """One placement's coarse cells: clearances, and Dijkstra's algorithm over the cells
+    with enough of it."""
+
+    def __init__(self, blocked: np.ndarray, size: float) -> None:
+        self.blocked, self.size = blocked, size
+        # metres from a cell's centre to the nearest blocked cell's centre, less half that
+        # cell's diagonal: about the distance to the blocked space
+        distance = ndimage.distance_transform_edt(~blocked) * size
+        self.clearance = distance - size * math.sqrt(0.5)
+
+    def cost(self, radius: float) -> np.ndarray:
+        """Cost of a step per cell: 1 where the body turns freely, more the less room
+        there is, so that routes keep to the middle of corridors."""
+        want = radius + 2 * self.size
+        return 1.0 + CROWDING * np.maximum(0.0, want - self.clearance) / self.size
+
+    def path(self, start: tuple[int, int], goal: tuple[int, int], radius: float,
+             reach: float) -> tuple[list[tuple[int, int]], np.ndarray] | None:
+        """Cells from the start's to the goal's through cells with at least `radius` of
+        clearance, and the cells allowed. The start and the goal are joined to the
+        nearest such cell within `reach` metres by a straight line (they are the caller's
+        poses, which the planner checks)."""
+        shape = self.blocked.shape
+        if not all(0 <= c[0] < shape[0] and 0 <= c[1] < shape[1] for c in (start, goal)):
+            return None
+        free = self.clearance >= radius
+        if not free.any():
+            return None
+        nearest = ndimage.distance_transform_edt(~free, return_distances=False,
+                                                 return_indices=True)
+        for end in (start, goal):
+            if not _attach(free, nearest, end, reach / self.size):
+                return None
+        index = np.full(shape, -1, dtype=np.int64)
+        index[free] = np.arange(int(free.sum()))
+        graph = _graph(free, index, self.cost(radius))
+        _, predecessors = dijkstra(graph, directed=False, indices=int(index[start]),
+                                 return_predecessors=True)
+        node = int(index[goal])
+        if node != int(index[start]) and predecessors[node] < 0:
+            return None
+        cells_of = np.argwhere(free)
+        chain = [node]
+        while chain[-1] != int(index[start]):
+            chain.append(int(predecessors[chain[-1]]))
+        return [tuple(int(v) for v in cells_of[n]) for n in reversed(chain)], free
+
+
+def _attach(free: np.ndarray, nearest: np.ndarray, end: tuple[int, int], reach: float) -> bool:
+    """Allow the straight line of cells from `end` to the nearest allowed cell, when that
+    is within `reach` cells."""
+    if free[end]:
+        return True
+    target = (int(nearest[0][end]), int(nearest[1][end]))
+    if math.hypot(target[0] - end[0], target[1] - end[1]) > reach:
+        return False
+    rows, cols = _line(end, target)
+    free[rows, cols] = True
+    return True
+
+
+def _line(a: tuple[int, int], b: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """The cells on the segment between the centres of a and b (sampled at a quarter cell)."""
+    steps = max(1, math.ceil(4 * math.hypot(b[0] - a[0], b[1] - a[1])))
+    t = np.linspace(0.0, 1.0, steps + 1)
+    return (np.rint(a[0] + t * (b[0] - a[0])).astype(int),
+            np.rint(a[1] + t * (b[1] - a[1])).astype(int))
+
+
+def _shortcut(cells: list[tuple[int, int]], free: np.ndarray,
+              clearance: np.ndarray) -> list[tuple[int, int]]:
+    """The corners of `cells` after greedy line-of-sight shortcuts through `free` cells
+    that keep at least the clearance of the stretch of `cells` they replace (a shortcut
+    does not cut a corner closer to the walls than the route went)."""
+    along = np.array([clearance[c] for c in cells])
+    corners = [cells[0]]
+    i = 0
+    while i < len(cells) - 1:
+        j = i + 1
+        while j + 1 < len(cells):
+            line = _line(cells[i], cells[j + 1])
+            least = along[i : j + 2].min()
+            if not (free[line] & (clearance[line] >= least - 1e-9)).all():
+                break
+            j += 1
+        corners.append(cells[j])
+        i = j
+    return corners
+
+
+def _graph(free: np.ndarray, index: np.ndarray, cost: np.ndarray) -> coo_matrix:
+    """The 8-neighbour graph of the free cells, edges weighted by their length in cells
+    times the mean cost of their two cells."""
+    sources, targets, weights = [], [], []
+    rows, cols = free.shape
+    for dr, dc in STEPS:
+        a = free[: rows - dr, max(0, -dc) : cols - max(0, dc)]
+        b = free[dr:, max(0, dc) : cols - max(0, -dc) or None][:, : a.shape[1]]
+        both = a & b
+        ia = index[: rows - dr, max(0, -dc) : cols - max(0, dc)][both]
+        ib = index[dr:, max(0, dc) : cols - max(0, -dc) or None][:, : a.shape[1]][both]
+        ca = cost[: rows - dr, max(0, -dc) : cols - max(0, dc)][both]
+        cb = cost[dr:, max(0, dc) : cols - max(0, -dc) or None][:, : a.shape[1]][both]
+        sources.append(ia)
+        targets.append(ib)
+        weights.append(math.hypot(dr, dc) * (ca + cb) / 2)
+    n = int(free.sum())
+    return coo_matrix((np.concatenate(weights), (np.concatenate(sources),
+                                                 np.concatenate(targets))), shape=(n, n)).tocsr()
+
+
+def _spaced(points: list[tuple[float, float]], gap: float) -> list[tuple[float, float]]:
+    """`points` without those closer than `gap` to the last one kept (the ends are kept):
+    the grid's staircases become legs the body can drive."""
+    kept = [points[0]]
+    for point in points[1:-1]:
+        if math.dist(point, kept[-1]) >= gap and math.dist(point, points[-1]) >= gap:
+            kept.append(point)
+    kept.append(points[-1])
+    return kept
+
+
+def routed_waypoints(corners: Sequence[tuple[float, float]], start: Pose, goal: Pose,
+                     reverses: bool) -> list[Pose]:
+    """The poses to pass through: each inner corner with the heading from the corner
+    before it to the one after it (or the opposite heading, whichever is nearer the previous pose's, when the body
+    may drive backwards), then the goal."""
+    poses: list[Pose] = []
+    heading = float(start[2])
+    for before, here, there in zip(corners, corners[1:-1], corners[2:]):
+        forward = math.atan2(there[1] - before[1], there[0] - before[0])
+        if reverses and abs(_angle(forward + math.pi - heading)) < abs(_angle(forward - heading)):
+            forward = _angle(forward + math.pi)
+        heading = heading + _angle(forward - heading)  # continuous with the previous pose
+        poses.append((float(here[0]), float(here[1]), heading))
+    poses.append(tuple(goal))
+    return poses
+
+
+def _angle(a: float) -> float:
+    """`a` wrapped into [-π, π)."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
