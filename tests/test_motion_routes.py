@@ -1,0 +1,99 @@
+"""Routes on the generated Maze: a long motion that is possible is found by following a
+route (no failed search at the 1 s motion limit), a closed door that separates the robot
+from its target is proven, and a route never makes an impossible motion possible."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from tampddl.bench import maze
+from tampddl.bench.generate import write_grid
+from tampddl.frontend import load
+from tampddl.manifest import Geometry, MapWorkspace
+from tampddl.motion.answer import FAILED, FIXED, PROOF, MotionAnswerer, is_clear
+from tampddl.motion.checkers import make_checker
+from tampddl.motion.routes import RouteFinder, routed_waypoints
+from tampddl.motion.types import MotionQuery, Obstacle
+from test_motion_proofs import SE2, corridor, query
+
+
+@pytest.fixture(scope="module")
+def maze_grid(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("maze")
+    write_grid(folder, maze.generate("small", 0))
+    return folder
+
+
+def manifest_of(folder: Path, name: str):
+    task = load(folder / "domain.pddl", [folder / f"{name}.pddl"]).tasks[0]
+    return task.manifest
+
+
+def closed_doors(manifest) -> tuple[Obstacle, ...]:
+    door = manifest.types["door"]
+    return tuple(Obstacle(name[: -len("-closed")], door, pose)
+                 for name, pose in manifest.configurations.items() if name.endswith("-closed"))
+
+
+def test_a_long_motion_across_the_maze_follows_a_route(maze_grid: Path) -> None:
+    """maze-1-0: c0 (top left) to c10 (bottom right) around the closed door. RRTConnect
+    needed 2-4 s for it, so at the 1 s limit it used to fail (and teach a false refinement)."""
+    manifest = manifest_of(maze_grid, "maze-1-0")
+    robot, places = manifest.objects["r1"], manifest.configurations
+    doors = closed_doors(manifest)
+    answerer = MotionAnswerer(manifest.workspace, seed=0)
+    q = MotionQuery("r1", robot, places["c0"], (places["c10"],), doors)
+    answer = answerer.answer(q, 1.0)
+    assert answer.how == FIXED and answer.result.solved
+    assert answerer.stats.routed == 1 and FAILED not in answerer.stats.counts
+    path = answer.result.path
+    assert path[0] == places["c0"] and path[-1] == places["c10"]
+    assert is_clear(make_checker(manifest.workspace, robot, doors), path)
+    steps = [math.dist(a[:2], b[:2]) for a, b in zip(path, path[1:])]
+    assert max(steps) < 0.5  # dense: consecutive states a validity-check step apart
+
+
+def test_a_closed_door_in_the_maze_is_proven_without_a_search(maze_grid: Path) -> None:
+    """maze-3-2: each of its three doors, closed, cuts c0 off from c10."""
+    manifest = manifest_of(maze_grid, "maze-3-2")
+    robot, places = manifest.objects["r1"], manifest.configurations
+    doors = closed_doors(manifest)
+    answerer = MotionAnswerer(manifest.workspace, seed=0)
+    for door in doors:
+        q = MotionQuery("r1", robot, places["c0"], (places["c10"],), (door,))
+        answer = answerer.answer(q, 1.0)
+        assert answer.how == PROOF and answer.result.proven
+        assert [o.name for o in answer.result.proof.omega] == [door.name]
+    assert answerer.stats.counts == {PROOF: len(doors)}
+    assert answerer.stats.route_attempts == 0
+
+
+def test_a_route_through_a_gap_the_body_cannot_pass_is_no_path() -> None:
+    """The triangle of test_motion_proofs: the route finder finds a route for its inscribed
+    disc through a 1.4 m opening (its narrowest width is 1.5 m), the legs fail, and the
+    answer is a failure."""
+    side = math.sqrt(3.0)
+    triangle = ((-0.5, -side / 2), (1.0, 0.0), (-0.5, side / 2))
+    body = Geometry(footprint=triangle, motion=SE2)
+    grid = corridor(14)
+    corners = RouteFinder(grid, triangle).route((5.0, 5.0, 0.0), (15.0, 5.0, 0.0))
+    assert corners is not None
+    answerer = MotionAnswerer(MapWorkspace(None, None, grid), seed=1)
+    answer = answerer.answer(query(body), 0.5)
+    assert answer.how == FAILED and not answer.result.solved
+    assert answerer.stats.route_attempts == 1 and answerer.stats.routed == 0
+
+
+def test_routed_waypoints_head_along_the_route_and_end_at_the_goal() -> None:
+    corners = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0)]
+    forward = routed_waypoints(corners, (0.0, 0.0, 0.0), (10.0, 10.0, 1.0), reverses=True)
+    assert forward[-1] == (10.0, 10.0, 1.0) and len(forward) == 2
+    assert forward[0][:2] == (10.0, 0.0)
+    assert forward[0][2] == pytest.approx(math.pi / 4)  # from the corner before to the next
+    backward = routed_waypoints(corners, (0.0, 0.0, math.pi), (10.0, 10.0, 1.0), reverses=True)
+    assert math.cos(backward[0][2] - math.pi / 4) == pytest.approx(-1.0)  # drives backwards
+    car = routed_waypoints(corners, (0.0, 0.0, math.pi), (10.0, 10.0, 1.0), reverses=False)
+    assert math.cos(car[0][2] - math.pi / 4) == pytest.approx(1.0)
