@@ -9,6 +9,7 @@ prints both side by side.
 
 Usage: python benchmarks/paper_grids.py maze,delivery [--grid small|paper]
            [--solvers tampest,tamp[tamer]] [--timeout 60] [--tree DIR ...] [--limit N]
+           [--every N]
 """
 
 from __future__ import annotations
@@ -81,6 +82,8 @@ def main() -> None:
     parser.add_argument("--tree", action="append", type=Path,
                         help="source tree to run (repeat for a comparison; default: this one)")
     parser.add_argument("--limit", type=int, help="only the first N instances per domain")
+    parser.add_argument("--every", type=int, default=1,
+                        help="every N-th instance of each domain's grid (a spread sample)")
     args = parser.parse_args()
     trees = [t.resolve() for t in (args.tree or [HERE])]
     solvers = args.solvers.split(",")
@@ -93,7 +96,8 @@ def main() -> None:
         print("| instance | " + " | ".join(f"{s} ({names[t]})" for t, s in columns) + " |")
         print("| --- " * (len(columns) + 1) + "|")
         for domain in args.domains.split(","):
-            for name, domain_file, problem in generate(domain, args.grid, folder)[: args.limit]:
+            for name, domain_file, problem in generate(domain, args.grid, folder)[:: args.every][
+                    : args.limit]:
                 found = []
                 for column in columns:
                     run = solve(column[0], domain_file, problem, column[1], args.timeout,
