@@ -97,3 +97,24 @@ def test_routed_waypoints_head_along_the_route_and_end_at_the_goal() -> None:
     assert math.cos(backward[0][2] - math.pi / 4) == pytest.approx(-1.0)  # drives backwards
     car = routed_waypoints(corners, (0.0, 0.0, math.pi), (10.0, 10.0, 1.0), reverses=False)
     assert math.cos(car[0][2] - math.pi / 4) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("domain", ["maze", "delivery"])
+def test_every_door_pose_of_the_drawn_maps_is_free_for_the_planner(domain: str) -> None:
+    """A door whose open pose the planner's checker calls colliding can never open (Delivery's
+    d2 did: its pocket's wall was drawn 0.2 m low, touching the open door, where the paper's
+    map leaves 0.2 m of play)."""
+    import importlib
+
+    import numpy as np
+
+    from tampddl.manifest import OccupancyGrid
+
+    module = importlib.import_module(f"tampddl.bench.{domain}")
+    cells = np.flipud(np.where(module.walls(), 100, 0)).astype(np.int8).copy()
+    workspace = MapWorkspace(None, None, OccupancyGrid(0.1, (0.0, 0.0, 0.0), cells))
+    door = Geometry(footprint=((-7.5, -1.0), (7.5, -1.0), (7.5, 1.0), (-7.5, 1.0)))
+    checker = make_checker(workspace, door)
+    blocked = [(name, pose) for name, poses in module.DOORS.items() for pose in poses
+               if not checker.is_free(pose)]
+    assert blocked == []
