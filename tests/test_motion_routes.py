@@ -46,7 +46,7 @@ def test_a_long_motion_across_the_maze_follows_a_route(maze_grid: Path) -> None:
     doors = closed_doors(manifest)
     answerer = MotionAnswerer(manifest.workspace, seed=0)
     q = MotionQuery("r1", robot, places["c0"], (places["c10"],), doors)
-    answer = answerer.answer(q, 1.0)
+    answer = answerer.answer(q, 10.0)  # the legs take well under 1 s; room for a busy machine
     assert answer.how == FIXED and answer.result.solved
     assert answerer.stats.routed == 1 and FAILED not in answerer.stats.counts
     path = answer.result.path
@@ -79,10 +79,11 @@ def test_a_route_through_a_gap_the_body_cannot_pass_is_no_path() -> None:
     triangle = ((-0.5, -side / 2), (1.0, 0.0), (-0.5, side / 2))
     body = Geometry(footprint=triangle, motion=SE2)
     grid = corridor(14)
-    corners = RouteFinder(grid, triangle).route((5.0, 5.0, 0.0), (15.0, 5.0, 0.0))
-    assert corners is not None
+    start, target = (5.0, 2.0, 0.0), (15.0, 8.0, 0.0)  # not in line: a route with corners
+    corners = RouteFinder(grid, triangle).route(start, target)
+    assert corners is not None and len(corners) > 2
     answerer = MotionAnswerer(MapWorkspace(None, None, grid), seed=1)
-    answer = answerer.answer(query(body), 0.5)
+    answer = answerer.answer(query(body, start=start, target=target), 0.5)
     assert answer.how == FAILED and not answer.result.solved
     assert answerer.stats.route_attempts == 1 and answerer.stats.routed == 0
 

@@ -37,7 +37,6 @@ PROVEN = "Impossible (proven: disconnected)"
 REUSED = "Exact solution (reused)"
 FIXED_MAP = "Exact solution (fixed map)"
 ROUTED = "Exact solution (routed)"
-ROUTE_SHARE = 0.75  # of a search's time limit, at most, for following a route first
 
 # How a query was answered, as counted in MotionStatistics.
 CACHE, PROOF, REUSE, FIXED, SEARCH, FAILED = (
@@ -147,38 +146,43 @@ class MotionAnswerer:
     def _search(self, query: MotionQuery, checker: CollisionChecker,
                 time_limit: float) -> MotionResult:
         if self.proofs:
-            began = time.perf_counter()
-            routed = self._follow_route(query, checker, time_limit * ROUTE_SHARE)
+            # the legs may use the whole limit: along a route they rarely fail, and a
+            # route's legs that fail leave the search little hope within the same limit
+            routed, spent = self._follow_route(query, checker, time_limit)
             if routed is not None:
                 return routed
-            time_limit = max(0.0, time_limit - (time.perf_counter() - began))
+            time_limit = max(0.0, time_limit - spent)
         return plan(query, checker, planner=self.planner, time_limit=time_limit,
                     seed=self.seed, simplify=True, interpolate=True)
 
     def _follow_route(self, query: MotionQuery, checker: CollisionChecker,
-                      time_limit: float) -> MotionResult | None:
-        """The query planned leg by leg along routes between its points; None when there
-        is no route or a leg fails (the ordinary search then runs)."""
+                      time_limit: float) -> tuple[MotionResult | None, float]:
+        """The query planned leg by leg along routes between its points, and the seconds
+        the legs took; None when there is no route or a leg fails (the ordinary search
+        then runs). Finding the route is not charged to the time limit: like a proof, it
+        is a bounded computation on the map, not a search that may run on."""
         finder = self._route_finder(query)
         if finder is None:
-            return None
+            return None, 0.0
         self.stats.route_attempts += 1
         reverses = query.geometry.motion is None or query.geometry.motion.model != "dubins"
         points: list[Pose] = []
         for a, b in zip((query.start, *query.waypoints), query.waypoints):
             corners = finder.route(a, b, query.obstacles)
             if corners is None:
-                return None
+                return None, 0.0
             points += routed_waypoints(corners, points[-1] if points else a, b, reverses)
         if len(points) == len(query.waypoints):
-            return None  # no corners: the ordinary search tries the direct motion first
+            return None, 0.0  # no corners: the ordinary search tries the direct motion first
         legs = replace(query, waypoints=tuple(points))
+        began = time.perf_counter()
         result = plan(legs, checker, planner=self.planner, time_limit=time_limit,
                       seed=self.seed, interpolate=True)
+        spent = time.perf_counter() - began
         if not result.solved:
-            return None
+            return None, spent
         self.stats.routed += 1
-        return replace(result, status=ROUTED)
+        return replace(result, status=ROUTED), spent
 
     def _route_finder(self, query: MotionQuery) -> RouteFinder | None:
         """The route finder of the query's footprint on a 2D map; None in 3D."""

@@ -374,7 +374,7 @@ def _search(
         # only way through a passage of measure zero that sampling never hits, such as a door
         # sliding into a pocket of its own width.
         direct = og.PathGeometric(si, start_state, goal_state)
-        return _finish(kind, direct, DIRECT, start, goal, options)
+        return _finish(kind, direct, DIRECT, start, goal, options, checked=True)
     setup = og.SimpleSetup(si)
     setup.setStartAndGoalStates(start_state, goal_state)
     if not options.optimize:
@@ -400,11 +400,13 @@ def _finish(
     start: Pose,
     goal: Pose,
     options: _Options,
+    checked: bool = False,
 ) -> _Segment:
-    """Interpolate if asked, re-validate every motion, and convert to the caller's poses."""
+    """Interpolate if asked, re-validate every motion (unless `checked`: the direct motion
+    was just checked at the same resolution), and convert to the caller's poses."""
     if options.interpolate:
         solution.interpolate()
-    if not solution.check():
+    if not checked and not solution.check():
         return _Segment(None, INVALID_PATH)
     poses = [kind.pose_of(s) for s in solution.getStates()]
     poses[0], poses[-1] = start, goal  # the caller's own numbers (yaw not wrapped)

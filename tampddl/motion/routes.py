@@ -36,6 +36,7 @@ CELL_FRACTION = 0.2  # a route cell's side is about this fraction of the inscrib
 MAX_CELLS = 250_000  # coarser cells past this (Dijkstra's time grows with the cells)
 PLACEMENTS_KEPT = 32  # obstacle placements whose route grids are kept per finder
 CROWDING = 3.0  # extra cost per cell of clearance missing (keeps routes mid-corridor)
+TREES_KEPT = 16  # shortest-path trees kept per placement and radius (one per start cell)
 STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))  # half the 8-neighbourhood (edges are undirected)
 
 
@@ -138,6 +139,7 @@ class _RouteGrid:
         # cell's diagonal: about the distance to the blocked space
         distance = ndimage.distance_transform_edt(~blocked) * size
         self.clearance = distance - size * math.sqrt(0.5)
+        self._layers: dict[float, _Layer | None] = {}
 
     def cost(self, radius: float) -> np.ndarray:
         """Cost of a step per cell: 1 where the body turns freely, more the less room
@@ -150,44 +152,72 @@ class _RouteGrid:
         """Cells from the start's to the goal's through cells with at least `radius` of
         clearance, and the cells allowed. The start and the goal are joined to the
         nearest such cell within `reach` metres by a straight line (they are the caller's
-        poses, which the planner checks)."""
+        poses, which the planner checks). None when they see each other (the direct
+        motion is the planner's first try anyway) or there is no such chain."""
         shape = self.blocked.shape
         if not all(0 <= c[0] < shape[0] and 0 <= c[1] < shape[1] for c in (start, goal)):
             return None
-        free = self.clearance >= radius
-        if not free.any():
+        layer = self._layer(radius)
+        if layer is None:
             return None
-        nearest = ndimage.distance_transform_edt(~free, return_distances=False,
-                                                 return_indices=True)
-        for end in (start, goal):
-            if not _attach(free, nearest, end, reach / self.size):
-                return None
-        index = np.full(shape, -1, dtype=np.int64)
-        index[free] = np.arange(int(free.sum()))
-        graph = _graph(free, index, self.cost(radius))
-        _, predecessors = dijkstra(graph, directed=False, indices=int(index[start]),
-                                 return_predecessors=True)
-        node = int(index[goal])
-        if node != int(index[start]) and predecessors[node] < 0:
+        ends = [layer.attach(end, reach / self.size) for end in (start, goal)]
+        if ends[0] is None or ends[1] is None:
             return None
-        cells_of = np.argwhere(free)
+        free = layer.free.copy()
+        for end, (cell, line) in zip((start, goal), ends):
+            free[line] = True
+        if free[_line(start, goal)].all():
+            return None
+        chain = layer.chain(ends[0][0], ends[1][0])
+        if chain is None:
+            return None
+        return [start, *chain, goal], free
+
+    def _layer(self, radius: float) -> "_Layer | None":
+        if radius not in self._layers:
+            free = self.clearance >= radius
+            self._layers[radius] = _Layer(free, self.cost(radius)) if free.any() else None
+        return self._layers[radius]
+
+
+class _Layer:
+    """The cells with enough clearance for one radius, their graph, and the shortest-path
+    trees grown so far (one per source cell)."""
+
+    def __init__(self, free: np.ndarray, cost: np.ndarray) -> None:
+        self.free = free
+        self.nearest = ndimage.distance_transform_edt(~free, return_distances=False,
+                                                      return_indices=True)
+        self.index = np.full(free.shape, -1, dtype=np.int64)
+        self.index[free] = np.arange(int(free.sum()))
+        self.cells = np.argwhere(free)
+        self.graph = _graph(free, self.index, cost)
+        self._trees: dict[int, np.ndarray] = {}
+
+    def attach(self, end: tuple[int, int],
+               reach: float) -> tuple[tuple[int, int], tuple[np.ndarray, np.ndarray]] | None:
+        """The free cell nearest to `end` and the line of cells to it; None beyond
+        `reach` cells."""
+        target = (int(self.nearest[0][end]), int(self.nearest[1][end]))
+        if math.hypot(target[0] - end[0], target[1] - end[1]) > reach:
+            return None
+        return target, _line(end, target)
+
+    def chain(self, a: tuple[int, int], b: tuple[int, int]) -> list[tuple[int, int]] | None:
+        """The cheapest chain of free cells from a to b, both included."""
+        source, node = int(self.index[a]), int(self.index[b])
+        if source not in self._trees:
+            if len(self._trees) >= TREES_KEPT:
+                self._trees.pop(next(iter(self._trees)))
+            self._trees[source] = dijkstra(self.graph, directed=False, indices=source,
+                                           return_predecessors=True)[1]
+        predecessors = self._trees[source]
+        if node != source and predecessors[node] < 0:
+            return None
         chain = [node]
-        while chain[-1] != int(index[start]):
+        while chain[-1] != source:
             chain.append(int(predecessors[chain[-1]]))
-        return [tuple(int(v) for v in cells_of[n]) for n in reversed(chain)], free
-
-
-def _attach(free: np.ndarray, nearest: np.ndarray, end: tuple[int, int], reach: float) -> bool:
-    """Allow the straight line of cells from `end` to the nearest allowed cell, when that
-    is within `reach` cells."""
-    if free[end]:
-        return True
-    target = (int(nearest[0][end]), int(nearest[1][end]))
-    if math.hypot(target[0] - end[0], target[1] - end[1]) > reach:
-        return False
-    rows, cols = _line(end, target)
-    free[rows, cols] = True
-    return True
+        return [tuple(int(v) for v in self.cells[n]) for n in reversed(chain)]
 
 
 def _line(a: tuple[int, int], b: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
