@@ -119,3 +119,19 @@ def test_every_door_pose_of_the_drawn_maps_is_free_for_the_planner(domain: str) 
     blocked = [(name, pose) for name, poses in module.DOORS.items() for pose in poses
                if not checker.is_free(pose)]
     assert blocked == []
+
+
+def test_a_door_sliding_into_its_pocket_is_its_direct_motion() -> None:
+    """examples/maze: door d2 slides 10 m into a pocket of its own width plus a cell. No
+    route has clearance there, so the direct motion must be tried before any route (a
+    route's failing legs used to take the whole limit, and the search never ran)."""
+    from tampddl.motion.planning import DIRECT
+
+    examples = Path(__file__).resolve().parents[1] / "examples" / "maze"
+    task = load(examples / "domain.pddl", [examples / "problem.pddl"]).tasks[0]
+    places, door = task.manifest.configurations, task.manifest.types["door"]
+    answerer = MotionAnswerer(task.manifest.workspace, seed=0)
+    q = MotionQuery("d2", door, places["d2-closed"], (places["d2-open"],), ())
+    answer = answerer.answer(q, 1.0)
+    assert answer.result.solved and answer.result.status == DIRECT
+    assert answerer.stats.route_attempts == 0

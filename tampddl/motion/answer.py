@@ -146,6 +146,12 @@ class MotionAnswerer:
     def _search(self, query: MotionQuery, checker: CollisionChecker,
                 time_limit: float) -> MotionResult:
         if self.proofs:
+            # the direct motion first, as the search would: a door sliding into a pocket
+            # of its own width has no route with clearance, only its direct motion
+            direct = plan(query, checker, planner=self.planner, time_limit=time_limit,
+                          seed=self.seed, interpolate=True, search=False)
+            if direct.solved:
+                return direct
             # the legs may use the whole limit: along a route they rarely fail, and a
             # route's legs that fail leave the search little hope within the same limit
             routed, spent = self._follow_route(query, checker, time_limit)

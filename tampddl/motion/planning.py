@@ -41,6 +41,7 @@ INVALID_GOAL = "Invalid goal"
 INVALID_PATH = "Invalid path"  # OMPL claimed a solution that fails re-validation
 OUT_OF_TIME = "Timeout"  # the query's budget was used up before this segment began
 DIRECT = "Exact solution (direct)"  # the direct motion was free: no search ran
+NO_DIRECT = "No direct motion"  # the direct motion was not free and no search was asked
 
 
 class PlanningError(ValueError):
@@ -269,6 +270,7 @@ class _Options:
     interpolate: bool
     optimize: bool
     check_step: float
+    search: bool = True
 
 
 @dataclass
@@ -289,6 +291,7 @@ def plan(
     *,
     optimize: bool = False,
     resolution: float | None = None,
+    search: bool = True,
 ) -> MotionResult:
     """Plan `query.movable` from `query.start` through `query.waypoints` with `checker`
     (built for this movable and the query's obstacles).
@@ -299,7 +302,8 @@ def plan(
     (within the remaining budget); `interpolate` inserts states so that consecutive states are
     one validity-check step apart. Optimizing planners stop at their first exact solution
     unless `optimize`. `resolution` (metres, default `checker.resolution`) is how far any point
-    of the body may move between two checked states.
+    of the body may move between two checked states. With `search=False` only the direct
+    motion of each segment is tried (status `NO_DIRECT` when it is not free).
 
     On failure `path` is None, `failed_segment` says which segment failed, `samples` holds the
     states the planner grew from that segment's start, and `collided` every movable obstacle
@@ -314,7 +318,7 @@ def plan(
     if not query.waypoints:
         raise PlanningError("a motion query needs at least one waypoint")
     step = kind.check_step(resolution or checker.resolution, body_radius(query.geometry))
-    options = _Options(info, seed, simplify, interpolate, optimize, step)
+    options = _Options(info, seed, simplify, interpolate, optimize, step, search)
     validity = _RecordingValidity(checker, kind.pose_of)
     deadline = began + time_limit
     path: list[Pose] = [query.start]
@@ -375,6 +379,8 @@ def _search(
         # sliding into a pocket of its own width.
         direct = og.PathGeometric(si, start_state, goal_state)
         return _finish(kind, direct, DIRECT, start, goal, options, checked=True)
+    if not options.search:
+        return _Segment(None, NO_DIRECT)
     setup = og.SimpleSetup(si)
     setup.setStartAndGoalStates(start_state, goal_state)
     if not options.optimize:
