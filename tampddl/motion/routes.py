@@ -34,9 +34,10 @@ from tampddl.motion.types import Obstacle, Pose
 
 CELL_FRACTION = 0.2  # a route cell's side is about this fraction of the inscribed radius
 MAX_CELLS = 250_000  # coarser cells past this (Dijkstra's time grows with the cells)
-PLACEMENTS_KEPT = 32  # obstacle placements whose route grids are kept per finder
+PLACEMENTS_KEPT = 8  # obstacle placements whose route grids are kept per finder (memory:
+# up to four radii of graphs, tens of MB each on a door-sized body's fine cells)
 CROWDING = 3.0  # extra cost per cell of clearance missing (keeps routes mid-corridor)
-TREES_KEPT = 16  # shortest-path trees kept per placement and radius (one per start cell)
+TREES_KEPT = 4  # shortest-path trees kept per placement and radius (one per start cell)
 STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))  # half the 8-neighbourhood (edges are undirected)
 
 
@@ -186,8 +187,8 @@ class _Layer:
 
     def __init__(self, free: np.ndarray, cost: np.ndarray) -> None:
         self.free = free
-        self.nearest = ndimage.distance_transform_edt(~free, return_distances=False,
-                                                      return_indices=True)
+        self.nearest = ndimage.distance_transform_edt(
+            ~free, return_distances=False, return_indices=True).astype(np.int32)
         self.index = np.full(free.shape, -1, dtype=np.int64)
         self.index[free] = np.arange(int(free.sum()))
         self.cells = np.argwhere(free)
