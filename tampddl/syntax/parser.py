@@ -465,9 +465,7 @@ class AstBuilder(Transformer):
 
     def action_def(self, meta, children) -> ast.Action:
         _keyword, name, *sections = children
-        values: dict[str, object] = {}
-        for section in sections:
-            values.setdefault(section.keyword.key, section.value)
+        values = section_values(sections)
         effect = values.get(":effect")
         return ast.Action(
             name=name,
@@ -483,9 +481,7 @@ class AstBuilder(Transformer):
 
     def durative_action_def(self, meta, children) -> ast.DurativeAction:
         _keyword, name, *sections = children
-        values: dict[str, object] = {}
-        for section in sections:
-            values.setdefault(section.keyword.key, section.value)
+        values = section_values(sections)
         effect = values.get(":effect")
         return ast.DurativeAction(
             name=name, parameters=values.get(":parameters", ()),
@@ -569,6 +565,14 @@ def time_of(specifier: Token) -> str:
 
 def keyword_name(token: Token) -> ast.Name:
     return ast.Name(str(token), token_span(token))
+
+
+def section_values(sections: list[Section]) -> dict[str, object]:
+    """An action's sections by keyword; the first of a repeated one counts."""
+    values: dict[str, object] = {}
+    for section in sections:
+        values.setdefault(section.keyword.key, section.value)
+    return values
 
 
 def wrap_effect(node):
