@@ -100,9 +100,10 @@ def run(args: argparse.Namespace) -> int:
     planner = make_planner(args)
     if planner is None:
         return outputs.EXIT_INPUT_ERROR
-    refused = refusal(planner, lowered.problem)
+    kinds = PlannerKinds(lowered.problem)
+    refused = refusal(planner, kinds)
     if refused and not chosen and not args.planner_cmd:
-        planner = fallback(lowered.problem)
+        planner = fallback(kinds)
         if planner is not None:
             refused, args.planner = "", planner.name
     if refused:
@@ -192,15 +193,13 @@ def make_planner(args):
     return TaskPlanner(name)
 
 
-def refusal(planner, problem) -> str | None:
+def refusal(planner, kinds: PlannerKinds) -> str | None:
     """Why a UP task planner cannot take the problem, in one line, with the installed
     planners that can; None when it can (or is not a UP planner)."""
-    from tampddl.solve.abstraction import Refinements, abstract_problem
     from tampddl.solve.task_planner import TaskPlanner
 
     if not isinstance(planner, TaskPlanner):
         return None
-    kinds = PlannerKinds(abstract_problem(problem, Refinements()))
     missing = kinds.missing(planner.name)
     if not missing:
         return None
@@ -213,13 +212,11 @@ def refusal(planner, problem) -> str | None:
                                          else "no installed planner can"))
 
 
-def fallback(problem):
-    """The first of FALLBACK_PLANNERS that takes `problem` (saying so), or None."""
-    from tampddl.solve.abstraction import Refinements, abstract_problem
+def fallback(kinds: PlannerKinds):
+    """The first of FALLBACK_PLANNERS that takes the problem (saying so), or None."""
     from tampddl.solve.task_planner import TaskPlanner
     from unified_planning.environment import get_environment
 
-    kinds = PlannerKinds(abstract_problem(problem, Refinements()))
     for name in FALLBACK_PLANNERS:
         if name in get_environment().factory.engines and not kinds.missing(name):
             print(f"tampddl: the default planner, {DEFAULT_PLANNER}, does not support "
@@ -231,11 +228,20 @@ def fallback(problem):
 
 class PlannerKinds:
     """The abstract problem's kind, and its kind once object fluents are compiled away (as
-    TaskPlanner does for planners without them), computed once."""
+    TaskPlanner does for planners without them), each computed once, when first asked."""
 
-    def __init__(self, abstract):
-        self.abstract = abstract
+    def __init__(self, problem):
+        self.problem = problem
+        self._abstract = None
         self._compiled = None
+
+    @property
+    def abstract(self):
+        if self._abstract is None:
+            from tampddl.solve.abstraction import Refinements, abstract_problem
+
+            self._abstract = abstract_problem(self.problem, Refinements())
+        return self._abstract
 
     def compiled(self):
         if self._compiled is None:
