@@ -29,6 +29,17 @@ class Span(NamedTuple):
     def point(line: int, column: int) -> "Span":
         return Span(line, column, line, column + 1)
 
+    @property
+    def span(self) -> "Span":
+        """Itself: a checked node keeps a span or the syntax node it came from, and reads
+        `.span` of either (see `Located`)."""
+        return self
+
+
+# A span, or a syntax node whose span it stands for (made only when asked): the words of
+# the AST hold no span object, and a checked node that keeps the word keeps its place.
+Located = object
+
 
 MAX_MESSAGE = 400  # characters; a message quoting a huge value is cut here
 

@@ -268,6 +268,7 @@ def parameters_of(variables: tuple[t.Var, ...]) -> tuple[t.Parameter, ...]:
 def declare_objects(items: tuple[ast.Typed, ...], resolver: Resolver,
                     existing: dict[str, t.ObjectDecl], constant: bool) -> dict[str, t.ObjectDecl]:
     result: dict[str, t.ObjectDecl] = {}
+    ref, type_ = None, None
     for item in items:
         key = item.name.key
         if key in result or key in existing:
@@ -275,7 +276,9 @@ def declare_objects(items: tuple[ast.Typed, ...], resolver: Resolver,
             resolver.error(item.name.span, "N005", f"`{item.name.text}` is already declared "
                            f"as {with_article(what)}")
             continue
-        result[key] = t.ObjectDecl(key, resolver.type_expr(item.type), item.name.span, constant)
+        if item.type is not ref or type_ is None:  # `a b c - t`: one type for the group
+            ref, type_ = item.type, resolver.type_expr(item.type)
+        result[key] = t.ObjectDecl(key, type_, item.name, constant)
     return result
 
 
@@ -381,10 +384,10 @@ class ProblemChecker:
     def init_element(self, element, resolver: Resolver) -> t.InitValue | None:
         if isinstance(element, ast.Atom):
             atom = resolver.atom(element, {})
-            return None if atom is None else t.InitValue(atom, True, element.span)
+            return None if atom is None else t.InitValue(atom, True, element)
         if isinstance(element, ast.InitNot):
             atom = resolver.atom(element.atom, {})
-            return None if atom is None else t.InitValue(atom, False, element.span)
+            return None if atom is None else t.InitValue(atom, False, element)
         fluent = resolver.fluent(element.head, {})
         if fluent is None:
             return None
@@ -394,7 +397,7 @@ class ProblemChecker:
                            "number")
                 return None
             value = t.Num(element.value.value, element.value.text, element.value.span)
-            return t.InitValue(fluent, value, element.span)
+            return t.InitValue(fluent, value, element)
         return self.init_object_value(fluent, element, resolver)
 
     def init_object_value(self, fluent: t.FluentTerm, element: ast.InitAssign,
@@ -411,7 +414,7 @@ class ProblemChecker:
                        f"{describe(fluent.function.type)}; `{obj.name}` is "
                        f"{describe(obj.type)}")
             return None
-        return t.InitValue(fluent, obj, element.span)
+        return t.InitValue(fluent, obj, element)
 
     def metric(self, resolver: Resolver) -> t.MetricSpec | None:
         node = self.problem.metric

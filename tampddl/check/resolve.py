@@ -116,7 +116,7 @@ class Resolver:
                     "`:constants`)" if self.context == "domain" else "")
             self.unknown(name, "N003", f"undefined object `{name.text}`{hint}")
             return None
-        return t.Obj(decl.name, decl.type, name.span)
+        return decl.term
 
     def fluent(self, node: ast.FunctionTerm, scope: Scope) -> t.FluentTerm | None:
         function = self.functions.get(node.name.key)
@@ -142,9 +142,9 @@ class Resolver:
         objects = self.objects
         for parameter, node in zip(parameters, nodes):
             # a declared constant is `term`'s most common case (all of `:init`): inlined
-            decl = objects.get(node.name.key) if node.__class__ is ast.Constant else None
+            decl = objects.get(node.key) if node.__class__ is ast.Constant else None
             if decl is not None:
-                arg = t.Obj(decl.name, decl.type, node.name.span)
+                arg = decl.term
             else:
                 arg = self.term(node, scope)
                 if arg is None:
@@ -256,7 +256,7 @@ class Resolver:
                 self.term(arg, scope)
             return None
         args = self.arguments(node.predicate, predicate.parameters, node.args, node.span, scope)
-        return None if args is None else t.PredAtom(predicate, args, node.span)
+        return None if args is None else t.PredAtom(predicate, args, node)
 
     def comparison(self, node: ast.Comparison, scope: Scope) -> t.Formula | None:
         left, right = self.value(node.left, scope), self.value(node.right, scope)

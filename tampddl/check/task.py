@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Union
 
-from tampddl.diagnostics import Span
+from tampddl.diagnostics import Located, Span
 
 OBJECT = "object"
 MOVABLE = "movable"
@@ -61,14 +61,6 @@ class Function:
         return self.type == (NUMBER,)
 
 
-@dataclass(slots=True, unsafe_hash=True)
-class ObjectDecl:
-    name: str
-    type: TypeExpr
-    span: Span | None
-    constant: bool  # declared in the domain's :constants
-
-
 # ------------------------------------------------------------------ expressions
 
 
@@ -81,9 +73,34 @@ class Var:
 
 @dataclass(slots=True, unsafe_hash=True)
 class Obj:
+    """An object as a term. Every use of a declared object is one shared Obj, located at
+    the declaration (a large `:init` names objects millions of times; where each use is
+    written is the span of the atom holding it, and the AST's)."""
+
     name: str
     type: TypeExpr
-    span: Span | None = field(default=None, compare=False)
+    at: Located | None = field(default=None, compare=False)
+
+    @property
+    def span(self) -> Span | None:
+        return None if self.at is None else self.at.span
+
+
+@dataclass(slots=True, unsafe_hash=True)
+class ObjectDecl:
+    name: str
+    type: TypeExpr
+    at: Located | None  # the declared name (its span is made when asked)
+    constant: bool  # declared in the domain's :constants
+    # the one term standing for this object wherever it is named
+    term: Obj = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        self.term = Obj(self.name, self.type, self.at)
+
+    @property
+    def span(self) -> Span | None:
+        return None if self.at is None else self.at.span
 
 
 @dataclass(slots=True, unsafe_hash=True)
@@ -117,7 +134,11 @@ NumExpr = Union[Num, Arith, FluentTerm]
 class PredAtom:
     predicate: Predicate
     args: tuple[Term, ...]
-    span: Span | None = field(default=None, compare=False)
+    at: Located | None = field(default=None, compare=False)  # the AST atom, or a span
+
+    @property
+    def span(self) -> Span | None:
+        return None if self.at is None else self.at.span
 
 
 @dataclass(slots=True, unsafe_hash=True)
@@ -335,7 +356,11 @@ class InitValue:
 
     target: Union[PredAtom, FluentTerm]
     value: Union[bool, Num, Obj]
-    span: Span | None = field(default=None, compare=False)
+    at: Located | None = field(default=None, compare=False)  # the AST element, or a span
+
+    @property
+    def span(self) -> Span | None:
+        return None if self.at is None else self.at.span
 
 
 @dataclass(slots=True, unsafe_hash=True)

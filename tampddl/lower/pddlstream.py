@@ -152,7 +152,7 @@ def variable_names(node) -> set[str]:
             stack.extend(item.values())
         elif dataclasses.is_dataclass(item) and not isinstance(item, type):
             stack.extend(getattr(item, f.name) for f in dataclasses.fields(item)
-                         if f.name != "span")
+                         if f.name not in ("span", "at"))
     return found
 
 

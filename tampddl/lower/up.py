@@ -739,7 +739,8 @@ def mentions_total_cost(node) -> bool:
     if isinstance(node, (tuple, list)):
         return any(mentions_total_cost(n) for n in node)
     if hasattr(node, "__dataclass_fields__") and not isinstance(node, (t.Function, t.Predicate)):
-        return any(mentions_total_cost(getattr(node, f)) for f in node.__dataclass_fields__)
+        return any(mentions_total_cost(getattr(node, f)) for f in node.__dataclass_fields__
+                   if f != "at")  # `at` is where the node came from
     return False
 
 

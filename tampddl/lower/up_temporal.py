@@ -109,7 +109,8 @@ def first_duration_use(node) -> t.Var | None:
         return next((use for part in node if (use := first_duration_use(part))), None)
     if hasattr(node, "__dataclass_fields__") and not isinstance(node, (t.Function,
                                                                       t.Predicate)):
-        return first_duration_use([getattr(node, f) for f in node.__dataclass_fields__])
+        return first_duration_use([getattr(node, f) for f in node.__dataclass_fields__
+                                   if f != "at"])  # `at`: where the node came from
     return None
 
 

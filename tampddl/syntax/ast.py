@@ -1,4 +1,8 @@
-"""AST of the PDDL dialect. Every node carries the span of the text it came from.
+"""AST of the PDDL dialect. Every node knows the span of the text it came from.
+
+Words (names, variables, constants) hold their line and column and make their span when
+asked; a term is the word itself. A large problem is millions of words: a span object and
+a node around each name were most of its AST.
 
 Names are stored lower-cased (PDDL is case-insensitive); `text` keeps what the user wrote
 for messages. The AST is purely syntactic: whether `(f x)` is a predicate, a function or an
@@ -17,15 +21,43 @@ from typing import Union
 from tampddl.diagnostics import Span
 
 
-@dataclass(slots=True, unsafe_hash=True)
-class Name:
-    text: str
-    span: Span
-    # the lower-cased text, computed once: the checker looks names up by it all the time
-    key: str = field(init=False, repr=False, compare=False)
+class Word:
+    """A word as written: its `text`, its lower-cased `key` and where it starts.
 
-    def __post_init__(self) -> None:
-        self.key = self.text.lower()
+    A word never spans lines, so its line and column locate it; its span is made when asked.
+    A large problem has millions of words, and a span object for each was a third of the
+    AST. Words compare and hash by kind, text and position, as the dataclasses did."""
+
+    __slots__ = ("text", "key", "line", "column")
+
+    def __init__(self, text: str, span: Span):
+        if span.end_line != span.line or span.end_column != span.column + len(text):
+            raise ValueError(f"{text!r} is not a word at {span}")
+        self.text = text
+        self.key = text.lower()
+        self.line = span.line
+        self.column = span.column
+
+    @property
+    def span(self) -> Span:
+        line = self.line
+        return tuple.__new__(Span, (line, self.column, line, self.column + len(self.text)))
+
+    def __eq__(self, other: object) -> bool:
+        return (other.__class__ is self.__class__ and self.text == other.text
+                and self.line == other.line and self.column == other.column)
+
+    def __hash__(self) -> int:
+        return hash((self.__class__.__name__, self.text, self.line, self.column))
+
+    def __repr__(self) -> str:
+        return f"{self.__class__.__name__}({self.text!r}, {self.span!r})"
+
+
+class Name(Word):
+    """A name: of a predicate, type, object, action, section keyword, ..."""
+
+    __slots__ = ()
 
 
 @dataclass(slots=True, unsafe_hash=True)
@@ -48,22 +80,27 @@ class Typed:
 # ------------------------------------------------------------------ terms and numbers
 
 
-@dataclass(slots=True, unsafe_hash=True)
-class Variable:
-    name: Name
+class Leaf(Word):
+    """A variable or a constant term: the word itself, with no node around it (a term
+    of `:init` is one object, not a node holding a name). `name` is the word, for the
+    readers that take a term's name."""
+
+    __slots__ = ()
+
+    def __init__(self, name: Word):
+        self.text, self.key, self.line, self.column = name.text, name.key, name.line, name.column
 
     @property
-    def span(self) -> Span:
-        return self.name.span
+    def name(self) -> Word:
+        return self
 
 
-@dataclass(slots=True, unsafe_hash=True)
-class Constant:
-    name: Name
+class Variable(Leaf):
+    __slots__ = ()
 
-    @property
-    def span(self) -> Span:
-        return self.name.span
+
+class Constant(Leaf):
+    __slots__ = ()
 
 
 @dataclass(slots=True, unsafe_hash=True)
@@ -106,11 +143,26 @@ NumericExpr = Union[Number, Arithmetic, Variable, Constant, FunctionTerm, TimeTi
 # ------------------------------------------------------------------ goal descriptions
 
 
-@dataclass(slots=True, unsafe_hash=True)
+@dataclass(slots=True, unsafe_hash=True, init=False)
 class Atom:
+    """`(NAME TERM*)`. Where it stands is kept in four fields, not a span object (most of a
+    large problem is atoms); `span` makes the span when asked."""
+
     predicate: Name
     args: tuple[Term, ...]
-    span: Span
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+
+    def __init__(self, predicate: Name, args: tuple[Term, ...], span: Span):
+        self.predicate = predicate
+        self.args = args
+        self.line, self.column, self.end_line, self.end_column = span
+
+    @property
+    def span(self) -> Span:
+        return tuple.__new__(Span, (self.line, self.column, self.end_line, self.end_column))
 
 
 @dataclass(slots=True, unsafe_hash=True)

@@ -101,9 +101,10 @@ def collection_paused() -> Iterator[None]:
             gc.enable()
 
 
-# Spans and names are most of what the parser allocates: spans are named tuples, made by
-# tuple.__new__ without a call to their constructor, and nodes are slotted dataclasses
-# whose slots are filled in place (equal to what their constructors make).
+# Names and spans are most of what the parser allocates: names and terms are words that
+# hold their line and column (no span object), spans of forms are named tuples made by
+# tuple.__new__ without a call to their constructor, and nodes are slotted classes whose
+# slots are filled in place (equal to what their constructors make).
 new = object.__new__
 new_tuple = tuple.__new__
 Name, Atom, Constant, Variable = ast.Name, ast.Atom, ast.Constant, ast.Variable
@@ -113,11 +114,12 @@ def make_span(line: int, column: int, end_line: int, end_column: int) -> Span:
     return new_tuple(Span, (line, column, end_line, end_column))
 
 
-def make_name(text: str, key: str, span: Span) -> ast.Name:
+def make_name(text: str, key: str, line: int, column: int) -> ast.Name:
     name = new(Name)
     name.text = text
     name.key = key
-    name.span = span
+    name.line = line
+    name.column = column
     return name
 
 
@@ -174,7 +176,8 @@ class Descent:
         name = new(Name)
         name.text = text
         name.key = key
-        name.span = new_tuple(Span, (line, column, line, column + len(text)))
+        name.line = line
+        name.column = column
         return name
 
     # ------------------------------------------------------------ tokens
@@ -379,7 +382,7 @@ class Descent:
             if NAME(text, 1) is None:
                 raise Unsure
             span = make_span(line, column + 1, line, column + len(text))
-            return ast.TypeRef((make_name(*spelled(text[1:])[:2], span),), span)
+            return ast.TypeRef((make_name(*spelled(text[1:])[:2], line, column + 1),), span)
         if self.peek() != "(":
             name = self.name()
             return ast.TypeRef((name,), name.span)
@@ -501,7 +504,10 @@ class Descent:
                 atom = new(Atom)
                 atom.predicate = name
                 atom.args = tuple(args)
-                atom.span = new_tuple(Span, (opened[1], opened[2], closed[1], closed[2] + 1))
+                atom.line = opened[1]
+                atom.column = opened[2]
+                atom.end_line = closed[1]
+                atom.end_column = closed[2] + 1
                 return atom
             if avoid and text[0] == ":" and text.lower() == ":avoid":
                 return self.path_atom(opened, name, tuple(args))
@@ -553,10 +559,10 @@ class Descent:
             leaf = new(Variable)
         else:
             raise Unsure
-        leaf.name = name = new(Name)
-        name.text = text
-        name.key = key
-        name.span = new_tuple(Span, (line, column, line, column + len(text)))
+        leaf.text = text
+        leaf.key = key
+        leaf.line = line
+        leaf.column = column
         return leaf
 
     def function_term(self, opened: Token) -> ast.FunctionTerm:
