@@ -126,13 +126,14 @@ class Resolver:
             return None
         self.features.use("object-fluents" if not function.is_numeric else "numeric-fluents",
                           node.span, function.name)
-        args = self.arguments(node.name, function.parameters, node.args, node.span, scope)
+        args = self.arguments(node.name, function.parameters, node.args, node, scope)
         return None if args is None else t.FluentTerm(function, args, node.span)
 
     def arguments(self, head: ast.Name, parameters: tuple[t.Parameter, ...], nodes: tuple,
-                  span: Span, scope: Scope) -> tuple[t.Term, ...] | None:
+                  form, scope: Scope) -> tuple[t.Term, ...] | None:
+        """The checked arguments of `form` (an atom or a function term), or None."""
         if len(nodes) != len(parameters):
-            self.error(span, "A001", f"`{head.text}` takes {len(parameters)} argument"
+            self.error(form.span, "A001", f"`{head.text}` takes {len(parameters)} argument"
                        f"{'' if len(parameters) == 1 else 's'}, given {len(nodes)}")
             for node in nodes:  # still report what is wrong inside
                 self.term(node, scope)
@@ -242,20 +243,20 @@ class Resolver:
         raise TypeError(f"unexpected node {node!r}")
 
     def atom(self, node: ast.Atom, scope: Scope) -> t.Formula | None:
-        if self.path_is_motion and node.predicate.key == "path":
+        head = node.predicate  # made once: a tight atom makes its names when asked
+        if self.path_is_motion and head.key == "path":
             return self.misplaced_path(node, scope)
-        predicate = self.predicates.get(node.predicate.key)
+        predicate = self.predicates.get(head.key)
         if predicate is None:
-            if node.predicate.key in self.functions:
-                hint = f" (`{node.predicate.text}` is a function: compare it with `=`)"
+            if head.key in self.functions:
+                hint = f" (`{head.text}` is a function: compare it with `=`)"
             else:
                 hint = ""
-            self.unknown(node.predicate, "N001",
-                         f"unknown predicate `{node.predicate.text}`{hint}")
+            self.unknown(head, "N001", f"unknown predicate `{head.text}`{hint}")
             for arg in node.args:
                 self.term(arg, scope)
             return None
-        args = self.arguments(node.predicate, predicate.parameters, node.args, node.span, scope)
+        args = self.arguments(head, predicate.parameters, node.args, node, scope)
         return None if args is None else t.PredAtom(predicate, args, node)
 
     def comparison(self, node: ast.Comparison, scope: Scope) -> t.Formula | None:

@@ -143,10 +143,26 @@ NumericExpr = Union[Number, Arithmetic, Variable, Constant, FunctionTerm, TimeTi
 # ------------------------------------------------------------------ goal descriptions
 
 
-@dataclass(slots=True, unsafe_hash=True, init=False)
 class Atom:
-    """`(NAME TERM*)`. Where it stands is kept in four fields, not a span object (most of a
-    large problem is atoms); `span` makes the span when asked."""
+    """`(NAME TERM*)`: `predicate`, `args` and `span`, in one of two layouts. Most of a
+    large problem is atoms written `(on b12 b11)`, on one line with one space between
+    words: a `TightAtom` keeps only its words' spellings and where it opens, and makes its
+    names when asked; any other atom is a `SpacedAtom`. `atom` picks the layout."""
+
+    __slots__ = ()
+    predicate: Name
+    args: tuple[Term, ...]
+    span: Span
+
+
+# A word's spelling: its text, its key and what it is (shared by every use in a file)
+NAME_WORD, VARIABLE_WORD = 1, 2
+Spelling = tuple[str, str, int]
+
+
+@dataclass(slots=True, unsafe_hash=True, init=False)
+class SpacedAtom(Atom):
+    """An atom in any layout: its names and terms, and its place in four fields."""
 
     predicate: Name
     args: tuple[Term, ...]
@@ -163,6 +179,58 @@ class Atom:
     @property
     def span(self) -> Span:
         return tuple.__new__(Span, (self.line, self.column, self.end_line, self.end_column))
+
+
+@dataclass(slots=True, unsafe_hash=True)
+class TightAtom(Atom):
+    """`(p a ?x)` on one line, `(` and `)` against the first and last words, one column
+    between words: the spellings of the words and the place of `(` give every position."""
+
+    words: tuple[Spelling, ...]  # the predicate's, then each argument's
+    line: int
+    column: int
+
+    @property
+    def predicate(self) -> Name:
+        text, key, _kind = self.words[0]
+        return made_word(Name, text, key, self.line, self.column + 1)
+
+    @property
+    def args(self) -> tuple[Term, ...]:
+        words, line = self.words, self.line
+        column = self.column + len(words[0][0]) + 2
+        args = []
+        for text, key, kind in words[1:]:
+            args.append(made_word(Variable if kind == VARIABLE_WORD else Constant, text, key,
+                                  line, column))
+            column += len(text) + 1
+        return tuple(args)
+
+    @property
+    def span(self) -> Span:
+        words, line = self.words, self.line
+        end = self.column + sum(len(word[0]) for word in words) + len(words) + 1
+        return tuple.__new__(Span, (line, self.column, line, end))
+
+
+def made_word(kind: type, text: str, key: str, line: int, column: int) -> Word:
+    word = object.__new__(kind)
+    word.text, word.key, word.line, word.column = text, key, line, column
+    return word
+
+
+def atom(predicate: Name, args: tuple[Term, ...], span: Span) -> Atom:
+    """The atom in the layout that fits how it is written (TightAtom when it can be)."""
+    line, column, end_line, end_column = span
+    place = column + 1
+    for word in (predicate, *args):
+        if not isinstance(word, (Name, Leaf)) or word.line != line or word.column != place:
+            return SpacedAtom(predicate, args, span)
+        place += len(word.text) + 1
+    if end_line != line or end_column != place:
+        return SpacedAtom(predicate, args, span)
+    return TightAtom(tuple((w.text, w.key, VARIABLE_WORD if isinstance(w, Variable)
+                            else NAME_WORD) for w in (predicate, *args)), line, column)
 
 
 @dataclass(slots=True, unsafe_hash=True)

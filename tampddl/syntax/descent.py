@@ -107,7 +107,7 @@ def collection_paused() -> Iterator[None]:
 # slots are filled in place (equal to what their constructors make).
 new = object.__new__
 new_tuple = tuple.__new__
-Name, Atom, Constant, Variable = ast.Name, ast.Atom, ast.Constant, ast.Variable
+Name, TightAtom, Constant, Variable = ast.Name, ast.TightAtom, ast.Constant, ast.Variable
 
 
 def make_span(line: int, column: int, end_line: int, end_column: int) -> Span:
@@ -124,7 +124,7 @@ def make_name(text: str, key: str, line: int, column: int) -> ast.Name:
 
 
 # What a word is, decided once per spelling
-OTHER, IS_NAME, IS_VARIABLE = 0, 1, 2
+OTHER, IS_NAME, IS_VARIABLE = 0, ast.NAME_WORD, ast.VARIABLE_WORD
 
 
 def spelled(text: str) -> tuple[str, str, int]:
@@ -494,24 +494,50 @@ class Descent:
 
     def atom(self, opened: Token, avoid: bool = False):
         """`(NAME TERM*)`, or with `avoid` also `(NAME TERM* :avoid OBSTACLE*)`."""
+        tight = self.tight_atom(opened)
+        if tight is not None:
+            return tight
         name = self.name()
         args = []
         tokens = self.tokens
         while True:
-            text = tokens[self.pos][0]  # (peek() inlined: atoms are most of a problem)
+            text = tokens[self.pos][0]  # (peek() inlined)
             if text == ")":
-                closed = self.take()
-                atom = new(Atom)
-                atom.predicate = name
-                atom.args = tuple(args)
-                atom.line = opened[1]
-                atom.column = opened[2]
-                atom.end_line = closed[1]
-                atom.end_column = closed[2] + 1
-                return atom
+                return ast.SpacedAtom(name, tuple(args), form_span(opened, self.take()))
             if avoid and text[0] == ":" and text.lower() == ":avoid":
                 return self.path_atom(opened, name, tuple(args))
             args.append(self.term())
+
+    def tight_atom(self, opened: Token) -> ast.TightAtom | None:
+        """The atom when it is written tight (`ast.TightAtom`: one line, one column between
+        words, names and variables only), without making its names; else None, nothing read.
+        Most of a large problem is such atoms."""
+        tokens, spellings, pos = self.tokens, self.spellings, self.pos
+        _, line, place = opened
+        place += 1
+        words = []
+        while True:
+            word, word_line, column = tokens[pos]
+            if word == ")":  # against the last word
+                if word_line != line or column != place - 1 or not words:
+                    return None
+                break
+            if word_line != line or column != place:
+                return None
+            known = spellings.get(word)
+            if known is None:
+                known = spellings[word] = spelled(word)
+            if known[2] != IS_NAME and (known[2] != IS_VARIABLE or not words):
+                return None
+            words.append(known)
+            place += len(word) + 1
+            pos += 1
+        self.pos = pos + 1
+        atom = new(TightAtom)
+        atom.words = tuple(words)
+        atom.line = line
+        atom.column = opened[2]
+        return atom
 
     def path_atom(self, opened: Token, name: ast.Name, args: tuple) -> ast.PathAtom:
         keyword = self.take()

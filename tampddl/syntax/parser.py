@@ -339,7 +339,7 @@ class AstBuilder(Transformer):
     # goal descriptions
     def atom(self, meta, children) -> ast.Atom:
         name, *args = children
-        return ast.Atom(name, tuple(args), span_of(meta))
+        return ast.atom(name, tuple(args), span_of(meta))
 
     def avoid_atom(self, meta, children) -> ast.PathAtom:
         name, *args, avoid = children
