@@ -81,17 +81,20 @@ def positions(diagnostics) -> list[tuple]:
 
 
 def checked_both_ways(domain_text: str, problem_text: str | None) -> tuple[list, list]:
-    """Diagnostics of checking the parsed files, and of checking them with spaced atoms."""
+    """Diagnostics and checked tasks of the parsed files, and the same with spaced atoms
+    (which the checker reads by their names, where it reads tight ones by spellings)."""
     results = []
     for layout in (lambda node: node, spaced):
         sink = DiagnosticSink()
         domain = layout(parse_text(domain_text, "domain.pddl", sink)[0])
-        task = check_domain(domain, sink)
+        tasks = [check_domain(domain, sink)]
         if problem_text is not None:
             for problem in parse_text(problem_text, "problem.pddl", sink):
                 if isinstance(problem, ast.Problem):
-                    check_problem(task, layout(problem), sink)
-        results.append(positions(sink.sorted()))
+                    tasks.append(check_problem(tasks[0], layout(problem), sink))
+        checked = [(task.actions, task.init, [v.span for v in task.init], task.goal)
+                   for task in tasks]
+        results.append((positions(sink.sorted()), checked))
     return results[0], results[1]
 
 

@@ -243,6 +243,10 @@ class Resolver:
         raise TypeError(f"unexpected node {node!r}")
 
     def atom(self, node: ast.Atom, scope: Scope) -> t.Formula | None:
+        if node.__class__ is ast.TightAtom:
+            ground = self.ground_atom(node)
+            if ground is not None:
+                return ground
         head = node.predicate  # made once: a tight atom makes its names when asked
         if self.path_is_motion and head.key == "path":
             return self.misplaced_path(node, scope)
@@ -258,6 +262,30 @@ class Resolver:
             return None
         args = self.arguments(head, predicate.parameters, node.args, node, scope)
         return None if args is None else t.PredAtom(predicate, args, node)
+
+    def ground_atom(self, node: ast.TightAtom) -> t.PredAtom | None:
+        """A tight atom of declared objects that fit its predicate (all of a large `:init`
+        and goal), checked from its spellings without making its names; None when any of
+        that fails, and `atom` reads it (and reports what is wrong)."""
+        words = node.words
+        head = words[0]
+        key = head if head.__class__ is str else head[1]
+        predicate = self.predicates.get(key)
+        if (predicate is None or len(predicate.parameters) != len(words) - 1
+                or key == "path" and self.path_is_motion):
+            return None
+        objects, fits = self.objects, self.hierarchy.fits
+        args = []
+        for index, parameter in enumerate(predicate.parameters, 1):
+            word = words[index]
+            decl = objects.get(word if word.__class__ is str else word[1])
+            if decl is None:  # a variable, or an undeclared name
+                return None
+            term = decl.term
+            if term.type != parameter.type and not fits(term.type, parameter.type):
+                return None
+            args.append(term)
+        return t.PredAtom(predicate, tuple(args), node)
 
     def comparison(self, node: ast.Comparison, scope: Scope) -> t.Formula | None:
         left, right = self.value(node.left, scope), self.value(node.right, scope)

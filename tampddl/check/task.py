@@ -86,21 +86,29 @@ class Obj:
         return None if self.at is None else self.at.span
 
 
-@dataclass(slots=True, unsafe_hash=True)
+@dataclass(slots=True, unsafe_hash=True, init=False)
 class ObjectDecl:
-    name: str
-    type: TypeExpr
-    at: Located | None  # the declared name (its span is made when asked)
-    constant: bool  # declared in the domain's :constants
-    # the one term standing for this object wherever it is named
-    term: Obj = field(init=False, repr=False, compare=False)
+    """A declared object: its one term (name, type, where it is declared) and whether it
+    is a domain constant. A large problem declares many objects: nothing is kept twice."""
 
-    def __post_init__(self) -> None:
-        self.term = Obj(self.name, self.type, self.at)
+    term: Obj  # the term standing for this object wherever it is named
+    constant: bool  # declared in the domain's :constants
+
+    def __init__(self, name: str, type: TypeExpr, at: Located | None, constant: bool):
+        self.term = Obj(name, type, at)
+        self.constant = constant
+
+    @property
+    def name(self) -> str:
+        return self.term.name
+
+    @property
+    def type(self) -> TypeExpr:
+        return self.term.type
 
     @property
     def span(self) -> Span | None:
-        return None if self.at is None else self.at.span
+        return self.term.span
 
 
 @dataclass(slots=True, unsafe_hash=True)

@@ -155,9 +155,15 @@ class Atom:
     span: Span
 
 
-# A word's spelling: its text, its key and what it is (shared by every use in a file)
+# What a word is: a name, or a variable (`?x`)
 NAME_WORD, VARIABLE_WORD = 1, 2
-Spelling = tuple[str, str, int]
+# A word of a tight atom: its text when that is its key (lower-case, as most PDDL is),
+# else (text, key). One string shared by every use in a file, and no object of its own.
+Spelling = Union[str, tuple[str, str]]
+
+
+def spelling(text: str, key: str) -> Spelling:
+    return text if text == key else (text, key)
 
 
 @dataclass(slots=True, unsafe_hash=True, init=False)
@@ -192,31 +198,39 @@ class TightAtom(Atom):
 
     @property
     def predicate(self) -> Name:
-        text, key, _kind = self.words[0]
-        return made_word(Name, text, key, self.line, self.column + 1)
+        return made_word(Name, self.words[0], self.line, self.column + 1)
 
     @property
     def args(self) -> tuple[Term, ...]:
         words, line = self.words, self.line
-        column = self.column + len(words[0][0]) + 2
+        column = self.column + len(text_of(words[0])) + 2
         args = []
-        for text, key, kind in words[1:]:
-            args.append(made_word(Variable if kind == VARIABLE_WORD else Constant, text, key,
-                                  line, column))
+        for word in words[1:]:
+            text = text_of(word)
+            args.append(made_word(Variable if text[0] == "?" else Constant, word, line,
+                                  column))
             column += len(text) + 1
         return tuple(args)
 
     @property
     def span(self) -> Span:
         words, line = self.words, self.line
-        end = self.column + sum(len(word[0]) for word in words) + len(words) + 1
+        end = self.column + sum(len(text_of(word)) for word in words) + len(words) + 1
         return tuple.__new__(Span, (line, self.column, line, end))
 
 
-def made_word(kind: type, text: str, key: str, line: int, column: int) -> Word:
-    word = object.__new__(kind)
-    word.text, word.key, word.line, word.column = text, key, line, column
-    return word
+def text_of(word: Spelling) -> str:
+    return word if word.__class__ is str else word[0]
+
+
+def made_word(kind: type, word: Spelling, line: int, column: int) -> Word:
+    made = object.__new__(kind)
+    if word.__class__ is str:
+        made.text = made.key = word
+    else:
+        made.text, made.key = word
+    made.line, made.column = line, column
+    return made
 
 
 def atom(predicate: Name, args: tuple[Term, ...], span: Span) -> Atom:
@@ -229,8 +243,7 @@ def atom(predicate: Name, args: tuple[Term, ...], span: Span) -> Atom:
         place += len(word.text) + 1
     if end_line != line or end_column != place:
         return SpacedAtom(predicate, args, span)
-    return TightAtom(tuple((w.text, w.key, VARIABLE_WORD if isinstance(w, Variable)
-                            else NAME_WORD) for w in (predicate, *args)), line, column)
+    return TightAtom(tuple(spelling(w.text, w.key) for w in (predicate, *args)), line, column)
 
 
 @dataclass(slots=True, unsafe_hash=True)

@@ -127,13 +127,15 @@ def make_name(text: str, key: str, line: int, column: int) -> ast.Name:
 OTHER, IS_NAME, IS_VARIABLE = 0, ast.NAME_WORD, ast.VARIABLE_WORD
 
 
-def spelled(text: str) -> tuple[str, str, int]:
+def spelled(text: str) -> tuple[str, str, int, ast.Spelling]:
     """A word's text, its lower-cased key (the same string when it is lower-case already,
-    as most PDDL is) and whether it is a name, a variable or neither."""
+    as most PDDL is), whether it is a name, a variable or neither, and its spelling in a
+    tight atom."""
     key = text.lower()
     kind = (IS_NAME if NAME(text) is not None else
             IS_VARIABLE if VARIABLE(text) is not None else OTHER)
-    return text, text if key == text else key, kind
+    key = text if key == text else key
+    return text, key, kind, ast.spelling(text, key)
 
 
 def word_span(token: Token) -> Span:
@@ -161,7 +163,7 @@ class Descent:
         self.file = file
         self.nesting = 0
         # each spelling once: `spelled(word)`, its strings shared by every name written so
-        self.spellings: dict[str, tuple[str, str, int]] = {}
+        self.spellings: dict[str, tuple[str, str, int, ast.Spelling]] = {}
 
     def word_name(self, token: Token, kind: int = OTHER) -> ast.Name:
         """The name a word token stands for; Unsure unless the word is of `kind` (any
@@ -170,7 +172,7 @@ class Descent:
         known = self.spellings.get(word)
         if known is None:
             known = self.spellings[word] = spelled(word)
-        text, key, is_kind = known
+        text, key, is_kind, _spelling = known
         if kind and is_kind != kind:
             raise Unsure
         name = new(Name)
@@ -529,7 +531,7 @@ class Descent:
                 known = spellings[word] = spelled(word)
             if known[2] != IS_NAME and (known[2] != IS_VARIABLE or not words):
                 return None
-            words.append(known)
+            words.append(known[3])
             place += len(word) + 1
             pos += 1
         self.pos = pos + 1
@@ -578,7 +580,7 @@ class Descent:
         known = self.spellings.get(word)
         if known is None:
             known = self.spellings[word] = spelled(word)
-        text, key, kind = known
+        text, key, kind, _spelling = known
         if kind == IS_NAME:
             leaf = new(Constant)
         elif kind == IS_VARIABLE:
