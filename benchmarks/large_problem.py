@@ -6,7 +6,8 @@ copied from elsewhere. Each size runs in fresh child processes, one per reader:
 - Fast Downward's translator parser `pddl_parser.open` (from the up-fast-downward wheel);
 - with `--lint`, the whole `python -m tampddl lint` (which also lowers the task to UP).
 Peak memory is the child's maximum resident size above its size just before reading
-(ru_maxrss against /proc/self/statm), also given in bytes per byte of the problem.
+(ru_maxrss against /proc/self/statm), also given in bytes per byte of the problem, and
+whether parse + check stays under the target of 30 bytes a byte (issue 12).
 Usage: python benchmarks/large_problem.py [--lint] [MEGABYTES ...] (default: 1 4 16)
 """
 
@@ -39,27 +40,42 @@ DOMAIN = """(define (domain blocks)
                  (not (on ?x ?y)))))
 """
 TOWER = 10  # blocks per tower
+TARGET = 30  # bytes of peak memory per byte of input that parse + check must stay under
+HEAD = "(define (problem big) (:domain blocks)\n  (:objects\n"
+
+
+def tower(start: int) -> tuple[str, str, str]:
+    """The tower of blocks start.. as written in `:objects`, `:init` and the goal."""
+    blocks = range(start, start + TOWER)
+    objects = "   " + " ".join(f"b{k}" for k in blocks) + "\n"
+    init = (f"   (ontable b{start}) (clear b{start + TOWER - 1})\n   "
+            + " ".join(f"(on b{k + 1} b{k})" for k in blocks[:-1]) + "\n")
+    goal = "   " + " ".join(f"(on b{k} b{k + 1})" for k in blocks[:-1]) + "\n"
+    return objects, init, goal
+
+
+def towers_for(megabytes: float) -> int:
+    """How many towers make the problem `megabytes` MB (10^6 bytes), the first one
+    reaching it (block names grow longer with their number: counted, not guessed)."""
+    target, size, towers = megabytes * 1e6, len(HEAD) + 50, 0
+    while size < target or towers == 0:
+        size += sum(map(len, tower(towers * TOWER)))
+        towers += 1
+    return towers
 
 
 def write_problem(path: Path, megabytes: float) -> int:
     """A problem of about `megabytes` MB; returns the number of blocks."""
-    per_block = 60  # bytes of objects, init and goal per block, about
-    blocks = max(TOWER, int(megabytes * 1e6 / per_block) // TOWER * TOWER)
+    starts = range(0, towers_for(megabytes) * TOWER, TOWER)
     with path.open("w", encoding="ascii") as out:
-        out.write("(define (problem big) (:domain blocks)\n  (:objects\n")
-        for start in range(0, blocks, TOWER):
-            out.write("   " + " ".join(f"b{k}" for k in range(start, start + TOWER)) + "\n")
+        out.write(HEAD)
+        out.writelines(tower(start)[0] for start in starts)
         out.write("   - block)\n  (:init (handempty)\n")
-        for start in range(0, blocks, TOWER):
-            out.write(f"   (ontable b{start}) (clear b{start + TOWER - 1})\n")
-            out.write("   " + " ".join(f"(on b{k + 1} b{k})"
-                                       for k in range(start, start + TOWER - 1)) + "\n")
+        out.writelines(tower(start)[1] for start in starts)
         out.write("  )\n  (:goal (and\n")
-        for start in range(0, blocks, TOWER):
-            out.write("   " + " ".join(f"(on b{k} b{k + 1})"
-                                       for k in range(start, start + TOWER - 1)) + "\n")
+        out.writelines(tower(start)[2] for start in starts)
         out.write("  )))\n")
-    return blocks
+    return len(starts) * TOWER
 
 
 # Run in the child: read the problem with one reader, print seconds and peak bytes.
@@ -109,9 +125,10 @@ def lint(domain: Path, problem: Path) -> tuple[int, float, float, str]:
 
 
 def main(sizes: list[float], with_lint: bool) -> None:
-    print(f"{'MB':>5} {'blocks':>7} | {'tampddl s':>9} {'peak MB':>8} {'B/byte':>6} | "
-          f"{'FD s':>6} {'peak MB':>8} {'B/byte':>6} | {'FD/tampddl':>10}"
-          + ("  | lint s, peak MB" if with_lint else ""))
+    print(f"{'MB':>5} {'blocks':>7} | {'tampddl s':>9} {'peak MB':>8} {'B/byte':>6} "
+          f"{'<' + str(TARGET):>4} | {'FD s':>6} {'peak MB':>8} {'B/byte':>6} | "
+          f"{'FD/tampddl':>10}" + ("  | lint s, peak MB, B/byte" if with_lint else ""))
+    verdicts: list[bool] = []
     with tempfile.TemporaryDirectory() as folder:
         domain = Path(folder) / "domain.pddl"
         domain.write_text(DOMAIN)
@@ -121,13 +138,19 @@ def main(sizes: list[float], with_lint: bool) -> None:
             real = problem.stat().st_size
             ours, ours_peak = measure("tampddl", domain, problem)
             fd, fd_peak = measure("fd", domain, problem)
+            under = "yes" if ours_peak / real < TARGET else "NO"
             line = (f"{real / 1e6:5.1f} {blocks:7d} | {ours:9.2f} {ours_peak / 1e6:8.0f} "
-                    f"{ours_peak / real:6.0f} | {fd:6.2f} {fd_peak / 1e6:8.0f} "
-                    f"{fd_peak / real:6.0f} | {fd / ours:9.2f}x")
+                    f"{ours_peak / real:6.1f} {under:>4} | {fd:6.2f} {fd_peak / 1e6:8.0f} "
+                    f"{fd_peak / real:6.1f} | {fd / ours:9.2f}x")
             if with_lint:
                 status, seconds, peak, last = lint(domain, problem)
-                line += f"  | {seconds:.1f} s, {peak:.0f} MB (exit {status}: {last[:40]})"
+                line += (f"  | {seconds:.1f} s, {peak:.0f} MB, {peak * 1e6 / real:.0f} "
+                         f"(exit {status}: {last[:40]})")
             print(line, flush=True)
+            verdicts.append(under == "yes")
+    print(f"parse + check under {TARGET} bytes of memory per input byte: "
+          + ("at every size" if all(verdicts) else
+             f"NOT at {verdicts.count(False)} of {len(verdicts)} sizes"))
 
 
 if __name__ == "__main__":
