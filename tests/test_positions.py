@@ -192,7 +192,7 @@ def test_positions_on_the_examples_and_their_mutations() -> None:
             assert assert_positions_match_text(text, "example.pddl") > 20
         ours, spaced_ones = checked_both_ways(domain, problem)
         assert ours == spaced_ones
-    checked = 0
+    checked, found = 0, 0
     for number in range(120):
         case = mutated_case(number)
         if not isinstance(case.mutated, str) or not case.file.endswith(".pddl"):
@@ -206,8 +206,9 @@ def test_positions_on_the_examples_and_their_mutations() -> None:
         if parse_text(domain, "domain.pddl", DiagnosticSink()):
             ours, spaced_ones = checked_both_ways(domain, problems[0] if problems else None)
             assert ours == spaced_ones, case.diff()
-            checked += bool(ours)
-    assert checked > 20  # most mutations are found by the checker
+            checked += 1
+            found += bool(ours[0])
+    assert checked > 20 and found > checked / 2  # most mutations have findings
 
 
 @pytest.mark.skipif(corpus_root() is None, reason=SKIP_REASON)
