@@ -1,8 +1,9 @@
 """Refuse inputs too large for the memory available, before reading them.
 
-The front end and the lowering hold about MEMORY_PER_BYTE bytes of Python objects per byte
-of PDDL (measured with benchmarks/large_problem.py: about 315 MB per MB of a Blocksworld
-problem); past the memory available a run would end in MemoryError or be killed.
+The front end and the lowering need about MEMORY_PER_BYTE bytes of address space per byte
+of PDDL, with a margin: `lint` of a 16 MB Blocksworld problem from benchmarks/large_problem.py
+peaks at 53 bytes a byte resident and runs within 1.2 GB of address space (75 bytes a byte).
+Past the memory available a run would end in MemoryError or be killed.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 
 from tampddl.diagnostics import DiagnosticSink
 
-MEMORY_PER_BYTE = 400
+MEMORY_PER_BYTE = 120
 # Inputs needing less than this are never refused (Python itself needs more to start), so
 # the editor's many small checks do not read /proc/meminfo each time.
 ALWAYS_AVAILABLE = 64 << 20

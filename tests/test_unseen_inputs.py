@@ -318,12 +318,12 @@ def lint_with_memory(limit: int, *files: Path) -> subprocess.CompletedProcess:
 
 
 def test_a_problem_too_large_for_the_memory_is_refused(tmp_path: Path) -> None:
-    """A valid 5 MB Blocksworld problem with 1 GB of address space: X003 before reading,
+    """A valid 12 MB Blocksworld problem with 1 GB of address space: X003 before reading,
     exit 2; the same problem small enough lints clean under the same limit."""
     from large_problem import DOMAIN, write_problem
 
     (tmp_path / "d.pddl").write_text(DOMAIN)
-    write_problem(tmp_path / "big.pddl", 5)
+    write_problem(tmp_path / "big.pddl", 12)
     run = lint_with_memory(1 << 30, tmp_path / "d.pddl", tmp_path / "big.pddl")
     assert run.returncode == 2, run.stderr
     assert "X003 error: the input is too large for the memory available" in run.stdout
