@@ -15,7 +15,7 @@ from typing import Iterable
 import unified_planning.model as upm
 from unified_planning.model.effect import EffectKind
 
-from tampddl.solve.grounding import ground_problem
+from tampddl.solve.grounding import ground_problem, substitute
 from tampddl.solve.refinements import GroundExplanation, refinement
 
 
@@ -138,8 +138,11 @@ class Abstraction:
         ground, _map_back = self.ground
         refined = ground.clone()
         refined.clear_actions()
+        covered = [set(map(id, self.covered(e))) for e in refinements.explanations]
         for action in ground.actions:
-            conditions = [self.ground_condition(action, e) for e in refinements.explanations]
+            conditions = [self.ground_condition(action, e)
+                          for e, among in zip(refinements.explanations, covered)
+                          if id(action) in among]
             if not any(c.is_false() for c in conditions):
                 refined.add_action(plain_action(action, [c for c in conditions
                                                          if not c.is_true()]))
@@ -171,6 +174,23 @@ class Abstraction:
             self._conditions[key] = self.em.And(*parts).simplify()
         return self._conditions[key]
 
+    def covered(self, explanation: GroundExplanation) -> list:
+        """The ground actions on which the explanation's refinement may not be true: those
+        with a motion of its movable from its start (when it failed on the first segment);
+        on the others each `refinement` is true or None, decided by a constant."""
+        return [a for a in self.ground[0].actions
+                if any(self.may_cover(c, explanation) for c in self.ground_constraints(a))]
+
+    @staticmethod
+    def may_cover(constraint: GroundConstraint, explanation: GroundExplanation) -> bool:
+        movable, starting = constraint.movable, constraint.starting
+        if movable.is_object_exp() and movable.object() != explanation.movable:
+            return False
+        if explanation.reached or not starting.is_object_exp():
+            return True
+        starts = explanation.starts if explanation.proven else {explanation.start}
+        return starting.object() in starts
+
     def ground_constraints(self, ground_action) -> list["GroundConstraint"]:
         """The lifted action's motion constraints with this ground action's arguments
         substituted once (substituting every refinement instead was most of the time)."""
@@ -178,9 +198,11 @@ class Abstraction:
         if found is None:
             binding = self.binding(ground_action)
 
+            memo: dict = {}
+
             def ground(expression):
                 promoted = self.em.auto_promote(expression)[0]
-                return promoted.substitute(binding.substitution).simplify()
+                return substitute(promoted, binding.substitution, memo, self.em).simplify()
 
             found = self._constraints[ground_action.name] = [
                 GroundConstraint(ground(c.movable), ground(c.starting),
