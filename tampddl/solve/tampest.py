@@ -25,7 +25,7 @@ import z3
 from unified_planning.plans import ActionInstance, SequentialPlan
 
 from tampddl.motion.types import Pose
-from tampddl.solve.abstraction import Abstraction, GroundBinding, Refinements, motion_constraints
+from tampddl.solve.abstraction import Abstraction, Refinements
 from tampddl.solve.meta import Budget, MotionOracle, Outcome, SolveResult, Statistics, timed
 from tampddl.solve.refinements import GroundExplanation
 from tampddl.solve.simulate import PlanInvalid, ground_motions
@@ -90,9 +90,10 @@ class Tampest:
         began = time.monotonic()
         self.abstraction = Abstraction(problem, grounded=True)
         self.ground = self.abstraction.ground[0]
-        self.motion_reads = {a.name: self.reads_of_motions(self.abstraction.binding(a))
+        self.motion_reads = {a.name: self.reads_of_motions(a)
                              for a in self.ground.actions}
         self.conditions: dict[GroundExplanation, dict[str, upm.FNode]] = {}
+        self.lemmas: dict[GroundExplanation, z3.BoolRef] = {}  # at step 1 of this round's encoding
         self.proven = Refinements()  # facts at every motion time limit: kept across rounds
         self.grounding_time = time.monotonic() - began
 
@@ -112,6 +113,7 @@ class Tampest:
         self.stats.iterations += 1
         self.stats.solver_instances += 1
         encoding = Encoding(self.ground, self.motion_reads)
+        self.lemmas.clear()  # they name the previous encoding's variables
         solver = z3.SolverFor("QF_FD") if encoding.finite else z3.Solver()
         with timed(self.stats, "encoding_time"):
             solver.add(*encoding.initial())
@@ -214,35 +216,34 @@ class Tampest:
     # ------------------------------------------------------------------ lemmas
     def add_lemmas(self, solver: z3.Solver, encoding: Encoding,
                    explanation: GroundExplanation, step: int) -> None:
+        """The explanation's lemmas at one step: `do → condition` for every action it
+        covers, built once per encoding at step 1 and renamed to the others."""
         with timed(self.stats, "lemma_time"):
-            for name, condition in self.ground_conditions(explanation).items():
-                do = encoding.chosen[step][name]
-                if condition.is_false():
-                    solver.add(z3.Not(do))
-                else:
-                    solver.add(z3.Implies(do, encoding.expression(condition, step - 1)))
-                self.stats.lemmas += 1
+            lemma = self.lemmas.get(explanation)
+            if lemma is None:
+                conditions = self.ground_conditions(explanation)
+                lemma = self.lemmas[explanation] = encoding.refinement(conditions)
+            solver.add(encoding.at_step(lemma, step))
+            self.stats.lemmas += len(self.ground_conditions(explanation))
 
     def ground_conditions(self, explanation: GroundExplanation) -> dict[str, upm.FNode]:
         """Ground action name → the explanation's refinement there (only non-trivial ones)."""
         if explanation not in self.conditions:
             found = {}
-            for action in self.ground.actions:
+            for action in self.abstraction.covered(explanation):
                 condition = self.abstraction.ground_condition(action, explanation)
                 if not condition.is_true():
                     found[action.name] = condition
             self.conditions[explanation] = found
         return self.conditions[explanation]
 
-    def reads_of_motions(self, binding: GroundBinding) -> set[upm.FNode]:
+    def reads_of_motions(self, ground_action) -> set[upm.FNode]:
         """The fluents an action's motions depend on (movable, start, waypoints, obstacles'
         poses): a step's other actions must not write them."""
         fve = self.problem.environment.free_vars_extractor
         reads: set[upm.FNode] = set()
-        for constraint in motion_constraints(binding.original):
-            expressions = [constraint.movable, constraint.starting, *constraint.waypoints,
-                           *(constraint.obstacles or {}).values()]
-            for expression in expressions:
-                ground = self.em.auto_promote(expression)[0].substitute(binding.substitution)
-                reads |= fve.get(ground.simplify())
+        for constraint in self.abstraction.ground_constraints(ground_action):
+            for expression in [constraint.movable, constraint.starting, *constraint.waypoints,
+                               *constraint.obstacles.values()]:
+                reads |= fve.get(expression)
         return reads

@@ -11,6 +11,11 @@ action writing it is taken. Several actions may share a step when they do not in
 at most one writer per fluent, and no action reading a fluent that another one writes.
 Reads include the fluents of an action's motion constraints, so a step's motions see the
 same state whatever order its actions are run in, and any order is a valid plan.
+
+Every step has the same transition, so step 1 is built from the UP expressions once and each
+later step is a copy of it with its variables renamed (`at_step`: one z3 substitution in C,
+where translating the ground actions again in Python took about a second per step on a
+six-rover Rovers map). Lemmas over a step's actions and previous state are copied the same way.
 """
 
 from __future__ import annotations
@@ -53,6 +58,8 @@ class Encoding:
         self.states: list[dict[upm.FNode, z3.ExprRef]] = []
         self.chosen: list[dict[str, z3.BoolRef]] = [{}]  # step 0 has no actions
         self._translated: dict[tuple[upm.FNode, int], z3.ExprRef] = {}
+        self._template: z3.BoolRef | None = None  # step 1's transition
+        self._renamings: dict[int, tuple] = {}  # step t → (size, step 1's vars, step t's)
 
     # ------------------------------------------------------------------ structure
     def describe(self, action, motion_reads: set[upm.FNode]) -> GroundAction:
@@ -93,6 +100,12 @@ class Encoding:
         t = len(self.states)
         self.states.append(self.new_state(t))
         self.chosen.append({a.name: z3.Bool(f"do_{t}_{a.name}") for a in self.actions})
+        if self._template is None:
+            self._template = all_of(self.transition(1))
+        return [self.at_step(self._template, t)]
+
+    def transition(self, t: int) -> list[z3.BoolRef]:
+        """Step t's constraints, translated from the ground actions."""
         result = self.bounds(t)
         for action in self.actions:
             result += self.action_axioms(action, t)
@@ -100,9 +113,26 @@ class Encoding:
             result += self.frame_and_mutex(fluent, t)
         return result
 
+    def at_step(self, formula: z3.BoolRef, t: int) -> z3.BoolRef:
+        """`formula`, over step 1 (state 0, its actions, state 1), moved to step t."""
+        if t == 1:
+            return formula
+        renaming = self._renamings.get(t)
+        if renaming is None:
+            pairs = [(self.states[1][f], self.states[t][f]) for f in self.mutable]
+            pairs += [(self.states[0][f], self.states[t - 1][f]) for f in self.mutable]
+            pairs += [(self.chosen[1][a.name], self.chosen[t][a.name]) for a in self.actions]
+            sources, _ = z3.z3._to_ast_array([p[0] for p in pairs])
+            targets, _ = z3.z3._to_ast_array([p[1] for p in pairs])
+            renaming = self._renamings[t] = (len(pairs), sources, targets)
+        size, sources, targets = renaming
+        ctx = formula.ctx
+        return z3.BoolRef(z3.z3.Z3_substitute(ctx.ref(), formula.as_ast(), size, sources,
+                                              targets), ctx)
+
     def action_axioms(self, action: GroundAction, t: int) -> list[z3.BoolRef]:
         do = self.chosen[t][action.name]
-        result = [z3.Implies(do, self.expression(c, t - 1)) for c in action.action.preconditions]
+        result = [implies(do, self.expression(c, t - 1)) for c in action.action.preconditions]
         for effect in action.action.effects:
             after = self.states[t][effect.fluent]
             value = self.expression(effect.value, t - 1)
@@ -111,14 +141,14 @@ class Encoding:
                 value = before + value
             elif effect.kind == EffectKind.DECREASE:
                 value = before - value
-            result.append(z3.Implies(do, after == value))
+            result.append(implies(do, after == value))
         return result
 
     def frame_and_mutex(self, fluent: upm.FNode, t: int) -> list[z3.BoolRef]:
         writers = [self.chosen[t][a.name] for a in self.writers[fluent]]
         changed = self.states[t][fluent] != self.states[t - 1][fluent]
         written = any_of(writers)
-        result = [z3.Implies(changed, written)]
+        result = [implies(changed, written)]
         if len(writers) > 1:
             result.append(z3.AtMost(*writers, 1))
         readers = [self.chosen[t][r.name] for r in self.readers[fluent]]
@@ -126,8 +156,16 @@ class Encoding:
             # a reader next to a writer could see either value: keep them in different
             # steps (one clause-set per fluent, not one implication per reader: a move
             # reads every door's pose, so there are thousands of readers)
-            result.append(z3.Implies(written, z3.Not(any_of(readers))))
+            result.append(implies(written, z3.Not(any_of(readers))))
         return result
+
+    def refinement(self, conditions: dict[str, upm.FNode]) -> z3.BoolRef:
+        """At step 1, each named action implies its condition on the state before: one
+        formula for `at_step` to copy to the other steps."""
+        do = self.chosen[1]
+        return all_of([z3.Not(do[name]) if condition.is_false()
+                       else implies(do[name], self.expression(condition, 0))
+                       for name, condition in conditions.items()])
 
     def goal(self, t: int) -> z3.BoolRef:
         return z3.And(*[self.expression(g, t) for g in self.problem.goals])
@@ -225,6 +263,21 @@ def any_of(literals: list[z3.BoolRef]) -> z3.BoolRef:
         return z3.BoolVal(False)
     array, size = z3.z3._to_ast_array(literals)
     return z3.BoolRef(z3.z3.Z3_mk_or(literals[0].ctx.ref(), size, array), literals[0].ctx)
+
+
+def all_of(formulas: list[z3.BoolRef]) -> z3.BoolRef:
+    """z3.And through the C API, as `any_of`."""
+    if not formulas:
+        return z3.BoolVal(True)
+    array, size = z3.z3._to_ast_array(formulas)
+    return z3.BoolRef(z3.z3.Z3_mk_and(formulas[0].ctx.ref(), size, array), formulas[0].ctx)
+
+
+def implies(premise: z3.BoolRef, conclusion: z3.BoolRef) -> z3.BoolRef:
+    """z3.Implies through the C API (z3.Implies coerces both sides in Python)."""
+    ctx = premise.ctx
+    return z3.BoolRef(z3.z3.Z3_mk_implies(ctx.ref(), premise.as_ast(), conclusion.as_ast()),
+                      ctx)
 
 
 SIMPLE = {
