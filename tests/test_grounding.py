@@ -174,3 +174,17 @@ def test_renamed_lemmas_are_the_lemmas_translated_afresh(rovers) -> None:
         fresh = all_of([implies(encoding.chosen[3][name], encoding.expression(c, 2))
                         for name, c in conditions.items()])
         assert equivalent(encoding.at_step(encoding.refinement(conditions), 3), fresh)
+
+
+def test_plan_names_reads_exactly_the_actions_taken(rovers) -> None:
+    _, encoding = tampest_encoding(rovers)
+    encoding.initial()
+    for _ in range(2):
+        encoding.step()
+    names = [a.name for a in encoding.actions]
+    taken = [[names[0], names[-1]], [names[len(names) // 2]]]
+    solver = z3.Solver()
+    for t, chosen in enumerate(taken, 1):
+        solver.add(*[var == (name in chosen) for name, var in encoding.chosen[t].items()])
+    assert solver.check() == z3.sat
+    assert encoding.plan_names(solver.model(), 2) == taken

@@ -130,6 +130,9 @@ class Abstraction:
         # (ground action, explanation) → condition: explanations accumulate over iterations
         self._conditions: dict[tuple[str, GroundExplanation], upm.FNode] = {}
         self._constraints: dict[str, list[GroundConstraint]] = {}
+        self._by_movable: dict | None = None
+        self._promoted: dict[str, tuple] = {}  # lifted action → its motion expressions
+        self.ground_actions = {a.name: a for a in self.ground[0].actions} if grounded else {}
 
     def for_planner(self, refinements: Refinements):
         """The problem to plan, and the map from its plans' actions back to the lifted ones."""
@@ -178,8 +181,24 @@ class Abstraction:
         """The ground actions on which the explanation's refinement may not be true: those
         with a motion of its movable from its start (when it failed on the first segment);
         on the others each `refinement` is true or None, decided by a constant."""
-        return [a for a in self.ground[0].actions
-                if any(self.may_cover(c, explanation) for c in self.ground_constraints(a))]
+        actions = self.ground[0].actions
+        index = self.by_movable()
+        positions = sorted(index.get(explanation.movable, set()) | index.get(None, set()))
+        return [actions[i] for i in positions
+                if any(self.may_cover(c, explanation)
+                       for c in self.ground_constraints(actions[i]))]
+
+    def by_movable(self) -> dict:
+        """Movable object (None: not a constant) → the positions of the ground actions
+        with a motion of it (built once)."""
+        if self._by_movable is None:
+            self._by_movable = {}
+            for position, action in enumerate(self.ground[0].actions):
+                for constraint in self.ground_constraints(action):
+                    movable = constraint.movable
+                    key = movable.object() if movable.is_object_exp() else None
+                    self._by_movable.setdefault(key, set()).add(position)
+        return self._by_movable
 
     @staticmethod
     def may_cover(constraint: GroundConstraint, explanation: GroundExplanation) -> bool:
@@ -197,18 +216,28 @@ class Abstraction:
         found = self._constraints.get(ground_action.name)
         if found is None:
             binding = self.binding(ground_action)
-
             memo: dict = {}
 
             def ground(expression):
-                promoted = self.em.auto_promote(expression)[0]
-                return substitute(promoted, binding.substitution, memo, self.em).simplify()
+                return substitute(expression, binding.substitution, memo, self.em).simplify()
 
             found = self._constraints[ground_action.name] = [
-                GroundConstraint(ground(c.movable), ground(c.starting),
-                                 [ground(w) for w in c.waypoints],
-                                 {o: ground(pose) for o, pose in (c.obstacles or {}).items()})
-                for c in motion_constraints(binding.original)]
+                GroundConstraint(ground(movable), ground(starting), [ground(w) for w in waypoints],
+                                 {o: ground(pose) for o, pose in obstacles.items()})
+                for movable, starting, waypoints, obstacles in self.promoted(binding.original)]
+        return found
+
+    def promoted(self, lifted) -> tuple:
+        """A lifted action's motion constraints as expressions (promoted once per action)."""
+        found = self._promoted.get(lifted.name)
+        if found is None:
+            def promote(expression):
+                return self.em.auto_promote(expression)[0]
+
+            found = self._promoted[lifted.name] = tuple(
+                (promote(c.movable), promote(c.starting), [promote(w) for w in c.waypoints],
+                 {o: promote(pose) for o, pose in (c.obstacles or {}).items()})
+                for c in motion_constraints(lifted))
         return found
 
     def map_back_by_name(self, instance):
@@ -217,5 +246,5 @@ class Abstraction:
         from unified_planning.plans import ActionInstance
 
         ground, map_back = self.ground
-        return map_back(ActionInstance(ground.action(instance.action.name),
+        return map_back(ActionInstance(self.ground_actions[instance.action.name],
                                        instance.actual_parameters))

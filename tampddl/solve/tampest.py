@@ -179,7 +179,7 @@ class Tampest:
     def extract(self, model: z3.ModelRef, encoding: Encoding, h: int) -> SequentialPlan:
         """The model's actions step by step, mapped back to the lifted actions; within a
         step they do not interfere, so their order is free."""
-        instances = [ActionInstance(self.ground.action(name))
+        instances = [ActionInstance(self.abstraction.ground_actions[name])
                      for names in encoding.plan_names(model, h) for name in names]
         return SequentialPlan(instances).replace_action_instances(
             self.abstraction.map_back_by_name)

@@ -52,14 +52,13 @@ class Encoding:
         self.actions = [self.describe(a, motion_reads.get(a.name, set()))
                         for a in ground.actions]
         self.mutable = sorted({f for a in self.actions for f in a.writes}, key=str)
-        self.writers = {f: [a for a in self.actions if f in a.writes] for f in self.mutable}
-        self.readers = {f: [a for a in self.actions if f in a.reads and f not in a.writes]
-                        for f in self.mutable}
+        self.writers, self.readers = self.writers_and_readers()
         self.states: list[dict[upm.FNode, z3.ExprRef]] = []
         self.chosen: list[dict[str, z3.BoolRef]] = [{}]  # step 0 has no actions
         self._translated: dict[tuple[upm.FNode, int], z3.ExprRef] = {}
         self._template: z3.BoolRef | None = None  # step 1's transition
         self._renamings: dict[int, tuple] = {}  # step t → (size, step 1's vars, step t's)
+        self._bits: dict[int, z3.BitVecRef] = {}  # step t → its actions as bits (plan_names)
 
     # ------------------------------------------------------------------ structure
     def describe(self, action, motion_reads: set[upm.FNode]) -> GroundAction:
@@ -76,6 +75,19 @@ class Encoding:
             described.reads |= self.fve.get(effect.value)
             described.reads |= set(self.fve.get(effect.fluent)) - {effect.fluent}
         return described
+
+    def writers_and_readers(self) -> tuple[dict, dict]:
+        """Per mutable fluent, the actions writing it and those only reading it, in the
+        actions' order (one pass over the actions, not one per fluent)."""
+        writers: dict = {f: [] for f in self.mutable}
+        readers: dict = {f: [] for f in self.mutable}
+        for action in self.actions:
+            for fluent in action.writes:
+                writers[fluent].append(action)
+            for fluent in action.reads - action.writes:
+                if fluent in readers:
+                    readers[fluent].append(action)
+        return writers, readers
 
     @property
     def finite(self) -> bool:
@@ -99,7 +111,7 @@ class Encoding:
         """The next step's transition (state t-1 → t), returned for the caller to assert."""
         t = len(self.states)
         self.states.append(self.new_state(t))
-        self.chosen.append({a.name: z3.Bool(f"do_{t}_{a.name}") for a in self.actions})
+        self.chosen.append({a.name: boolean(f"do_{t}_{a.name}") for a in self.actions})
         if self._template is None:
             self._template = all_of(self.transition(1))
         return [self.at_step(self._template, t)]
@@ -171,10 +183,17 @@ class Encoding:
         return z3.And(*[self.expression(g, t) for g in self.problem.goals])
 
     def plan_names(self, model: z3.ModelRef, h: int) -> list[list[str]]:
-        """The actions taken at each step 1..h (each step's actions in any order)."""
-        return [[name for name, var in self.chosen[t].items()
-                 if z3.is_true(model.eval(var, model_completion=True))]
-                for t in range(1, h + 1)]
+        """The actions taken at each step 1..h (each step's actions in any order), read
+        from one bit-vector per step: evaluating thousands of Booleans one by one took
+        seconds per plan on a ten-rover Rovers map."""
+        names = [a.name for a in self.actions]
+        result = []
+        for t in range(1, h + 1):
+            if t not in self._bits:
+                self._bits[t] = bits_of([self.chosen[t][name] for name in names])
+            value = model.eval(self._bits[t], model_completion=True).as_long()
+            result.append([names[i] for i in range(len(names)) if value >> i & 1])
+        return result
 
     # ------------------------------------------------------------------ variables
     def new_state(self, t: int) -> dict[upm.FNode, z3.ExprRef]:
@@ -183,7 +202,7 @@ class Encoding:
     def variable(self, fluent: upm.FNode, t: int) -> z3.ExprRef:
         name, kind = f"{fluent}@{t}", fluent.type
         if kind.is_bool_type():
-            return z3.Bool(name)
+            return boolean(name)
         if kind.is_int_type():
             return z3.Int(name)
         if kind.is_real_type():
@@ -263,6 +282,31 @@ def any_of(literals: list[z3.BoolRef]) -> z3.BoolRef:
         return z3.BoolVal(False)
     array, size = z3.z3._to_ast_array(literals)
     return z3.BoolRef(z3.z3.Z3_mk_or(literals[0].ctx.ref(), size, array), literals[0].ctx)
+
+
+def boolean(name: str) -> z3.BoolRef:
+    """z3.Bool through the C API (z3.Bool looks its context and sort up in Python)."""
+    ctx = z3.main_ctx()
+    sort = z3.BoolSort(ctx)  # held while the constant is made (z3 counts its references)
+    symbol = z3.z3.Z3_mk_string_symbol(ctx.ref(), name)
+    return z3.BoolRef(z3.z3.Z3_mk_const(ctx.ref(), symbol, sort.ast), ctx)
+
+
+def bits_of(literals: list[z3.BoolRef]) -> z3.BitVecRef:
+    """A bit-vector whose bit i is literal i, concatenated as a balanced tree (a chain of
+    thousands would be as deep)."""
+    ctx = literals[0].ctx
+    one, zero = z3.BitVecVal(1, 1, ctx), z3.BitVecVal(0, 1, ctx)
+    # each result wrapped at once: the wrapper holds z3's reference count
+    parts = [z3.BitVecRef(z3.z3.Z3_mk_ite(ctx.ref(), b.as_ast(), one.as_ast(), zero.as_ast()),
+                          ctx)
+             for b in reversed(literals)]  # the last literal is the highest bit
+    while len(parts) > 1:
+        paired = [z3.BitVecRef(z3.z3.Z3_mk_concat(ctx.ref(), parts[i].as_ast(),
+                                                  parts[i + 1].as_ast()), ctx)
+                  for i in range(0, len(parts) - 1, 2)]
+        parts = paired + ([parts[-1]] if len(parts) % 2 else [])
+    return parts[0]
 
 
 def all_of(formulas: list[z3.BoolRef]) -> z3.BoolRef:
