@@ -171,7 +171,7 @@ def test_renamed_lemmas_are_the_lemmas_translated_afresh(rovers) -> None:
     for explanation in explanations(rovers)[:4]:
         conditions = Tampest.ground_conditions(tampest, explanation)
         assert conditions
-        fresh = all_of([implies(encoding.chosen[3][name], encoding.expression(c, 2))
+        fresh = all_of([implies(encoding.chosen(3)[name], encoding.expression(c, 2))
                         for name, c in conditions.items()])
         assert equivalent(encoding.at_step(encoding.refinement(conditions), 3), fresh)
 
@@ -185,6 +185,6 @@ def test_plan_names_reads_exactly_the_actions_taken(rovers) -> None:
     taken = [[names[0], names[-1]], [names[len(names) // 2]]]
     solver = z3.Solver()
     for t, chosen in enumerate(taken, 1):
-        solver.add(*[var == (name in chosen) for name, var in encoding.chosen[t].items()])
+        solver.add(*[var == (name in chosen) for name, var in encoding.chosen(t).items()])
     assert solver.check() == z3.sat
     assert encoding.plan_names(solver.model(), 2) == taken

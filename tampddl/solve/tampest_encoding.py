@@ -54,7 +54,10 @@ class Encoding:
         self.mutable = sorted({f for a in self.actions for f in a.writes}, key=str)
         self.writers, self.readers = self.writers_and_readers()
         self.states: list[dict[upm.FNode, z3.ExprRef]] = []
-        self.chosen: list[dict[str, z3.BoolRef]] = [{}]  # step 0 has no actions
+        self._names = [a.name.encode() for a in self.actions]
+        # per step t ≥ 1: its action Booleans, held by a z3 vector, in a C array for renaming
+        self._actions_at: list[tuple[z3.AstVector, object] | None] = [None]
+        self._chosen: dict[int, dict[str, z3.BoolRef]] = {}
         self._translated: dict[tuple[upm.FNode, int], z3.ExprRef] = {}
         self._template: z3.BoolRef | None = None  # step 1's transition
         self._renamings: dict[int, tuple] = {}  # step t → (size, step 1's vars, step t's)
@@ -111,7 +114,7 @@ class Encoding:
         """The next step's transition (state t-1 → t), returned for the caller to assert."""
         t = len(self.states)
         self.states.append(self.new_state(t))
-        self.chosen.append({a.name: boolean(f"do_{t}_{a.name}") for a in self.actions})
+        self._actions_at.append(self.new_actions(t))
         if self._template is None:
             self._template = all_of(self.transition(1))
         return [self.at_step(self._template, t)]
@@ -125,25 +128,53 @@ class Encoding:
             result += self.frame_and_mutex(fluent, t)
         return result
 
-    def at_step(self, formula: z3.BoolRef, t: int) -> z3.BoolRef:
+    def at_step(self, formula: z3.ExprRef, t: int) -> z3.ExprRef:
         """`formula`, over step 1 (state 0, its actions, state 1), moved to step t."""
         if t == 1:
             return formula
         renaming = self._renamings.get(t)
         if renaming is None:
-            pairs = [(self.states[1][f], self.states[t][f]) for f in self.mutable]
-            pairs += [(self.states[0][f], self.states[t - 1][f]) for f in self.mutable]
-            pairs += [(self.chosen[1][a.name], self.chosen[t][a.name]) for a in self.actions]
-            sources, _ = z3.z3._to_ast_array([p[0] for p in pairs])
-            targets, _ = z3.z3._to_ast_array([p[1] for p in pairs])
-            renaming = self._renamings[t] = (len(pairs), sources, targets)
+            sources = [self.states[1][f] for f in self.mutable] \
+                + [self.states[0][f] for f in self.mutable]
+            targets = [self.states[t][f] for f in self.mutable] \
+                + [self.states[t - 1][f] for f in self.mutable]
+            size = len(sources) + len(self.actions)
+            array = z3.z3.Ast * size
+            renaming = self._renamings[t] = (
+                size, array(*[v.as_ast() for v in sources], *self._actions_at[1][1]),
+                array(*[v.as_ast() for v in targets], *self._actions_at[t][1]))
         size, sources, targets = renaming
         ctx = formula.ctx
-        return z3.BoolRef(z3.z3.Z3_substitute(ctx.ref(), formula.as_ast(), size, sources,
-                                              targets), ctx)
+        return z3.z3._to_expr_ref(z3.z3.Z3_substitute(ctx.ref(), formula.as_ast(), size,
+                                                      sources, targets), ctx)
+
+    def new_actions(self, t: int) -> tuple[z3.AstVector, object]:
+        """Step t's action Booleans `do_t_NAME`, made by direct calls into z3's library:
+        z3.Bool costs about 20 µs in Python, seconds per step for ten thousand actions."""
+        ctx = z3.main_ctx()
+        ref, sort = ctx.ref(), z3.BoolSort(ctx)
+        symbol, const, push = (raw(f) for f in (z3.z3core.Z3_mk_string_symbol,
+                                                 z3.z3core.Z3_mk_const,
+                                                 z3.z3core.Z3_ast_vector_push))
+        vector = z3.AstVector(ctx=ctx)  # holds z3's references to the constants
+        array = (z3.z3.Ast * len(self._names))()
+        prefix = f"do_{t}_".encode()
+        for i, name in enumerate(self._names):
+            array[i] = const(ref, symbol(ref, prefix + name), sort.ast)
+            push(ref, vector.vector, array[i])
+        return vector, array
+
+    def chosen(self, t: int) -> dict[str, z3.BoolRef]:
+        """Step t's action Booleans by action name (made when first asked)."""
+        if t not in self._chosen:
+            ctx = z3.main_ctx()
+            array = self._actions_at[t][1]
+            self._chosen[t] = {a.name: z3.BoolRef(array[i], ctx)
+                               for i, a in enumerate(self.actions)}
+        return self._chosen[t]
 
     def action_axioms(self, action: GroundAction, t: int) -> list[z3.BoolRef]:
-        do = self.chosen[t][action.name]
+        do = self.chosen(t)[action.name]
         result = [implies(do, self.expression(c, t - 1)) for c in action.action.preconditions]
         for effect in action.action.effects:
             after = self.states[t][effect.fluent]
@@ -157,13 +188,13 @@ class Encoding:
         return result
 
     def frame_and_mutex(self, fluent: upm.FNode, t: int) -> list[z3.BoolRef]:
-        writers = [self.chosen[t][a.name] for a in self.writers[fluent]]
+        writers = [self.chosen(t)[a.name] for a in self.writers[fluent]]
         changed = self.states[t][fluent] != self.states[t - 1][fluent]
         written = any_of(writers)
         result = [implies(changed, written)]
         if len(writers) > 1:
             result.append(z3.AtMost(*writers, 1))
-        readers = [self.chosen[t][r.name] for r in self.readers[fluent]]
+        readers = [self.chosen(t)[r.name] for r in self.readers[fluent]]
         if readers:
             # a reader next to a writer could see either value: keep them in different
             # steps (one clause-set per fluent, not one implication per reader: a move
@@ -174,7 +205,7 @@ class Encoding:
     def refinement(self, conditions: dict[str, upm.FNode]) -> z3.BoolRef:
         """At step 1, each named action implies its condition on the state before: one
         formula for `at_step` to copy to the other steps."""
-        do = self.chosen[1]
+        do = self.chosen(1)
         return all_of([z3.Not(do[name]) if condition.is_false()
                        else implies(do[name], self.expression(condition, 0))
                        for name, condition in conditions.items()])
@@ -189,8 +220,10 @@ class Encoding:
         names = [a.name for a in self.actions]
         result = []
         for t in range(1, h + 1):
+            if 1 not in self._bits:
+                self._bits[1] = bits_of([self.chosen(1)[name] for name in names])
             if t not in self._bits:
-                self._bits[t] = bits_of([self.chosen[t][name] for name in names])
+                self._bits[t] = self.at_step(self._bits[1], t)
             value = model.eval(self._bits[t], model_completion=True).as_long()
             result.append([names[i] for i in range(len(names)) if value >> i & 1])
         return result
@@ -202,7 +235,7 @@ class Encoding:
     def variable(self, fluent: upm.FNode, t: int) -> z3.ExprRef:
         name, kind = f"{fluent}@{t}", fluent.type
         if kind.is_bool_type():
-            return boolean(name)
+            return z3.Bool(name)
         if kind.is_int_type():
             return z3.Int(name)
         if kind.is_real_type():
@@ -284,12 +317,10 @@ def any_of(literals: list[z3.BoolRef]) -> z3.BoolRef:
     return z3.BoolRef(z3.z3.Z3_mk_or(literals[0].ctx.ref(), size, array), literals[0].ctx)
 
 
-def boolean(name: str) -> z3.BoolRef:
-    """z3.Bool through the C API (z3.Bool looks its context and sort up in Python)."""
-    ctx = z3.main_ctx()
-    sort = z3.BoolSort(ctx)  # held while the constant is made (z3 counts its references)
-    symbol = z3.z3.Z3_mk_string_symbol(ctx.ref(), name)
-    return z3.BoolRef(z3.z3.Z3_mk_const(ctx.ref(), symbol, sort.ast), ctx)
+def raw(function):
+    """The ctypes function under one of z3core's wrappers, which checks z3's error code
+    after each call (the calls made through it here cannot fail)."""
+    return function.__defaults__[0].f
 
 
 def bits_of(literals: list[z3.BoolRef]) -> z3.BitVecRef:
