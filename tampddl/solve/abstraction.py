@@ -15,7 +15,7 @@ from typing import Iterable
 import unified_planning.model as upm
 from unified_planning.model.effect import EffectKind
 
-from tampddl.solve.grounding import ground_problem, substitute
+from tampddl.solve.grounding import ground_problem, has_parameters, substitute
 from tampddl.solve.refinements import GroundExplanation, refinement
 
 
@@ -132,6 +132,7 @@ class Abstraction:
         self._constraints: dict[str, list[GroundConstraint]] = {}
         self._by_movable: dict | None = None
         self._promoted: dict[str, tuple] = {}  # lifted action → its motion expressions
+        self._fixed: dict[upm.FNode, upm.FNode] = {}  # those without parameters, simplified
         self.ground_actions = {a.name: a for a in self.ground[0].actions} if grounded else {}
 
     def for_planner(self, refinements: Refinements):
@@ -219,6 +220,9 @@ class Abstraction:
             memo: dict = {}
 
             def ground(expression):
+                fixed = self._fixed.get(expression)
+                if fixed is not None:
+                    return fixed
                 return substitute(expression, binding.substitution, memo, self.em).simplify()
 
             found = self._constraints[ground_action.name] = [
@@ -232,7 +236,10 @@ class Abstraction:
         found = self._promoted.get(lifted.name)
         if found is None:
             def promote(expression):
-                return self.em.auto_promote(expression)[0]
+                promoted = self.em.auto_promote(expression)[0]
+                if not has_parameters(promoted):  # e.g. an obstacle's pose: the same on all
+                    self._fixed[promoted] = promoted.simplify()
+                return promoted
 
             found = self._promoted[lifted.name] = tuple(
                 (promote(c.movable), promote(c.starting), [promote(w) for w in c.waypoints],

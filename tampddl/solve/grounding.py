@@ -169,3 +169,7 @@ def substitute(node: upm.FNode, subs: dict[upm.FNode, upm.FNode],
                                                  node._content.payload)
     memo[node] = found
     return found
+
+
+def has_parameters(node: upm.FNode) -> bool:
+    return node.is_parameter_exp() or any(has_parameters(a) for a in node.args)
