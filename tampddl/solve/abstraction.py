@@ -15,7 +15,8 @@ from typing import Iterable
 import unified_planning.model as upm
 from unified_planning.model.effect import EffectKind
 
-from tampddl.solve.grounding import ground_problem, has_parameters, substitute
+from tampddl.solve.grounding import (add_ground_actions, ground_problem, has_parameters,
+                                     substitute)
 from tampddl.solve.refinements import GroundExplanation, refinement
 
 
@@ -143,13 +144,14 @@ class Abstraction:
         refined = ground.clone()
         refined.clear_actions()
         covered = [set(map(id, self.covered(e))) for e in refinements.explanations]
+        actions = []
         for action in ground.actions:
             conditions = [self.ground_condition(action, e)
                           for e, among in zip(refinements.explanations, covered)
                           if id(action) in among]
             if not any(c.is_false() for c in conditions):
-                refined.add_action(plain_action(action, [c for c in conditions
-                                                         if not c.is_true()]))
+                actions.append(plain_action(action, [c for c in conditions if not c.is_true()]))
+        add_ground_actions(refined, actions)
         return refined, self.map_back_by_name
 
     def binding(self, ground_action) -> GroundBinding:

@@ -75,6 +75,17 @@ def fast_groundable(problem: upm.Problem) -> bool:
         and all(m.is_minimize_action_costs() for m in problem.quality_metrics)
 
 
+def add_ground_actions(problem: upm.Problem, actions: list) -> None:
+    """`Problem.add_action` for many parameter-free actions whose names are fresh among the
+    objects and fluents (`get_fresh_name`): their names checked against the actions once,
+    as a set (add_action compares each with every action before it), then appended;
+    there are no parameter types for add_action to register."""
+    names = {a.name for a in actions} | {a.name for a in problem.actions}
+    if len(names) < len(actions) + len(problem.actions):
+        raise UPProblemDefinitionError("two ground actions have the same name")
+    problem._actions.extend(actions)
+
+
 class FastGrounder:
     def __init__(self, problem: upm.Problem):
         self.problem = problem
@@ -93,11 +104,7 @@ class FastGrounder:
                 if made is not None:
                     actions.append(made)
                     self.lifted[made.name] = (action, tuple(parameters))
-        if len(self.lifted) < len(actions):
-            raise UPProblemDefinitionError("two ground actions have the same name")
-        # every name is new (checked above) and ground actions have no parameters, whose
-        # types add_action would register: append, not add_action's linear name check
-        ground._actions.extend(actions)
+        add_ground_actions(ground, actions)
         self.ground_metrics(ground, actions)
         return ground, self.map_back
 
