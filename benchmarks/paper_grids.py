@@ -2,8 +2,8 @@
 
 Generates the instances with `tampddl bench generate DOMAIN --grid GRID`, then solves each
 one with each solver, one `tampddl solve` process at a time (seed 0), and prints per
-instance the outcome, the solve's own time and task-planner calls, then the solved count
-and the median time per solver. `--tree` runs another source tree's `tampddl` (e.g. the
+instance the outcome, the solve's own time and task-planner calls (and an error's last line
+on standard error), then the solved count and the median time per solver. `--tree` runs another source tree's `tampddl` (e.g. the
 main checkout) on the same instances, for a before/after comparison: `--tree A --tree B`
 prints both side by side.
 
@@ -33,6 +33,7 @@ class Run:
     outcome: str
     seconds: float  # the solve's own total time (wall clock when there are no statistics)
     calls: int
+    message: str = ""  # an error's last line on standard error
 
     @property
     def solved(self) -> bool:
@@ -57,20 +58,25 @@ def solve(tree: Path, domain: Path, problem: Path, solver: str, timeout: float,
           folder: Path) -> Run:
     stats = folder / f"stats-{time.monotonic_ns()}.json"
     began = time.monotonic()
-    subprocess.run([sys.executable, "-m", "tampddl", "solve", str(domain), str(problem),
-                    "--planner", solver, "--timeout", str(timeout), "--seed", "0",
-                    "--stats-file", str(stats)], cwd=problem.parent, env=environment(tree),
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
+    finished = subprocess.run([sys.executable, "-m", "tampddl", "solve", str(domain),
+                               str(problem), "--planner", solver, "--timeout", str(timeout),
+                               "--seed", "0", "--stats-file", str(stats)],
+                              cwd=problem.parent, env=environment(tree), text=True,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False)
+    said = [line for line in finished.stderr.splitlines() if line.strip()]
+    last = said[-1] if said else ""
     if not stats.exists():
-        return Run("no statistics", time.monotonic() - began, 0)
+        return Run("no statistics", time.monotonic() - began, 0, last)
     document = json.loads(stats.read_text())
-    return Run(document["outcome"], document["total_time"], document["task_planner_calls"])
+    return Run(document["outcome"], document["total_time"], document["task_planner_calls"],
+               last if document["outcome"] == "error" else "")
 
 
 def cell(run: Run) -> str:
     if run.solved:
         return f"solved, {run.seconds:.1f} s, {run.calls} calls"
-    return f"{run.outcome}, {run.seconds:.0f} s"
+    said = f" ({run.message})" if run.message else ""
+    return f"{run.outcome}, {run.seconds:.0f} s{said}"
 
 
 def main() -> None:
