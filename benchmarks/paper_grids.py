@@ -3,9 +3,9 @@
 Generates the instances with `tampddl bench generate DOMAIN --grid GRID`, then solves each
 one with each solver, one `tampddl solve` process at a time (seed 0), and prints per
 instance the outcome, the solve's own time and task-planner calls (and an error's last line
-on standard error), then the solved count and the median time per solver. `--tree` runs another source tree's `tampddl` (e.g. the
-main checkout) on the same instances, for a before/after comparison: `--tree A --tree B`
-prints both side by side.
+on standard error), then the solved count and the median time per solver. `--tree` runs
+another source tree's `tampddl` (e.g. the main checkout) on the same instances, for a
+before/after comparison: `--tree A --tree B` prints both side by side.
 
 Usage: python benchmarks/paper_grids.py maze,delivery [--grid small|paper]
            [--solvers tampest,tamp[tamer]] [--timeout 60] [--tree DIR ...] [--limit N]
