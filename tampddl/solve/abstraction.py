@@ -15,7 +15,8 @@ from typing import Iterable
 import unified_planning.model as upm
 from unified_planning.model.effect import EffectKind
 
-from tampddl.solve.grounding import ground_problem
+from tampddl.solve.grounding import (add_ground_actions, ground_problem, has_parameters,
+                                     substitute)
 from tampddl.solve.refinements import GroundExplanation, refinement
 
 
@@ -130,6 +131,10 @@ class Abstraction:
         # (ground action, explanation) → condition: explanations accumulate over iterations
         self._conditions: dict[tuple[str, GroundExplanation], upm.FNode] = {}
         self._constraints: dict[str, list[GroundConstraint]] = {}
+        self._by_movable: dict | None = None
+        self._promoted: dict[str, tuple] = {}  # lifted action → its motion expressions
+        self._fixed: dict[upm.FNode, upm.FNode] = {}  # those without parameters, simplified
+        self.ground_actions = {a.name: a for a in self.ground[0].actions} if grounded else {}
 
     def for_planner(self, refinements: Refinements):
         """The problem to plan, and the map from its plans' actions back to the lifted ones."""
@@ -138,11 +143,15 @@ class Abstraction:
         ground, _map_back = self.ground
         refined = ground.clone()
         refined.clear_actions()
+        covered = [set(map(id, self.covered(e))) for e in refinements.explanations]
+        actions = []
         for action in ground.actions:
-            conditions = [self.ground_condition(action, e) for e in refinements.explanations]
+            conditions = [self.ground_condition(action, e)
+                          for e, among in zip(refinements.explanations, covered)
+                          if id(action) in among]
             if not any(c.is_false() for c in conditions):
-                refined.add_action(plain_action(action, [c for c in conditions
-                                                         if not c.is_true()]))
+                actions.append(plain_action(action, [c for c in conditions if not c.is_true()]))
+        add_ground_actions(refined, actions)
         return refined, self.map_back_by_name
 
     def binding(self, ground_action) -> GroundBinding:
@@ -171,22 +180,73 @@ class Abstraction:
             self._conditions[key] = self.em.And(*parts).simplify()
         return self._conditions[key]
 
+    def covered(self, explanation: GroundExplanation) -> list:
+        """The ground actions on which the explanation's refinement may not be true: those
+        with a motion of its movable from its start (when it failed on the first segment);
+        on the others each `refinement` is true or None, decided by a constant."""
+        actions = self.ground[0].actions
+        index = self.by_movable()
+        positions = sorted(index.get(explanation.movable, set()) | index.get(None, set()))
+        return [actions[i] for i in positions
+                if any(self.may_cover(c, explanation)
+                       for c in self.ground_constraints(actions[i]))]
+
+    def by_movable(self) -> dict:
+        """Movable object (None: not a constant) → the positions of the ground actions
+        with a motion of it (built once)."""
+        if self._by_movable is None:
+            self._by_movable = {}
+            for position, action in enumerate(self.ground[0].actions):
+                for constraint in self.ground_constraints(action):
+                    movable = constraint.movable
+                    key = movable.object() if movable.is_object_exp() else None
+                    self._by_movable.setdefault(key, set()).add(position)
+        return self._by_movable
+
+    @staticmethod
+    def may_cover(constraint: GroundConstraint, explanation: GroundExplanation) -> bool:
+        movable, starting = constraint.movable, constraint.starting
+        if movable.is_object_exp() and movable.object() != explanation.movable:
+            return False
+        if explanation.reached or not starting.is_object_exp():
+            return True
+        starts = explanation.starts if explanation.proven else {explanation.start}
+        return starting.object() in starts
+
     def ground_constraints(self, ground_action) -> list["GroundConstraint"]:
         """The lifted action's motion constraints with this ground action's arguments
         substituted once (substituting every refinement instead was most of the time)."""
         found = self._constraints.get(ground_action.name)
         if found is None:
             binding = self.binding(ground_action)
+            memo: dict = {}
 
             def ground(expression):
-                promoted = self.em.auto_promote(expression)[0]
-                return promoted.substitute(binding.substitution).simplify()
+                fixed = self._fixed.get(expression)
+                if fixed is not None:
+                    return fixed
+                return substitute(expression, binding.substitution, memo, self.em).simplify()
 
             found = self._constraints[ground_action.name] = [
-                GroundConstraint(ground(c.movable), ground(c.starting),
-                                 [ground(w) for w in c.waypoints],
-                                 {o: ground(pose) for o, pose in (c.obstacles or {}).items()})
-                for c in motion_constraints(binding.original)]
+                GroundConstraint(ground(movable), ground(starting), [ground(w) for w in waypoints],
+                                 {o: ground(pose) for o, pose in obstacles.items()})
+                for movable, starting, waypoints, obstacles in self.promoted(binding.original)]
+        return found
+
+    def promoted(self, lifted) -> tuple:
+        """A lifted action's motion constraints as expressions (promoted once per action)."""
+        found = self._promoted.get(lifted.name)
+        if found is None:
+            def promote(expression):
+                promoted = self.em.auto_promote(expression)[0]
+                if not has_parameters(promoted):  # e.g. an obstacle's pose: the same on all
+                    self._fixed[promoted] = promoted.simplify()
+                return promoted
+
+            found = self._promoted[lifted.name] = tuple(
+                (promote(c.movable), promote(c.starting), [promote(w) for w in c.waypoints],
+                 {o: promote(pose) for o, pose in (c.obstacles or {}).items()})
+                for c in motion_constraints(lifted))
         return found
 
     def map_back_by_name(self, instance):
@@ -195,5 +255,5 @@ class Abstraction:
         from unified_planning.plans import ActionInstance
 
         ground, map_back = self.ground
-        return map_back(ActionInstance(ground.action(instance.action.name),
+        return map_back(ActionInstance(self.ground_actions[instance.action.name],
                                        instance.actual_parameters))

@@ -11,6 +11,11 @@ action writing it is taken. Several actions may share a step when they do not in
 at most one writer per fluent, and no action reading a fluent that another one writes.
 Reads include the fluents of an action's motion constraints, so a step's motions see the
 same state whatever order its actions are run in, and any order is a valid plan.
+
+Every step has the same transition, so step 1 is built from the UP expressions once and each
+later step is a copy of it with its variables renamed (`at_step`: one z3 substitution in C,
+where translating the ground actions again in Python took about a second per step on a
+six-rover Rovers map). Lemmas over a step's actions and previous state are copied the same way.
 """
 
 from __future__ import annotations
@@ -47,12 +52,16 @@ class Encoding:
         self.actions = [self.describe(a, motion_reads.get(a.name, set()))
                         for a in ground.actions]
         self.mutable = sorted({f for a in self.actions for f in a.writes}, key=str)
-        self.writers = {f: [a for a in self.actions if f in a.writes] for f in self.mutable}
-        self.readers = {f: [a for a in self.actions if f in a.reads and f not in a.writes]
-                        for f in self.mutable}
+        self.writers, self.readers = self.writers_and_readers()
         self.states: list[dict[upm.FNode, z3.ExprRef]] = []
-        self.chosen: list[dict[str, z3.BoolRef]] = [{}]  # step 0 has no actions
+        self._names = [a.name.encode() for a in self.actions]
+        # per step t ≥ 1: its action Booleans, held by a z3 vector, in a C array for renaming
+        self._actions_at: list[tuple[z3.AstVector, object] | None] = [None]
+        self._chosen: dict[int, dict[str, z3.BoolRef]] = {}
         self._translated: dict[tuple[upm.FNode, int], z3.ExprRef] = {}
+        self._template: z3.BoolRef | None = None  # step 1's transition
+        self._renamings: dict[int, tuple] = {}  # step t → (size, step 1's vars, step t's)
+        self._bits: dict[int, z3.BitVecRef] = {}  # step t → its actions as bits (plan_names)
 
     # ------------------------------------------------------------------ structure
     def describe(self, action, motion_reads: set[upm.FNode]) -> GroundAction:
@@ -69,6 +78,19 @@ class Encoding:
             described.reads |= self.fve.get(effect.value)
             described.reads |= set(self.fve.get(effect.fluent)) - {effect.fluent}
         return described
+
+    def writers_and_readers(self) -> tuple[dict, dict]:
+        """Per mutable fluent, the actions writing it and those only reading it, in the
+        actions' order (one pass over the actions, not one per fluent)."""
+        writers: dict = {f: [] for f in self.mutable}
+        readers: dict = {f: [] for f in self.mutable}
+        for action in self.actions:
+            for fluent in action.writes:
+                writers[fluent].append(action)
+            for fluent in action.reads - action.writes:
+                if fluent in readers:
+                    readers[fluent].append(action)
+        return writers, readers
 
     @property
     def finite(self) -> bool:
@@ -92,7 +114,13 @@ class Encoding:
         """The next step's transition (state t-1 → t), returned for the caller to assert."""
         t = len(self.states)
         self.states.append(self.new_state(t))
-        self.chosen.append({a.name: z3.Bool(f"do_{t}_{a.name}") for a in self.actions})
+        self._actions_at.append(self.new_actions(t))
+        if self._template is None:
+            self._template = all_of(self.transition(1))
+        return [self.at_step(self._template, t)]
+
+    def transition(self, t: int) -> list[z3.BoolRef]:
+        """Step t's constraints, translated from the ground actions."""
         result = self.bounds(t)
         for action in self.actions:
             result += self.action_axioms(action, t)
@@ -100,9 +128,54 @@ class Encoding:
             result += self.frame_and_mutex(fluent, t)
         return result
 
+    def at_step(self, formula: z3.ExprRef, t: int) -> z3.ExprRef:
+        """`formula`, over step 1 (state 0, its actions, state 1), moved to step t."""
+        if t == 1:
+            return formula
+        renaming = self._renamings.get(t)
+        if renaming is None:
+            sources = [self.states[1][f] for f in self.mutable] \
+                + [self.states[0][f] for f in self.mutable]
+            targets = [self.states[t][f] for f in self.mutable] \
+                + [self.states[t - 1][f] for f in self.mutable]
+            size = len(sources) + len(self.actions)
+            array = z3.z3.Ast * size
+            renaming = self._renamings[t] = (
+                size, array(*[v.as_ast() for v in sources], *self._actions_at[1][1]),
+                array(*[v.as_ast() for v in targets], *self._actions_at[t][1]))
+        size, sources, targets = renaming
+        ctx = formula.ctx
+        return z3.z3._to_expr_ref(z3.z3.Z3_substitute(ctx.ref(), formula.as_ast(), size,
+                                                      sources, targets), ctx)
+
+    def new_actions(self, t: int) -> tuple[z3.AstVector, object]:
+        """Step t's action Booleans `do_t_NAME`, made by direct calls into z3's library:
+        z3.Bool costs about 20 µs in Python, seconds per step for ten thousand actions."""
+        ctx = z3.main_ctx()
+        ref, sort = ctx.ref(), z3.BoolSort(ctx)
+        symbol, const, push = (raw(f) for f in (z3.z3core.Z3_mk_string_symbol,
+                                                 z3.z3core.Z3_mk_const,
+                                                 z3.z3core.Z3_ast_vector_push))
+        vector = z3.AstVector(ctx=ctx)  # holds z3's references to the constants
+        array = (z3.z3.Ast * len(self._names))()
+        prefix = f"do_{t}_".encode()
+        for i, name in enumerate(self._names):
+            array[i] = const(ref, symbol(ref, prefix + name), sort.ast)
+            push(ref, vector.vector, array[i])
+        return vector, array
+
+    def chosen(self, t: int) -> dict[str, z3.BoolRef]:
+        """Step t's action Booleans by action name (made when first asked)."""
+        if t not in self._chosen:
+            ctx = z3.main_ctx()
+            array = self._actions_at[t][1]
+            self._chosen[t] = {a.name: z3.BoolRef(array[i], ctx)
+                               for i, a in enumerate(self.actions)}
+        return self._chosen[t]
+
     def action_axioms(self, action: GroundAction, t: int) -> list[z3.BoolRef]:
-        do = self.chosen[t][action.name]
-        result = [z3.Implies(do, self.expression(c, t - 1)) for c in action.action.preconditions]
+        do = self.chosen(t)[action.name]
+        result = [implies(do, self.expression(c, t - 1)) for c in action.action.preconditions]
         for effect in action.action.effects:
             after = self.states[t][effect.fluent]
             value = self.expression(effect.value, t - 1)
@@ -111,32 +184,49 @@ class Encoding:
                 value = before + value
             elif effect.kind == EffectKind.DECREASE:
                 value = before - value
-            result.append(z3.Implies(do, after == value))
+            result.append(implies(do, after == value))
         return result
 
     def frame_and_mutex(self, fluent: upm.FNode, t: int) -> list[z3.BoolRef]:
-        writers = [self.chosen[t][a.name] for a in self.writers[fluent]]
+        writers = [self.chosen(t)[a.name] for a in self.writers[fluent]]
         changed = self.states[t][fluent] != self.states[t - 1][fluent]
         written = any_of(writers)
-        result = [z3.Implies(changed, written)]
+        result = [implies(changed, written)]
         if len(writers) > 1:
             result.append(z3.AtMost(*writers, 1))
-        readers = [self.chosen[t][r.name] for r in self.readers[fluent]]
+        readers = [self.chosen(t)[r.name] for r in self.readers[fluent]]
         if readers:
             # a reader next to a writer could see either value: keep them in different
             # steps (one clause-set per fluent, not one implication per reader: a move
             # reads every door's pose, so there are thousands of readers)
-            result.append(z3.Implies(written, z3.Not(any_of(readers))))
+            result.append(implies(written, z3.Not(any_of(readers))))
         return result
+
+    def refinement(self, conditions: dict[str, upm.FNode]) -> z3.BoolRef:
+        """At step 1, each named action implies its condition on the state before: one
+        formula for `at_step` to copy to the other steps."""
+        do = self.chosen(1)
+        return all_of([z3.Not(do[name]) if condition.is_false()
+                       else implies(do[name], self.expression(condition, 0))
+                       for name, condition in conditions.items()])
 
     def goal(self, t: int) -> z3.BoolRef:
         return z3.And(*[self.expression(g, t) for g in self.problem.goals])
 
     def plan_names(self, model: z3.ModelRef, h: int) -> list[list[str]]:
-        """The actions taken at each step 1..h (each step's actions in any order)."""
-        return [[name for name, var in self.chosen[t].items()
-                 if z3.is_true(model.eval(var, model_completion=True))]
-                for t in range(1, h + 1)]
+        """The actions taken at each step 1..h (each step's actions in any order), read
+        from one bit-vector per step: evaluating thousands of Booleans one by one took
+        seconds per plan on a ten-rover Rovers map."""
+        names = [a.name for a in self.actions]
+        result = []
+        for t in range(1, h + 1):
+            if 1 not in self._bits:
+                self._bits[1] = bits_of([self.chosen(1)[name] for name in names])
+            if t not in self._bits:
+                self._bits[t] = self.at_step(self._bits[1], t)
+            value = model.eval(self._bits[t], model_completion=True).as_long()
+            result.append([names[i] for i in range(len(names)) if value >> i & 1])
+        return result
 
     # ------------------------------------------------------------------ variables
     def new_state(self, t: int) -> dict[upm.FNode, z3.ExprRef]:
@@ -225,6 +315,44 @@ def any_of(literals: list[z3.BoolRef]) -> z3.BoolRef:
         return z3.BoolVal(False)
     array, size = z3.z3._to_ast_array(literals)
     return z3.BoolRef(z3.z3.Z3_mk_or(literals[0].ctx.ref(), size, array), literals[0].ctx)
+
+
+def raw(function):
+    """The ctypes function under one of z3core's wrappers, which checks z3's error code
+    after each call (the calls made through it here cannot fail)."""
+    return function.__defaults__[0].f
+
+
+def bits_of(literals: list[z3.BoolRef]) -> z3.BitVecRef:
+    """A bit-vector whose bit i is literal i, concatenated as a balanced tree (a chain of
+    thousands would be as deep)."""
+    ctx = literals[0].ctx
+    one, zero = z3.BitVecVal(1, 1, ctx), z3.BitVecVal(0, 1, ctx)
+    # each result wrapped at once: the wrapper holds z3's reference count
+    parts = [z3.BitVecRef(z3.z3.Z3_mk_ite(ctx.ref(), b.as_ast(), one.as_ast(), zero.as_ast()),
+                          ctx)
+             for b in reversed(literals)]  # the last literal is the highest bit
+    while len(parts) > 1:
+        paired = [z3.BitVecRef(z3.z3.Z3_mk_concat(ctx.ref(), parts[i].as_ast(),
+                                                  parts[i + 1].as_ast()), ctx)
+                  for i in range(0, len(parts) - 1, 2)]
+        parts = paired + ([parts[-1]] if len(parts) % 2 else [])
+    return parts[0]
+
+
+def all_of(formulas: list[z3.BoolRef]) -> z3.BoolRef:
+    """z3.And through the C API, as `any_of`."""
+    if not formulas:
+        return z3.BoolVal(True)
+    array, size = z3.z3._to_ast_array(formulas)
+    return z3.BoolRef(z3.z3.Z3_mk_and(formulas[0].ctx.ref(), size, array), formulas[0].ctx)
+
+
+def implies(premise: z3.BoolRef, conclusion: z3.BoolRef) -> z3.BoolRef:
+    """z3.Implies through the C API (z3.Implies coerces both sides in Python)."""
+    ctx = premise.ctx
+    return z3.BoolRef(z3.z3.Z3_mk_implies(ctx.ref(), premise.as_ast(), conclusion.as_ast()),
+                      ctx)
 
 
 SIMPLE = {
