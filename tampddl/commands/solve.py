@@ -54,6 +54,10 @@ def add_parser(commands) -> None:
                        help="prove impossible 2D motions from the map before any search, and "
                        "reuse paths across obstacle placements (default: on; off: the "
                        "paper's exact behaviour)")
+    solve.add_argument("--motion-projection", choices=["on", "off"], default="on",
+                       help="3D worlds that are prisms over a 2D layout: prove impossible "
+                       "motions and route long ones on the 2D projection, with --motion-proofs "
+                       "on (default: on; off: SE(3) search only; docs/motion.md)")
     solve.add_argument("--timeout", type=float, default=300.0,
                        help="wall-clock limit of the whole run in seconds (default: 300)")
     solve.add_argument("--motion-timeout", type=float, default=1.0,
@@ -277,7 +281,8 @@ def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
     motion_planner = None if args.motion_planner == "auto" else args.motion_planner
     oracle = UpMotionOracle(problem, motion_planner, args.refinements, args.seed,
                             given_workspace=workspace,
-                            proofs=getattr(args, "motion_proofs", "on") == "on")
+                            proofs=getattr(args, "motion_proofs", "on") == "on",
+                            projection=getattr(args, "motion_projection", "on") == "on")
     from tampddl.solve.meta import Statistics
     from tampddl.solve.tampest import TampestPlanner, TampestStatistics, tampest_solve
 

@@ -29,9 +29,10 @@ from tampddl.motion.cache import MotionCache
 from tampddl.motion.checkers import make_checker
 from tampddl.motion.collision2d import footprint_of
 from tampddl.motion.planning import plan
+from tampddl.motion.projection import Projection, project
 from tampddl.motion.proofs import DiscProver
 from tampddl.motion.routes import RouteFinder, routed_waypoints
-from tampddl.motion.types import CollisionChecker, MotionQuery, MotionResult, Pose
+from tampddl.motion.types import CollisionChecker, MotionQuery, MotionResult, Obstacle, Pose
 
 PROVEN = "Impossible (proven: disconnected)"
 REUSED = "Exact solution (reused)"
@@ -78,6 +79,8 @@ class MotionAnswerer:
     stats: MotionStatistics = field(default_factory=MotionStatistics)
     _provers: dict[Any, DiscProver | None] = field(default_factory=dict, repr=False)
     _routes: dict[Any, RouteFinder | None] = field(default_factory=dict, repr=False)
+    projection: bool = True  # 3D: proofs and routes on the 2D projection (projection.py)
+    _projections: dict[Any, Projection | None] = field(default_factory=dict, repr=False)
 
     def answer(self, query: MotionQuery, time_limit: float) -> Answer:
         known = self.cache.lookup(query, time_limit)
@@ -110,11 +113,11 @@ class MotionAnswerer:
 
     def prove(self, query: MotionQuery) -> MotionResult | None:
         """A failed result carrying a disconnection proof, or None ("don't know")."""
-        prover = self._prover(query)
+        prover, obstacles = self._prover(query)
         if prover is None:
             return None
         began = time.perf_counter()
-        separation = prover.prove(query.start, query.waypoints, query.obstacles)
+        separation = prover.prove(query.start, query.waypoints, obstacles)
         self.stats.proof_attempts += 1
         self.stats.proof_attempt_time += time.perf_counter() - began
         if separation is None:
@@ -122,15 +125,30 @@ class MotionAnswerer:
         return MotionResult(None, 0.0, status=PROVEN, failed_segment=separation.segment,
                             proof=separation)
 
-    def _prover(self, query: MotionQuery) -> DiscProver | None:
-        """The prover of the query's footprint on a 2D map; None in 3D (see motion.md)."""
-        if not isinstance(self.workspace, MapWorkspace) or self.workspace.grid is None:
-            return None
+    def _prover(self, query: MotionQuery) -> tuple[DiscProver | None, tuple[Obstacle, ...]]:
+        """The prover of the query's footprint on a 2D map, or on a 3D world's projection
+        when one is sound (projection.py), and the obstacles it is given."""
+        if isinstance(self.workspace, MeshWorkspace):
+            projected = self._projection(query)
+            if projected is None or projected.prover is None:
+                return None, ()
+            return projected.prover, projected.proof_obstacles(query.obstacles)
+        if self.workspace.grid is None:
+            return None, ()
         footprint = footprint_of(query.geometry)
         if footprint not in self._provers:
             prover = DiscProver(self.workspace.grid, footprint)
             self._provers[footprint] = prover if prover.usable else None
-        return self._provers[footprint]
+        return self._provers[footprint], query.obstacles
+
+    def _projection(self, query: MotionQuery) -> Projection | None:
+        """The 3D world seen from above by the query's body (None: off, or no mesh)."""
+        if not self.projection or not isinstance(self.workspace, MeshWorkspace):
+            return None
+        key = query.geometry
+        if key not in self._projections:
+            self._projections[key] = project(self.workspace, query.geometry)
+        return self._projections[key]
 
     def _fixed_map_path(self, query: MotionQuery, time_limit: float) -> MotionResult:
         """The query without its obstacles, planned once per route and time limit."""
@@ -167,17 +185,16 @@ class MotionAnswerer:
         the legs took; None when there is no route or a leg fails (the ordinary search
         then runs). Finding the route is not charged to the time limit: like a proof, it
         is a bounded computation on the map, not a search that may run on."""
-        finder = self._route_finder(query)
+        finder, obstacles, lift = self._router(query)
         if finder is None:
             return None, 0.0
         self.stats.route_attempts += 1
-        reverses = query.geometry.motion is None or query.geometry.motion.model != "dubins"
         points: list[Pose] = []
         for a, b in zip((query.start, *query.waypoints), query.waypoints):
-            corners = finder.route(a, b, query.obstacles)
+            corners = finder.route(a, b, obstacles)
             if corners is None:
                 return None, 0.0
-            points += routed_waypoints(corners, points[-1] if points else a, b, reverses)
+            points += lift(corners, points[-1] if points else a, b)
         if len(points) == len(query.waypoints):
             return None, 0.0  # no corners: the ordinary search tries the direct motion first
         legs = replace(query, waypoints=tuple(points))
@@ -190,14 +207,22 @@ class MotionAnswerer:
         self.stats.routed += 1
         return replace(result, status=ROUTED), spent
 
-    def _route_finder(self, query: MotionQuery) -> RouteFinder | None:
-        """The route finder of the query's footprint on a 2D map; None in 3D."""
-        if not isinstance(self.workspace, MapWorkspace) or self.workspace.grid is None:
-            return None
+    def _router(self, query: MotionQuery) -> tuple[RouteFinder | None, tuple[Obstacle, ...], Any]:
+        """The route finder of the query's footprint on a 2D map or a 3D world's projection,
+        the obstacles it is given, and how a route's corners become poses."""
+        if isinstance(self.workspace, MeshWorkspace):
+            projected = self._projection(query)
+            if projected is None:
+                return None, (), None
+            return projected.finder, projected.route_obstacles(query.obstacles), projected.lift
+        if self.workspace.grid is None:
+            return None, (), None
         footprint = footprint_of(query.geometry)
         if footprint not in self._routes:
             self._routes[footprint] = RouteFinder(self.workspace.grid, footprint)
-        return self._routes[footprint]
+        reverses = query.geometry.motion is None or query.geometry.motion.model != "dubins"
+        return (self._routes[footprint], query.obstacles,
+                lambda corners, a, b: routed_waypoints(corners, a, b, reverses))
 
     def _counted(self, answer: Answer) -> Answer:
         self.stats.add(answer.how, answer.seconds)

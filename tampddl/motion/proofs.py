@@ -176,9 +176,11 @@ class DiscProver:
     """Disconnection proofs for one footprint on one grid (cheap to make: the map's tables
     are cached per grid and cell size)."""
 
-    def __init__(self, grid: OccupancyGrid, footprint: Footprint) -> None:
+    def __init__(self, grid: OccupancyGrid, footprint: Footprint,
+                 radius: float | None = None) -> None:
         self.grid = grid
-        self.radius = inner_radius(footprint)  # metres
+        # metres; a caller may know a smaller disc the body always holds (projection.py)
+        self.radius = inner_radius(footprint) if radius is None else radius
         res = float(grid.resolution)
         self.usable = self.radius / res > MIN_CELLS_FOR_PROOF
         self.m = _cell_multiple(self.radius / res) if self.usable else 1

@@ -40,6 +40,7 @@ class UpMotionOracle:
     given_workspace: MapWorkspace | MeshWorkspace | None = None
     workspaces: dict[str, object] = field(default_factory=dict)
     proofs: bool = True  # disconnection proofs and path reuse (motion/answer.py)
+    projection: bool = True  # 3D: proofs and routes on the 2D projection (with proofs)
     answerers: dict[int, MotionAnswerer] = field(default_factory=dict)
 
     def check(self, motion: GroundMotion, time_limit: float) -> MotionOutcome:
@@ -61,7 +62,8 @@ class UpMotionOracle:
         found = self.answerers.get(id(workspace))
         if found is None:
             found = self.answerers[id(workspace)] = MotionAnswerer(
-                workspace, self.planner, self.seed, self.proofs, self.cache)
+                workspace, self.planner, self.seed, self.proofs, self.cache,
+                projection=self.projection)
         return found
 
     def explanation(self, motion: GroundMotion, query: MotionQuery,
