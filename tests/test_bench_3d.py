@@ -105,11 +105,12 @@ def test_a_3d_problem_renders_from_above(small_grid, tmp_path: Path) -> None:
     assert coloured.any()                               # a movable or a label in colour
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("name,planner", [("maze3d-1-0", "tamer"), ("rovers3d-2-0", "tampest"),
-                                          ("delivery3d-1-1000-1", "tamer")])
+                                          ("delivery3d-1-1000-1", "tamer"),
+                                          ("delivery3d-1-1000-1", "tampest")])
 def test_small_3d_instances_solve_and_validate(tmp_path: Path, name: str, planner: str) -> None:
-    """Half a minute to minutes each here (SE(3) sampling with FCL, see docs/benchmarks.md)."""
+    """Seconds each with proofs and routes on the projection (minutes of SE(3) search
+    without them, see docs/benchmarks.md)."""
     assert generate(tmp_path, name.split("3d")[0]) == 0
     plan, paths = tmp_path / "plan", tmp_path / "paths.json"
     args = [str(tmp_path / "domain.pddl"), str(tmp_path / f"{name}.pddl")]
