@@ -7,7 +7,7 @@ and the median time per solver. `--tree` runs another source tree's `tampddl` (e
 main checkout) on the same instances, for a before/after comparison: `--tree A --tree B`
 prints both side by side.
 
-Usage: python benchmarks/paper_grids.py maze,delivery [--grid small|paper]
+Usage: python benchmarks/paper_grids.py maze,delivery,maze3d [--grid small|paper]
            [--solvers tampest,tamp[tamer]] [--timeout 60] [--tree DIR ...] [--limit N]
            [--every N]
 """
@@ -40,10 +40,12 @@ class Run:
 
 
 def generate(domain: str, grid: str, folder: Path) -> list[tuple[str, Path, Path]]:
-    """The grid's instances as (name, domain file, problem file)."""
+    """The grid's instances as (name, domain file, problem file); `maze3d` and the like are
+    the 3D worlds (`--dim 3d`)."""
     target = folder / domain
-    subprocess.run([sys.executable, "-m", "tampddl", "bench", "generate", domain, "--grid",
-                    grid, "-o", str(target)], check=True, stdout=subprocess.DEVNULL,
+    base, dim = (domain[:-2], "3d") if domain.endswith("3d") else (domain, "2d")
+    subprocess.run([sys.executable, "-m", "tampddl", "bench", "generate", base, "--dim", dim,
+                    "--grid", grid, "-o", str(target)], check=True, stdout=subprocess.DEVNULL,
                    env=environment(HERE))
     problems = sorted(p for p in target.glob(f"{domain}-*.pddl"))
     return [(p.stem, target / "domain.pddl", p) for p in problems]
@@ -75,7 +77,8 @@ def cell(run: Run) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("domains", help="comma-separated: doors, maze, delivery, rovers")
+    parser.add_argument("domains", help="comma-separated: doors, maze, delivery, rovers, "
+                        "maze3d, delivery3d, rovers3d")
     parser.add_argument("--grid", default="small", choices=("small", "paper"))
     parser.add_argument("--solvers", default="tampest,tamp[tamer]")
     parser.add_argument("--timeout", type=float, default=60.0)

@@ -122,8 +122,10 @@ def exact_space(projection, boxes, obstacles) -> shapely.Geometry:
     polygon grown by r (shapely, 128 segments per quarter)."""
     r = projection.radius
     (x0, y0, _), (x1, y1, _) = BOUNDS
-    used = [shapely.box(b[0], b[1], b[3], b[4]) for b in boxes
-            if disc_radius(projection.ball, projection.centre_z, Prism(None, b[2], b[5])) >= r - 1e-6]
+    # the STL's float32 heights differ from the boxes' by 1e-7
+    cut = [disc_radius(projection.ball, projection.centre_z, Prism(None, b[2], b[5]))
+           for b in boxes]
+    used = [shapely.box(b[0], b[1], b[3], b[4]) for b, c in zip(boxes, cut) if c >= r - 1e-6]
     used += [shapely.Polygon(np.array(o.geometry.footprint) + o.pose[:2])
              for o in projection.proof_obstacles(obstacles)]
     inner = shapely.box(x0 + r, y0 + r, x1 - r, y1 - r)
@@ -158,8 +160,8 @@ def test_proofs_are_sound_against_the_exact_disc_space(tmp_path: Path) -> None:
                 continue
             proven += 1
             assert not same_part(space, a, b), (a, b)
-            kept = exact_space(projection, boxes, [d for d in doors
-                                                   if d.name in {o.name for o in result.proof.omega}])
+            omega = {o.name for o in result.proof.omega}
+            kept = exact_space(projection, boxes, [d for d in doors if d.name in omega])
             assert not same_part(kept, a, b), (a, b)
     assert asked == 1800
     assert proven > 300, proven
