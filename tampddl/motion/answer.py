@@ -1,18 +1,19 @@
 """Answering motion queries, cheapest means first:
 
 1. the motion cache (the same query asked before);
-2. a disconnection proof (`proofs.py`, 2D): an impossible motion is answered in
-   milliseconds, without a search that could only run out of time;
+2. a disconnection proof (`proofs.py`; on 2D maps, and on a 3D world's projection where
+   that is sound, `projection.py`): an impossible motion is answered in milliseconds,
+   without a search that could only run out of time;
 3. the paths found before for the same movable, start and waypoints under other obstacle
    placements, checked against the obstacles where they now stand (one batch check);
 4. a path planned against the fixed map alone (once per route, then reused), checked
    against the obstacles;
 5. only then a search with the obstacles.
 
-On 2D maps the searches of 4 and 5 first follow a route (`routes.py`): the motion is cut at
-the corners of the shortest chain of coarse cells where the body fits, and the planner plans
-the short legs in turn (most are direct motions); only when that fails does the ordinary
-search run, with the time left.
+On 2D maps (and 3D projections) the searches of 4 and 5 first follow a route (`routes.py`):
+the motion is cut at the corners of the shortest chain of coarse cells where the body fits,
+and the planner plans the short legs in turn (most are direct motions); only when that fails
+does the ordinary search run, with the time left.
 
 With `proofs=False` only 1 and 5 run, without routes: the paper's exact behaviour, for
 comparison.

@@ -84,11 +84,8 @@ def mesh_prism(mesh: Any, pose: Pose | None = None) -> Prism | None:
     """The prism a watertight convex mesh is at `pose` (x, y, z, qx, qy, qz, qw), if any."""
     if not (mesh.is_watertight and mesh.is_convex):
         return None
-    vertices = np.asarray(mesh.vertices, dtype=float)
-    if pose is not None:
-        from scipy.spatial.transform import Rotation
-
-        vertices = Rotation.from_quat(pose[3:7]).apply(vertices) + np.asarray(pose[:3])
+    vertices = np.asarray(mesh.vertices, dtype=float) if pose is None \
+        else placed_vertices(mesh, pose)
     return prism_of(vertices, True)
 
 
@@ -144,15 +141,8 @@ class Projection:
             if prism is not None and self.radius > 0 and \
                     disc_radius(self.ball, self.centre_z, prism) >= self.radius:
                 proof = flat_obstacle(obstacle.name, prism.polygon)
-            if prism is not None:
-                outline = prism.polygon
-            else:
-                from scipy.spatial.transform import Rotation
-
-                points = Rotation.from_quat(obstacle.pose[3:7]).apply(
-                    np.asarray(mesh.vertices, dtype=float))[:, :2] + np.asarray(obstacle.pose[:2])
-                outline = np.asarray(shapely.MultiPoint(points).convex_hull.exterior.coords[:-1])
-            self._obstacles[key] = (proof, flat_obstacle(obstacle.name, outline))
+            shape = prism.polygon if prism is not None else outline(mesh, obstacle.pose)
+            self._obstacles[key] = (proof, flat_obstacle(obstacle.name, shape))
         return self._obstacles[key]
 
     def lift(self, corners: Sequence[tuple[float, float]], start: Pose, goal: Pose) -> list[Pose]:
@@ -160,6 +150,20 @@ class Projection:
         body turning as it goes would only cost checks), then the goal."""
         rest = tuple(float(v) for v in start[2:])
         return [(float(x), float(y), *rest) for x, y in corners[1:-1]] + [tuple(goal)]
+
+
+def placed_vertices(mesh: Any, pose: Pose) -> np.ndarray:
+    """A mesh's vertices at a pose (x, y, z, qx, qy, qz, qw)."""
+    from scipy.spatial.transform import Rotation
+
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    return Rotation.from_quat(pose[3:7]).apply(vertices) + np.asarray(pose[:3])
+
+
+def outline(mesh: Any, pose: Pose) -> np.ndarray:
+    """The convex hull of a mesh at a pose seen from above (counter-clockwise)."""
+    hull = shapely.MultiPoint(placed_vertices(mesh, pose)[:, :2]).convex_hull
+    return np.asarray(shapely.geometry.polygon.orient(hull, 1.0).exterior.coords[:-1])
 
 
 def flat_obstacle(name: str, polygon: np.ndarray) -> Obstacle:
