@@ -22,8 +22,8 @@ floor, every door a box, and the robot a cube that cannot pass over or under the
 Proofs are about solid bodies: FCL tests surfaces, which agrees with solids along a
 continuous motion from a free start (a body must cross a surface to get inside a solid).
 
-Routes (`routes.py`) run on the same grid, with the body's footprint seen from above and
-every obstacle's (x, y) outline; they are only guides: every leg is planned and checked in
+Routes (`routes.py`) run on a grid of every prism, with the body's footprint seen from above
+and every obstacle's (x, y) outline; they are only guides: every leg is planned and checked in
 SE(3) with the real meshes, at the start's height and orientation.
 """
 
@@ -189,14 +189,16 @@ def project(workspace: MeshWorkspace, moving: Geometry) -> Projection | None:
     radius = min((c for c in cuts if ball > 0 and c >= MIN_DISC_FRACTION * ball), default=0.0)
     radius *= 1 - 1e-9  # the cut at the band's edge is only approached from inside
     cell = min(MAX_CELL, radius / CELLS_PER_RADIUS) if radius > 0 else MAX_CELL
-    grid = prism_grid(used if used else prisms, workspace.bounds, cell)
+    grid = prism_grid(used, workspace.bounds, cell)
+    # routes keep clear of every prism, also those the body could pass over
+    routes = grid if len(used) == len(prisms) else prism_grid(prisms, workspace.bounds, cell)
     footprint = footprint_of(moving)
     prover = None
     if radius > 0:
         prover = DiscProver(grid, footprint, radius=radius)
         prover = prover if prover.usable else None
     return Projection(workspace.bounds, ball, radius if prover else 0.0, grid, footprint,
-                      prover, RouteFinder(grid, footprint))
+                      prover, RouteFinder(routes, footprint))
 
 
 def prism_grid(prisms: Sequence[Prism], bounds: Bounds3, cell: float) -> OccupancyGrid:
