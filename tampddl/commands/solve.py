@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     args.planner = args.planner or DEFAULT_PLANNER
     algorithm = None if args.planner_cmd else parse_planner(args.planner)
     if algorithm is not None:
-        return solve_with_pddlstream(args, task, lowered.problem, algorithm)
+        return solve_with_pddlstream(args, task, lowered, algorithm)
     planner = make_planner(args)
     if planner is None:
         return outputs.EXIT_INPUT_ERROR
@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
     return report_and_write(args, task, lowered, workspace, report)
 
 
-def solve_with_pddlstream(args, task, problem, algorithm: str) -> int:
+def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
     """`--planner pddlstream[:ALGORITHM]`: the converted problem in a process of its own."""
     from tampddl.lower.pddlstream import lower_to_pddlstream
     from tampddl.lower.up import LoweringError
@@ -149,7 +149,7 @@ def solve_with_pddlstream(args, task, problem, algorithm: str) -> int:
                                            args.motion_timeout, args.seed,
                                            getattr(args, "motion_proofs", "on"))
     workspace = task.manifest.workspace if task.manifest is not None else None
-    return report_and_write(args, task, problem, workspace, report)
+    return report_and_write(args, task, lowered, workspace, report)
 
 
 OUTPUT_OPTIONS = ("plan_file", "paths_file", "stats_file", "render")
