@@ -26,8 +26,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/collision.py
 
 # The benchmark campaign on Downward Lab and the paper's Table 2 and Figure 3
-# (docs/benchmarks.md): the first two small-grid instances of each domain at 60 s per run by
-# default (64 runs); PAPER_ARGS=--full for the paper's grids at 1800 s. Results land in
+# (docs/benchmarks.md): the first two small-grid instances of each domain, 2D and 3D, at 60 s
+# per run by default (112 runs); PAPER_ARGS=--full for the paper's grids at 1800 s. Results land in
 # docs/results/campaign (or full). Lab comes with the dev extra.
 PAPER_ARGS ?= --instances 2
 paper: $(STAMP)

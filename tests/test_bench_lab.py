@@ -83,3 +83,17 @@ def test_3d_domains_are_campaign_domains(tmp_path: Path) -> None:
 
         for path in LAB.glob(f"experiments/{name}*"):
             shutil.rmtree(path, ignore_errors=True)
+
+
+def test_table_2_counts_a_3d_domain_with_its_2d_twin() -> None:
+    """The paper's Maze count (of 220) is over 2D and 3D worlds; Doors is 2D only."""
+    from paper import table  # benchmarks/lab/paper.py
+
+    runs = [{"domain": "maze", "algorithm": "tampest-all", "coverage": 1},
+            {"domain": "maze3d", "algorithm": "tampest-all", "coverage": 1},
+            {"domain": "maze3d", "algorithm": "tampest-all", "coverage": 0},
+            {"domain": "doors", "algorithm": "tampest-none", "coverage": 1}]
+    header, rows = table(runs)
+    assert header[:2] == ["domain", "worlds"]
+    assert rows == [["doors", "2D", "tampest", "none", "1", "1", "17 (of 24)"],
+                    ["maze", "2D+3D", "tampest", "all", "2", "3", "164 (of 220)"]]

@@ -27,7 +27,7 @@ from parser import make_parser  # noqa: E402  (benchmarks/lab/parser.py)
 HERE = Path(__file__).resolve().parent
 PROJECT = HERE.parents[1]
 DOMAINS = ("doors", "maze", "delivery", "rovers")
-DOMAINS_3D = ("maze3d", "delivery3d", "rovers3d")   # --domains maze3d:2 etc.; not by default
+DOMAINS_3D = ("maze3d", "delivery3d", "rovers3d")  # counted with their 2D twins in Table 2
 PLANNERS = {"meta-tamer": "tamer", "meta-enhsp": "enhsp", "meta-fd": "fast-downward",
             "tampest": "tampest"}
 ATTRIBUTES = ["coverage", "error", "outcome", "total_time", "plan_length",
@@ -41,9 +41,9 @@ def options(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument("--time-limit", type=int, help="seconds per run (default 60, --full 1800)")
     parser.add_argument("--memory-limit", type=int, default=8192,
                         help="MiB of address space per process of a run (Lab's limit)")
-    parser.add_argument("--domains", default=",".join(DOMAINS),
+    parser.add_argument("--domains", default=",".join(DOMAINS + DOMAINS_3D),
                         help="comma-separated, each NAME or NAME:N (its first N instances); "
-                        f"{', '.join(DOMAINS_3D)} are the 3D worlds")
+                        f"{', '.join(DOMAINS_3D)} are the 3D worlds (default: all seven)")
     parser.add_argument("--planners", default=",".join(PLANNERS),
                         help=f"of {', '.join(PLANNERS)}, pddlstream (when installed)")
     parser.add_argument("--refinements", help="modes, comma-separated (default all,none; "

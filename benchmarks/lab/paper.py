@@ -29,7 +29,7 @@ PAPER = {
                 "rovers": (12, 14)},
     "pddlstream": {"doors": (1, 1), "maze": (65, 65), "delivery": None, "rovers": (1, 1)},
 }
-PAPER_TOTALS = {"doors": 24, "maze": 220, "delivery": 525, "rovers": 50}
+PAPER_TOTALS = {"doors": 24, "maze": 220, "delivery": 525, "rovers": 50}  # 2D and 3D together
 MODES = ("none", "obstacles", "reachable", "all")
 
 
@@ -53,15 +53,23 @@ def split(algorithm: str) -> tuple[str, str]:
     return algorithm, "-"
 
 
+def paper_domain(domain: str) -> tuple[str, str]:
+    """`maze3d` -> (`maze`, `3D`): the paper counts each domain over its 2D and 3D worlds."""
+    return (domain.removesuffix("3d"), "3D") if domain.endswith("3d") else (domain, "2D")
+
+
 def table(runs: list[dict]) -> tuple[list[str], list[list[str]]]:
     solved: dict[tuple[str, str, str], int] = defaultdict(int)
     total: dict[tuple[str, str, str], int] = defaultdict(int)
+    worlds: dict[tuple[str, str, str], set[str]] = defaultdict(set)
     for run in runs:
         solver, mode = split(run["algorithm"])
-        key = (run["domain"], solver, mode)
+        domain, dim = paper_domain(run["domain"])
+        key = (domain, solver, mode)
         total[key] += 1
         solved[key] += run.get("coverage", 0)
-    header = ["domain", "solver", "refinements", "solved (ours)", "instances (ours)",
+        worlds[key].add(dim)
+    header = ["domain", "worlds", "solver", "refinements", "solved (ours)", "instances (ours)",
               "paper, 1800 s (of its total)"]
     rows = []
     for domain, solver, mode in sorted(total):
@@ -69,8 +77,9 @@ def table(runs: list[dict]) -> tuple[list[str], list[list[str]]]:
         column = {"none": 0, "all": 1, "-": 1}.get(mode.removesuffix("-noproofs"))
         cell = (f"{paper[column]} (of {PAPER_TOTALS[domain]})"
                 if paper and column is not None else "-")
-        rows.append([domain, solver, mode, str(solved[domain, solver, mode]),
-                     str(total[domain, solver, mode]), cell])
+        key = (domain, solver, mode)
+        rows.append([domain, "+".join(sorted(worlds[key])), solver, mode, str(solved[key]),
+                     str(total[key]), cell])
     return header, rows
 
 
