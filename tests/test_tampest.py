@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
+import multiprocessing
 from pathlib import Path
 
 import pytest
-from unified_planning.shortcuts import (GE, LT, BoolType, Fluent, InstantaneousAction, IntType,
-                                        Not, Object, Problem, UserType)
+from unified_planning.shortcuts import (GE, LT, BoolType, Equals, Fluent, InstantaneousAction,
+                                        IntType, Not, Object, Problem, UserType)
 
 from tampddl.cli import main
 from tampddl.solve.meta import Outcome
@@ -129,6 +130,67 @@ def test_numeric_capacity_is_respected() -> None:
 def test_too_short_a_horizon_is_reported() -> None:
     result = tampest_solve(delivery(3, 1), NoMotions(), timeout=30, horizon=3)
     assert result.outcome is Outcome.UNSOLVED and "at most 3 steps" in result.message
+
+
+def tour(count: int) -> Problem:
+    """Visit `count` places, one move per step: below count - 1 steps a pigeonhole problem,
+    hard for the SAT solver to refute, so that short horizons are given up."""
+    place = UserType("place")
+    at = Fluent("at", place)
+    visited = Fluent("visited", BoolType(), p=place)
+    move = InstantaneousAction("move", a=place, b=place)
+    move.add_precondition(Equals(at, move.a))
+    move.add_precondition(Not(visited(move.b)))
+    move.add_effect(at, move.b)
+    move.add_effect(visited(move.b), True)
+    problem = Problem("tour")
+    places = [Object(f"p{index}", place) for index in range(count)]
+    problem.add_objects(places)
+    problem.add_fluent(at, default_initial_value=places[0])
+    problem.add_fluent(visited, default_initial_value=False)
+    problem.set_initial_value(visited(places[0]), True)
+    problem.add_action(move)
+    for item in places:
+        problem.add_goal(visited(item))
+    return problem
+
+
+def schedule(result) -> tuple[int, int, int]:
+    statistics = result.statistics
+    return statistics.horizon, statistics.solver_checks, statistics.horizons_skipped
+
+
+def test_given_up_horizons_leave_later_ones_unchecked_and_the_plan_is_found() -> None:
+    result = tampest_solve(tour(10), NoMotions(), timeout=60)
+    assert result.outcome is Outcome.SOLVED
+    moves = [str(a.actual_parameters[1]) for a in result.plan.actions]
+    assert len(moves) == 9 and sorted(moves) == sorted(f"p{i}" for i in range(1, 10))
+    horizon, checks, skipped = schedule(result)
+    assert skipped >= 1 and horizon >= 9
+    assert checks < horizon  # after a horizon given up, not every one is checked
+
+
+def test_the_schedule_counts_z3_work_not_seconds() -> None:
+    """Horizons are given up after a number of SAT conflicts, so two runs from the same
+    state give up the same ones and find their plan at the same horizon, whatever the
+    machine's load. Each run is a fork of this process: z3's context, shared by a process's
+    runs, has otherwise seen other terms by the second run, which changes its search."""
+    with multiprocessing.get_context("fork").Pool(1, maxtasksperchild=1) as pool:
+        first, second = pool.map(tour_schedule, [10, 10], chunksize=1)
+    assert first == second and first[2] >= 1
+
+
+def tour_schedule(count: int) -> tuple[int, int, int]:
+    return schedule(tampest_solve(tour(count), NoMotions(), timeout=60))
+
+
+@pytest.mark.parametrize("horizon", [7, 8])
+def test_the_largest_horizon_is_checked_to_the_end_even_after_skips(horizon: int) -> None:
+    """Ten places need nine moves: horizons below are given up or proven impossible, and
+    the largest one, checked without a conflict limit, proves that none fits."""
+    result = tampest_solve(tour(10), NoMotions(), timeout=60, horizon=horizon)
+    assert result.outcome is Outcome.UNSOLVED and f"at most {horizon} steps" in result.message
+    assert result.statistics.horizons_skipped >= 1
 
 
 def test_conditional_effects_are_rejected_clearly() -> None:

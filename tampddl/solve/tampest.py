@@ -32,8 +32,13 @@ from tampddl.solve.simulate import PlanInvalid, ground_motions
 from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
 
 DEFAULT_HORIZON = 30
-FIRST_PATIENCE = 1.0  # seconds a check below the largest horizon may take at first
-PATIENCE_FACTOR = 3.0  # ... and then at most this times the slowest plan found
+# SAT conflicts a check below the largest horizon may take at first, not seconds: z3's
+# work does not depend on the machine's load, and a wall-clock limit also stopped z3 while
+# it was still taking in a step's new formulas (seconds on six rovers), before any search
+FIRST_PATIENCE = 1000
+PATIENCE_FACTOR = 3  # ... and then at most this times the slowest plan found
+MAX_STRIDE = 4  # horizons checked after some are given up: every 2nd, then every 4th
+UNLIMITED = 4294967295  # z3's "no limit" for timeout and max_conflicts
 
 
 @dataclass
@@ -84,7 +89,7 @@ class Tampest:
                  motion_timeout: float, h_max: int):
         self.problem, self.oracle, self.budget = problem, oracle, budget
         self.motion_timeout, self.h_max = motion_timeout, h_max
-        self.patience = FIRST_PATIENCE  # seconds a check below h_max may take
+        self.patience = FIRST_PATIENCE  # SAT conflicts a check below h_max may take
         self.stats = TampestStatistics()
         self.em = problem.environment.expression_manager
         began = time.monotonic()
@@ -118,12 +123,16 @@ class Tampest:
         with timed(self.stats, "encoding_time"):
             solver.add(*encoding.initial())
         learned = Refinements(list(self.proven.explanations))
+        checked, stride = 0, 1  # the last horizon checked; the distance to the next one
         for h in range(1, self.h_max + 1):
             self.stats.horizon = h
             with timed(self.stats, "encoding_time"):
                 solver.add(*encoding.step())
             for explanation in learned.explanations:
                 self.add_lemmas(solver, encoding, explanation, h)
+            if h < min(checked + stride, self.h_max):
+                continue
+            checked, skipped = h, self.stats.horizons_skipped
             # the goal at h under an assumption, not push/pop: what z3 learns while
             # refuting one plan (and the lemmas) carries over to the next check
             goal = z3.Bool(f"goal_{h}")
@@ -139,6 +148,10 @@ class Tampest:
                 for explanation in new:
                     for step in range(1, h + 1):
                         self.add_lemmas(solver, encoding, explanation, step)
+            if self.stats.horizons_skipped > skipped:
+                # each check given up costs its whole patience, and a plan at a larger
+                # horizon is as good: after each, leave more horizons unchecked
+                stride = min(2 * stride, MAX_STRIDE)
             if self.budget.expired:
                 return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
         if not learned.explanations:
@@ -152,13 +165,14 @@ class Tampest:
 
     def check(self, solver: z3.Solver, goal: z3.BoolRef, last: bool) -> bool:
         """Whether the goal is reachable at this horizon. Below the largest horizon, a
-        check that outlasts `patience` gives up on the horizon (False): a plan found at a larger horizon is as good (steps may be empty), and
-        proving short horizons impossible can be far harder than planning at a longer one
-        (ten places to visit in nine steps is a pigeonhole problem for the SAT solver)."""
+        check that outlasts `patience` SAT conflicts gives up on the horizon (False): a plan
+        found at a larger horizon is as good (steps may be empty), and proving short
+        horizons impossible can be far harder than planning at a longer one (ten places to
+        visit in nine steps is a pigeonhole problem for the SAT solver)."""
         left = self.budget.left()
-        limit = left if last or left is None else min(left, self.patience)
-        if limit is not None:
-            solver.set("timeout", max(1, int(limit * 1000)))
+        solver.set("timeout", UNLIMITED if left is None else max(1, int(left * 1000)))
+        solver.set("max_conflicts", UNLIMITED if last else self.patience)
+        before = conflicts(solver)
         started = time.monotonic()
         answer = solver.check(goal)
         self.stats.solver_checks += 1
@@ -173,7 +187,7 @@ class Tampest:
             # patience follows the slowest plan found, so that big problems, where finding
             # a plan is slow too, do not skip the horizons they can answer; proving a
             # horizon impossible gets no more than that
-            self.patience = max(self.patience, PATIENCE_FACTOR * (time.monotonic() - started))
+            self.patience = max(self.patience, PATIENCE_FACTOR * (conflicts(solver) - before))
         return answer == z3.sat
 
     def extract(self, model: z3.ModelRef, encoding: Encoding, h: int) -> SequentialPlan:
@@ -247,3 +261,10 @@ class Tampest:
                                *constraint.obstacles.values()]:
                 reads |= fve.get(expression)
         return reads
+
+
+def conflicts(solver: z3.Solver) -> int:
+    """The solver's SAT conflicts so far (z3 counts them over all its checks)."""
+    statistics = solver.statistics()
+    return sum(statistics.get_key_value(key) for key in statistics.keys()
+               if key in ("sat conflicts", "conflicts"))
