@@ -122,6 +122,20 @@ def test_statistics_survive_a_child_that_overruns_its_limit() -> None:
     assert processes_in_group(report.solver_pid) == []
 
 
+def test_a_solver_process_that_dies_says_how() -> None:
+    """A child killed without a report (as by the out-of-memory killer) is an error whose
+    message names the signal, not an empty one."""
+    from tampddl.solve.meta import Outcome
+    from tampddl.commands.child import run_in_child
+
+    def work(watch):
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    report = run_in_child(work, 30.0)
+    assert report.outcome is Outcome.ERROR
+    assert report.message == "the solver process died (killed by SIGKILL, e.g. out of memory)"
+
+
 def test_same_seed_same_plan_and_paths(capsys, tmp_path: Path) -> None:
     outputs = []
     for run in range(2):

@@ -40,6 +40,18 @@ class Interrupted(Exception):
 
 
 Watch = Callable[[Statistics], None]  # the child calls it with the statistics it updates
+DIED = "the solver process died"
+
+
+def ending(exitcode: int | None) -> str:
+    """How a child that sent no report ended: a signal (SIGKILL is what the kernel's
+    out-of-memory killer sends, SIGSEGV a crash in z3 or OMPL) or an exit code."""
+    if exitcode is None:
+        return "still running"
+    if exitcode < 0:
+        name = signal.Signals(-exitcode).name
+        return f"killed by {name}" + (", e.g. out of memory" if name == "SIGKILL" else "")
+    return f"exit code {exitcode}"
 
 
 def run_in_child(work: Callable[[Watch], RunReport], timeout: float | None) -> RunReport:
@@ -70,6 +82,8 @@ def run_in_child(work: Callable[[Watch], RunReport], timeout: float | None) -> R
             wait_for_group(child.pid)
         os.close(lifeline_write)
         progress.statistics.total_time = time.monotonic() - started
+    if report.message == DIED:
+        report.message = f"{DIED} ({ending(child.exitcode)})"
     report.statistics.total_time = time.monotonic() - started
     report.solver_pid = child.pid
     return report
@@ -86,8 +100,7 @@ def receive(receiver, timeout: float | None, progress: RunReport) -> RunReport:
                 return progress
             kind, payload = receiver.recv()
         except EOFError:
-            return RunReport(Outcome.ERROR, statistics=progress.statistics,
-                             message="the solver process died")
+            return RunReport(Outcome.ERROR, statistics=progress.statistics, message=DIED)
         if kind == "report":
             return payload
         progress.statistics = payload
@@ -115,7 +128,7 @@ def child_main(work, sender, lifeline_read: int, lifeline_write: int) -> None:
         signal.signal(signum, signal.SIG_DFL)
     os.setsid()  # a process group of our own, for the parent to kill as one
     os.close(lifeline_write)
-    start_guardian(lifeline_read)
+    start_guardian(lifeline_read, sender)
     channel = Channel(sender)
     try:
         report = work(channel.watch)
@@ -127,11 +140,14 @@ def child_main(work, sender, lifeline_read: int, lifeline_write: int) -> None:
     sender.close()
 
 
-def start_guardian(lifeline: int) -> None:
+def start_guardian(lifeline: int, sender) -> None:
     """A process in the child's group that kills the group once the parent is gone: the
     pipe's write end, held by the parent only, closes when it dies, however it dies."""
     solver = os.getpid()
     if os.fork() == 0:
+        # not the report's pipe: held open here, a solver that dies without a report (the
+        # out-of-memory killer, a crash in z3) would look like one still running
+        sender.close()
         try:
             while os.read(lifeline, 1):
                 pass
