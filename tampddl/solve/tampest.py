@@ -150,8 +150,11 @@ class Tampest:
                         self.add_lemmas(solver, encoding, explanation, step)
             if self.stats.horizons_skipped > skipped:
                 # each check given up costs its whole patience, and a plan at a larger
-                # horizon is as good: after each, leave more horizons unchecked
+                # horizon is as good: after each, leave more horizons unchecked, and give
+                # the next check twice the work (on Rovers, after a plan's lemmas, checks
+                # with a fixed allowance were given up one after the other to the limit)
                 stride = min(2 * stride, MAX_STRIDE)
+                self.patience *= 2
             if self.budget.expired:
                 return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
         if not learned.explanations:
