@@ -6,6 +6,8 @@
           all realisable → done; else pop, add the new explanations' lemmas at steps 1..h,
           push, re-assert goal(h);
         unsat → pop, grow h
+        (below h_max, a check may be given up after `patience` SAT conflicts, and after
+        one is, only every 2nd, then every 4th horizon is checked)
       h_max exhausted → double the motion time limit, new solver, explanations dropped
       (the oracle keeps its motion cache).
 
