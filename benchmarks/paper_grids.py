@@ -9,7 +9,10 @@ before/after comparison: `--tree A --tree B` prints both side by side.
 
 Usage: python benchmarks/paper_grids.py maze,delivery [--grid small|paper]
            [--solvers tampest,tamp[tamer]] [--timeout 60] [--tree DIR ...] [--limit N]
-           [--every N]
+           [--every N] [--keep DIR]
+
+`--keep DIR` keeps each solve's statistics file there (DIR/TREE-SOLVER-INSTANCE.json), for
+looking into the failures afterwards.
 """
 
 from __future__ import annotations
@@ -55,8 +58,9 @@ def environment(tree: Path) -> dict[str, str]:
 
 
 def solve(tree: Path, domain: Path, problem: Path, solver: str, timeout: float,
-          folder: Path) -> Run:
-    stats = folder / f"stats-{time.monotonic_ns()}.json"
+          folder: Path, keep: Path | None = None) -> Run:
+    stats = (keep / f"{tree.name}-{solver}-{problem.stem}.json" if keep
+             else folder / f"stats-{time.monotonic_ns()}.json")
     began = time.monotonic()
     finished = subprocess.run([sys.executable, "-m", "tampddl", "solve", str(domain),
                                str(problem), "--planner", solver, "--timeout", str(timeout),
@@ -90,12 +94,15 @@ def main() -> None:
     parser.add_argument("--limit", type=int, help="only the first N instances per domain")
     parser.add_argument("--every", type=int, default=1,
                         help="every N-th instance of each domain's grid (a spread sample)")
+    parser.add_argument("--keep", type=Path, help="keep the statistics files in this folder")
     args = parser.parse_args()
     trees = [t.resolve() for t in (args.tree or [HERE])]
     solvers = args.solvers.split(",")
     columns = [(tree, solver) for solver in solvers for tree in trees]
     names = {tree: tree.name for tree in trees}
     runs: dict[tuple[Path, str], list[Run]] = {column: [] for column in columns}
+    if args.keep:
+        args.keep.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as scratch:
         folder = Path(scratch)
         print(f"load average at start: {os.getloadavg()[0]:.1f}; limit {args.timeout:.0f} s")
@@ -107,7 +114,7 @@ def main() -> None:
                 found = []
                 for column in columns:
                     run = solve(column[0], domain_file, problem, column[1], args.timeout,
-                                folder)
+                                folder, args.keep)
                     runs[column].append(run)
                     found.append(cell(run))
                 print(f"| {name} | " + " | ".join(found) + " |", flush=True)
