@@ -7,11 +7,13 @@ from pathlib import Path
 
 import pytest
 from unified_planning.shortcuts import (GE, LT, BoolType, Fluent, InstantaneousAction, IntType,
-                                        Not, Object, Problem, UserType)
+                                        Not, Object, Problem, RealType, UserType)
 
 from tampddl.cli import main
 from tampddl.solve.meta import Outcome
-from tampddl.solve.tampest import tampest_solve
+from tampddl.solve.meta import Budget
+from tampddl.solve.tampest import Tampest, tampest_solve
+from tampddl.solve.tampest_encoding import Counter, Encoding
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 DOORS = EXAMPLES / "doors"
@@ -83,26 +85,27 @@ def test_independent_actions_share_a_step() -> None:
     assert result.statistics.solver_instances == 1
 
 
-def delivery(parcels: int, capacity: int) -> Problem:
+def delivery(parcels: int, capacity: int, real: bool = False, size: float = 1) -> Problem:
     """Delivery-style capacity: load parcels while the count is below the capacity, unload
-    them all at once; numeric preconditions, increase and assign."""
+    them all at once; numeric preconditions, increase and assign. `real`: unbounded real
+    fluents, as PDDL's `number` is lowered; `size`: what one parcel adds to the count."""
     parcel = UserType("parcel")
     loaded = Fluent("loaded", BoolType(), p=parcel)
     delivered = Fluent("delivered", BoolType(), p=parcel)
-    carried = Fluent("carried", IntType(0, 10))
-    room = Fluent("capacity", IntType(0, 10))
+    carried = Fluent("carried", RealType() if real else IntType(0, 10))
+    room = Fluent("capacity", RealType() if real else IntType(0, 10))
     load = InstantaneousAction("load", p=parcel)
     load.add_precondition(Not(loaded(load.p)))
     load.add_precondition(Not(delivered(load.p)))
     load.add_precondition(LT(carried, room))
     load.add_effect(loaded(load.p), True)
-    load.add_increase_effect(carried, 1)
+    load.add_increase_effect(carried, size)
     drop = InstantaneousAction("drop", p=parcel)
     drop.add_precondition(loaded(drop.p))
-    drop.add_precondition(GE(carried, 1))
+    drop.add_precondition(GE(carried, size))
     drop.add_effect(loaded(drop.p), False)
     drop.add_effect(delivered(drop.p), True)
-    drop.add_decrease_effect(carried, 1)
+    drop.add_decrease_effect(carried, size)
     problem = Problem("delivery")
     problem.add_fluent(loaded, default_initial_value=False)
     problem.add_fluent(delivered, default_initial_value=False)
@@ -124,6 +127,54 @@ def test_numeric_capacity_is_respected() -> None:
         carried += 1 if action.action.name == "load" else -1
         assert 0 <= carried <= 2
     assert len(result.plan.actions) == 6
+
+
+def encoding(problem: Problem) -> Encoding:
+    tampest = Tampest(problem, NoMotions(), Budget(30), 1.0, 30)
+    return Encoding(tampest.ground, tampest.motion_reads)
+
+
+def respects_capacity(result, capacity: int) -> bool:
+    carried = [0]
+    for action in result.plan.actions:
+        carried.append(carried[-1] + (1 if action.action.name == "load" else -1))
+    return min(carried) >= 0 and max(carried) <= capacity
+
+
+def test_an_integral_real_count_is_a_bounded_counter_for_the_finite_solver() -> None:
+    problem = delivery(3, 2, real=True)
+    assert encoding(problem).finite  # z3's QF_FD, which answers unknown on unbounded Ints
+    result = tampest_solve(problem, NoMotions(), timeout=30)
+    assert result.outcome is Outcome.SOLVED and respects_capacity(result, 2)
+    assert len(result.plan.actions) == 6
+
+
+def test_a_fractional_count_keeps_the_smt_solver() -> None:
+    problem = delivery(3, 1, real=True, size=0.5)  # two parcels fit at once
+    assert not encoding(problem).finite
+    result = tampest_solve(problem, NoMotions(), timeout=30)
+    assert result.outcome is Outcome.SOLVED and respects_capacity(result, 2)
+
+
+def test_counter_bounds_widen_with_the_steps() -> None:
+    assert Counter(low=0, high=4, up=2, down=1).bounds(0) == (0, 4)
+    assert Counter(low=0, high=4, up=2, down=1).bounds(3) == (-3, 10)
+
+
+def test_a_counter_reaches_its_widest_value_at_the_last_step() -> None:
+    """Three increases of 2 reach 6 in three steps: the bounds of state 3 allow it (state
+    1's bounds copied to every step would not)."""
+    count = Fluent("count", RealType())
+    add = InstantaneousAction("add")
+    add.add_increase_effect(count, 2)
+    problem = Problem("counting")
+    problem.add_fluent(count, default_initial_value=0)
+    problem.add_action(add)
+    problem.add_goal(GE(count, 6))
+    assert encoding(problem).finite
+    result = tampest_solve(problem, NoMotions(), timeout=30)
+    assert result.outcome is Outcome.SOLVED and len(result.plan.actions) == 3
+    assert result.statistics.horizon == 3
 
 
 def test_too_short_a_horizon_is_reported() -> None:

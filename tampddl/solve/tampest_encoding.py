@@ -12,6 +12,13 @@ at most one writer per fluent, and no action reading a fluent that another one w
 Reads include the fluents of an action's motion constraints, so a step's motions see the
 same state whatever order its actions are run in, and any order is a valid plan.
 
+A *counter* is a numeric fluent with an integral initial value that effects only increase
+or decrease by integral constants or assign integral constants (Delivery's load). It is an
+Int, and within t steps it cannot leave [low - t·down, high + t·up] (low and high: its
+initial value and assigned constants; up and down: its largest step each way), bounds
+asserted per state. With only Booleans, objects and counters changing, every variable is
+bounded and z3's finite-domain solver applies.
+
 Every step has the same transition, so step 1 is built from the UP expressions once and each
 later step is a copy of it with its variables renamed (`at_step`: one z3 substitution in C,
 where translating the ground actions again in Python took about a second per step on a
@@ -27,6 +34,18 @@ import unified_planning.model as upm
 import z3
 from unified_planning.model.effect import EffectKind
 from unified_planning.model.operators import OperatorKind as Op
+
+
+@dataclass(frozen=True)
+class Counter:
+    low: int  # the initial value and assigned constants span [low, high]
+    high: int
+    up: int  # the largest increase (a decrease is a negative increase) in one step
+    down: int
+
+    def bounds(self, t: int) -> tuple[int, int]:
+        """Every value reachable in t steps lies within these."""
+        return self.low - t * self.down, self.high + t * self.up
 
 
 class EncodingUnsupported(Exception):
@@ -53,6 +72,8 @@ class Encoding:
                         for a in ground.actions]
         self.mutable = sorted({f for a in self.actions for f in a.writes}, key=str)
         self.writers, self.readers = self.writers_and_readers()
+        self.counters = {f: c for f in self.mutable
+                         if (c := self.counter(f)) is not None} if self.integral() else {}
         self.states: list[dict[upm.FNode, z3.ExprRef]] = []
         self._names = [a.name.encode() for a in self.actions]
         # per step t ≥ 1: its action Booleans, held by a z3 vector, in a C array for renaming
@@ -94,9 +115,58 @@ class Encoding:
 
     @property
     def finite(self) -> bool:
-        """Only Booleans and object indices (bounded) change: z3's finite-domain solver
-        (QF_FD, bit-blasting to SAT) takes it, several times faster than its SMT core."""
-        return all(f.type.is_bool_type() or f.type.is_user_type() for f in self.mutable)
+        """Only Booleans, object indices and counters (bounded) change: z3's finite-domain
+        solver (QF_FD, bit-blasting to SAT) takes it, several times faster than its SMT
+        core."""
+        return all(f.type.is_bool_type() or f.type.is_user_type() or f in self.counters
+                   for f in self.mutable)
+
+    def integral(self) -> bool:
+        """No division and no fractional constant anywhere: counters' arithmetic stays in
+        the integers (a real term next to them would take QF_FD out of its logic)."""
+        nodes = [c for a in self.actions for c in a.action.preconditions]
+        nodes += [e.value for a in self.actions for e in a.action.effects]
+        nodes += list(self.problem.goals)
+        for node in walk(nodes):
+            if node.is_fluent_exp() and node not in self.writers:  # a constant in the end
+                node = self.initial_value(node)
+            if node.node_type == Op.DIV:
+                return False
+            if node.is_real_constant() and Fraction(node.constant_value()).denominator != 1:
+                return False
+        return True
+
+    def counter(self, fluent: upm.FNode) -> Counter | None:
+        """The fluent as a counter, or None when it is not one."""
+        if not (fluent.type.is_int_type() or fluent.type.is_real_type()):
+            return None
+        start = self.static_value(self.initial_value(fluent))
+        if start is None:
+            return None
+        values, steps = [start], []
+        for action in self.writers[fluent]:
+            for effect in action.action.effects:
+                if effect.fluent != fluent:
+                    continue
+                value = self.static_value(effect.value)
+                if value is None:
+                    return None
+                sign = {EffectKind.INCREASE: 1, EffectKind.DECREASE: -1}.get(effect.kind)
+                if sign:
+                    steps.append(sign * value)
+                else:
+                    values.append(value)
+        return Counter(min(values), max(values), max([0, *steps]),
+                       max([0, *(-step for step in steps)]))
+
+    def static_value(self, node: upm.FNode) -> int | None:
+        """An integral constant's value, or a static fluent's; else None."""
+        if node.is_fluent_exp() and node not in self.writers:
+            node = self.initial_value(node)
+        if not (node.is_int_constant() or node.is_real_constant()):
+            return None
+        value = Fraction(node.constant_value())
+        return int(value) if value.denominator == 1 else None
 
     def horizon(self) -> int:
         return len(self.states) - 1
@@ -117,7 +187,16 @@ class Encoding:
         self._actions_at.append(self.new_actions(t))
         if self._template is None:
             self._template = all_of(self.transition(1))
-        return [self.at_step(self._template, t)]
+        return [self.at_step(self._template, t), *self.counter_bounds(t)]
+
+    def counter_bounds(self, t: int) -> list[z3.BoolRef]:
+        """Per state, not in the step template: the bounds widen with t."""
+        result = []
+        for fluent, counter in self.counters.items():
+            low, high = counter.bounds(t)
+            var = self.states[t][fluent]
+            result += [var >= low, var <= high]
+        return result
 
     def transition(self, t: int) -> list[z3.BoolRef]:
         """Step t's constraints, translated from the ground actions."""
@@ -236,7 +315,7 @@ class Encoding:
         name, kind = f"{fluent}@{t}", fluent.type
         if kind.is_bool_type():
             return z3.Bool(name)
-        if kind.is_int_type():
+        if kind.is_int_type() or fluent in self.counters:
             return z3.Int(name)
         if kind.is_real_type():
             return z3.Real(name)
@@ -287,8 +366,8 @@ class Encoding:
             return SIMPLE[kind](*args)
         if kind == Op.EQUALS:
             return args[0] == args[1]
-        if kind == Op.DIV:
-            return args[0] / args[1]
+        if kind == Op.DIV:  # real division, also of integral constants
+            return z3.ToReal(args[0]) / z3.ToReal(args[1])
         raise EncodingUnsupported(f"{node}: {kind.name} is not supported by TAMPEST")
 
     def constant(self, node: upm.FNode) -> z3.ExprRef:
@@ -302,10 +381,22 @@ class Encoding:
 
     @staticmethod
     def number(value) -> z3.ExprRef:
-        if isinstance(value, int):
-            return z3.IntVal(value)
+        """Integral values as Ints (next to a counter; z3 widens them next to a Real)."""
         value = Fraction(value)
+        if value.denominator == 1:
+            return z3.IntVal(value.numerator)
         return z3.Q(value.numerator, value.denominator)
+
+
+def walk(nodes: list[upm.FNode]):
+    """Every node of the expressions, each once."""
+    seen, stack = set(), list(nodes)
+    while stack:
+        node = stack.pop()
+        if node not in seen:
+            seen.add(node)
+            stack.extend(node.args)
+            yield node
 
 
 def any_of(literals: list[z3.BoolRef]) -> z3.BoolRef:
