@@ -9,7 +9,7 @@ before/after comparison: `--tree A --tree B` prints both side by side.
 
 Usage: python benchmarks/paper_grids.py maze,delivery [--grid small|paper]
            [--solvers tampest,tamp[tamer]] [--timeout 60] [--tree DIR ...] [--limit N]
-           [--every N] [--keep DIR]
+           [--every N] [--only NAME,...] [--keep DIR]
 
 `--keep DIR` keeps each solve's statistics file there (DIR/TREE-SOLVER-INSTANCE.json), for
 looking into the failures afterwards.
@@ -76,6 +76,14 @@ def solve(tree: Path, domain: Path, problem: Path, solver: str, timeout: float,
                last if document["outcome"] == "error" else "")
 
 
+def chosen(instances: list[tuple[str, Path, Path]], args: argparse.Namespace) -> list:
+    """Every N-th of the instances (or those named by --only), at most --limit."""
+    if args.only:
+        names = set(args.only.split(","))
+        instances = [i for i in instances if i[0] in names]
+    return instances[:: args.every][: args.limit]
+
+
 def cell(run: Run) -> str:
     if run.solved:
         return f"solved, {run.seconds:.1f} s, {run.calls} calls"
@@ -94,6 +102,8 @@ def main() -> None:
     parser.add_argument("--limit", type=int, help="only the first N instances per domain")
     parser.add_argument("--every", type=int, default=1,
                         help="every N-th instance of each domain's grid (a spread sample)")
+    parser.add_argument("--only", help="comma-separated instance names (e.g. a sample's "
+                        "failures to rerun)")
     parser.add_argument("--keep", type=Path, help="keep the statistics files in this folder")
     args = parser.parse_args()
     trees = [t.resolve() for t in (args.tree or [HERE])]
@@ -109,8 +119,7 @@ def main() -> None:
         print("| instance | " + " | ".join(f"{s} ({names[t]})" for t, s in columns) + " |")
         print("| --- " * (len(columns) + 1) + "|")
         for domain in args.domains.split(","):
-            for name, domain_file, problem in generate(domain, args.grid, folder)[:: args.every][
-                    : args.limit]:
+            for name, domain_file, problem in chosen(generate(domain, args.grid, folder), args):
                 found = []
                 for column in columns:
                     run = solve(column[0], domain_file, problem, column[1], args.timeout,
