@@ -9,7 +9,10 @@ before/after comparison: `--tree A --tree B` prints both side by side.
 
 Usage: python benchmarks/paper_grids.py maze,delivery,maze3d [--grid small|paper]
            [--solvers tampest,tamp[tamer]] [--timeout 60] [--tree DIR ...] [--limit N]
-           [--every N]
+           [--every N] [--only NAME,...] [--keep DIR]
+
+`--keep DIR` keeps each solve's statistics file there (DIR/TREE-SOLVER-INSTANCE.json), for
+looking into the failures afterwards.
 """
 
 from __future__ import annotations
@@ -57,8 +60,9 @@ def environment(tree: Path) -> dict[str, str]:
 
 
 def solve(tree: Path, domain: Path, problem: Path, solver: str, timeout: float,
-          folder: Path) -> Run:
-    stats = folder / f"stats-{time.monotonic_ns()}.json"
+          folder: Path, keep: Path | None = None) -> Run:
+    stats = (keep / f"{tree.name}-{solver}-{problem.stem}.json" if keep
+             else folder / f"stats-{time.monotonic_ns()}.json")
     began = time.monotonic()
     finished = subprocess.run([sys.executable, "-m", "tampddl", "solve", str(domain),
                                str(problem), "--planner", solver, "--timeout", str(timeout),
@@ -72,6 +76,14 @@ def solve(tree: Path, domain: Path, problem: Path, solver: str, timeout: float,
     document = json.loads(stats.read_text())
     return Run(document["outcome"], document["total_time"], document["task_planner_calls"],
                last if document["outcome"] == "error" else "")
+
+
+def chosen(instances: list[tuple[str, Path, Path]], args: argparse.Namespace) -> list:
+    """Every N-th of the instances (or those named by --only), at most --limit."""
+    if args.only:
+        names = set(args.only.split(","))
+        instances = [i for i in instances if i[0] in names]
+    return instances[:: args.every][: args.limit]
 
 
 def cell(run: Run) -> str:
@@ -93,24 +105,28 @@ def main() -> None:
     parser.add_argument("--limit", type=int, help="only the first N instances per domain")
     parser.add_argument("--every", type=int, default=1,
                         help="every N-th instance of each domain's grid (a spread sample)")
+    parser.add_argument("--only", help="comma-separated instance names (e.g. a sample's "
+                        "failures to rerun)")
+    parser.add_argument("--keep", type=Path, help="keep the statistics files in this folder")
     args = parser.parse_args()
     trees = [t.resolve() for t in (args.tree or [HERE])]
     solvers = args.solvers.split(",")
     columns = [(tree, solver) for solver in solvers for tree in trees]
     names = {tree: tree.name for tree in trees}
     runs: dict[tuple[Path, str], list[Run]] = {column: [] for column in columns}
+    if args.keep:
+        args.keep.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as scratch:
         folder = Path(scratch)
         print(f"load average at start: {os.getloadavg()[0]:.1f}; limit {args.timeout:.0f} s")
         print("| instance | " + " | ".join(f"{s} ({names[t]})" for t, s in columns) + " |")
         print("| --- " * (len(columns) + 1) + "|")
         for domain in args.domains.split(","):
-            for name, domain_file, problem in generate(domain, args.grid, folder)[:: args.every][
-                    : args.limit]:
+            for name, domain_file, problem in chosen(generate(domain, args.grid, folder), args):
                 found = []
                 for column in columns:
                     run = solve(column[0], domain_file, problem, column[1], args.timeout,
-                                folder)
+                                folder, args.keep)
                     runs[column].append(run)
                     found.append(cell(run))
                 print(f"| {name} | " + " | ".join(found) + " |", flush=True)
