@@ -119,7 +119,7 @@ class FastGrounder:
         name = get_fresh_name(self.problem, action.name, [str(p) for p in parameters])
         if not action.parameters:
             return action.clone()
-        subs = {self.em.ParameterExp(p): v for p, v in zip(action.parameters, parameters)}
+        subs = self.bindings(action, parameters)
         memo: dict[upm.FNode, upm.FNode] = {}
         made = upm.InstantaneousAction(name, _env=self.problem.environment)
         made._set_preconditions([substitute(c, subs, memo, self.em)
@@ -140,6 +140,11 @@ class FastGrounder:
                                                        self.helper.simplifier)
         return made if feasible else None
 
+    def bindings(self, action: upm.Action,
+                 parameters: tuple[upm.FNode, ...]) -> dict[upm.FNode, upm.FNode]:
+        """Each of the action's parameters (as an expression) → its object."""
+        return {self.em.ParameterExp(p): v for p, v in zip(action.parameters, parameters)}
+
     def ground_metrics(self, ground: upm.Problem, actions: list) -> None:
         """Action costs on the ground actions (UP's `ground_minimize_action_costs_metric`)."""
         ground.clear_quality_metrics()
@@ -149,10 +154,8 @@ class FastGrounder:
                 lifted, parameters = self.lifted[made.name]
                 cost = metric.get_action_cost(lifted)
                 if cost is not None:
-                    subs = {self.em.ParameterExp(p): v
-                            for p, v in zip(lifted.parameters, parameters)}
                     costs[made] = self.helper.simplifier.simplify(
-                        substitute(cost, subs, {}, self.em))
+                        substitute(cost, self.bindings(lifted, parameters), {}, self.em))
             ground.add_quality_metric(MinimizeActionCosts(costs))
 
 
