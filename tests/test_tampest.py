@@ -235,11 +235,15 @@ def tour_schedule(count: int) -> tuple[int, int, int]:
     return schedule(tampest_solve(tour(count), NoMotions(), timeout=60))
 
 
-@pytest.mark.parametrize("horizon", [7, 8])
-def test_the_largest_horizon_is_checked_to_the_end_even_after_skips(horizon: int) -> None:
-    """Ten places need nine moves: horizons below are given up or proven impossible, and
-    the largest one, checked without a conflict limit, proves that none fits."""
-    result = tampest_solve(tour(10), NoMotions(), timeout=60, horizon=horizon)
+@pytest.mark.parametrize("solver, places, horizon",
+                         [("z3", 10, 7), ("z3", 10, 8), ("sat", 12, 9), ("sat", 12, 10)])
+def test_the_largest_horizon_is_checked_to_the_end_even_after_skips(solver: str, places: int,
+                                                                   horizon: int) -> None:
+    """n places need n - 1 moves: horizons below are given up or proven impossible, and
+    the largest one, checked without a conflict limit, proves that none fits (Glucose
+    refutes short tours faster than z3, so it gets more places)."""
+    result = tampest_solve(tour(places), NoMotions(), timeout=60, horizon=horizon,
+                           sat_solver=solver)
     assert result.outcome is Outcome.UNSOLVED and f"at most {horizon} steps" in result.message
     assert result.statistics.horizons_skipped >= 1
 

@@ -63,8 +63,12 @@ def add_parser(commands) -> None:
     solve.add_argument("--motion-timeout", type=float, default=1.0,
                        help="first time limit of one motion query in seconds (default: 1)")
     solve.add_argument("--seed", type=int, default=0)
-    solve.add_argument("--horizon", type=int, default=30,
-                       help="--planner tampest: the largest number of steps (default: 30)")
+    solve.add_argument("--horizon", type=int, default=None,
+                       help="--planner tampest: the largest number of steps (default: 100)")
+    solve.add_argument("--tampest-solver", choices=["auto", "sat", "z3"], default="auto",
+                       help="--planner tampest: the solver of its encoding; auto: the SAT "
+                       "solver (Glucose) where every changing fluent is finite, z3 else "
+                       "(default: auto; docs/solving.md)")
     solve.add_argument("--plan-file", type=Path, help="write the plan (IPC format)")
     solve.add_argument("--paths-file", type=Path, help="write the motion paths (JSON)")
     solve.add_argument("--stats-file", type=Path, help="write statistics (JSON)")
@@ -185,7 +189,8 @@ def make_planner(args):
     if args.planner == "tampest":
         from tampddl.solve.tampest import DEFAULT_HORIZON, TampestPlanner
 
-        return TampestPlanner(getattr(args, "horizon", None) or DEFAULT_HORIZON)
+        return TampestPlanner(getattr(args, "horizon", None) or DEFAULT_HORIZON,
+                              getattr(args, "tampest_solver", "auto"))
     name = inner_planner(args.planner)
     from unified_planning.environment import get_environment
 
@@ -290,7 +295,7 @@ def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
         statistics = TampestStatistics()
         watch(statistics)
         result = tampest_solve(problem, oracle, args.timeout, args.motion_timeout,
-                               planner.horizon, statistics)
+                               planner.horizon, statistics, planner.solver)
     else:
         statistics = Statistics()
         watch(statistics)

@@ -31,9 +31,12 @@ from tampddl.solve.abstraction import Abstraction, Refinements
 from tampddl.solve.meta import Budget, MotionOracle, Outcome, SolveResult, Statistics, timed
 from tampddl.solve.refinements import GroundExplanation
 from tampddl.solve.simulate import PlanInvalid, ground_motions
+from tampddl.solve.tampest_cnf import CnfSteps
 from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
 
-DEFAULT_HORIZON = 30
+# steps: ten doors with ten extra places need 31, eight Delivery parcels 32; with the SAT
+# solver, horizons past what a plan needs cost little (steps may be empty)
+DEFAULT_HORIZON = 100
 # SAT conflicts a check below the largest horizon may take at first, not seconds: z3's
 # work does not depend on the machine's load, and a wall-clock limit also stopped z3 while
 # it was still taking in a step's new formulas (seconds on six rovers), before any search
@@ -41,6 +44,7 @@ FIRST_PATIENCE = 1000
 PATIENCE_FACTOR = 3  # ... and then at most this times the slowest plan found
 MAX_STRIDE = 4  # horizons checked after some are given up: every 2nd, then every 4th
 UNLIMITED = 4294967295  # z3's "no limit" for timeout and max_conflicts
+SOLVERS = ("auto", "sat", "z3")  # auto: the SAT solver where the encoding is finite
 
 
 @dataclass
@@ -59,6 +63,7 @@ class TampestPlanner:
     """`--planner tampest`: tells `solve_in_child` to run TAMPEST, not the meta-engine."""
 
     horizon: int = DEFAULT_HORIZON
+    solver: str = "auto"
     name: str = "tampest"
 
 
@@ -68,10 +73,12 @@ class Unknown(Exception):
 
 def tampest_solve(problem: upm.Problem, oracle: MotionOracle, timeout: float | None = None,
                   motion_timeout: float = 1.0, horizon: int = DEFAULT_HORIZON,
-                  statistics: TampestStatistics | None = None) -> SolveResult:
-    """`statistics`, when given, is the object updated as the search goes (for a watcher)."""
+                  statistics: TampestStatistics | None = None,
+                  sat_solver: str = "auto") -> SolveResult:
+    """`statistics`, when given, is the object updated as the search goes (for a watcher);
+    `sat_solver` one of SOLVERS."""
     started = time.monotonic()
-    solver = Tampest(problem, oracle, Budget(timeout), motion_timeout, horizon)
+    solver = Tampest(problem, oracle, Budget(timeout), motion_timeout, horizon, sat_solver)
     solver.stats = statistics if statistics is not None else solver.stats
     try:
         result = solver.run()
@@ -88,9 +95,10 @@ def tampest_solve(problem: upm.Problem, oracle: MotionOracle, timeout: float | N
 
 class Tampest:
     def __init__(self, problem: upm.Problem, oracle: MotionOracle, budget: Budget,
-                 motion_timeout: float, h_max: int):
+                 motion_timeout: float, h_max: int, sat_solver: str = "auto"):
         self.problem, self.oracle, self.budget = problem, oracle, budget
         self.motion_timeout, self.h_max = motion_timeout, h_max
+        self.sat_solver = sat_solver
         self.patience = FIRST_PATIENCE  # SAT conflicts a check below h_max may take
         self.stats = TampestStatistics()
         self.em = problem.environment.expression_manager
@@ -100,7 +108,7 @@ class Tampest:
         self.motion_reads = {a.name: self.reads_of_motions(a)
                              for a in self.ground.actions}
         self.conditions: dict[GroundExplanation, dict[str, upm.FNode]] = {}
-        self.lemmas: dict[GroundExplanation, z3.BoolRef] = {}  # at step 1 of this round's encoding
+        self.lemmas: dict[GroundExplanation, object] = {}  # at step 1 of this round's steps
         self.proven = Refinements()  # facts at every motion time limit: kept across rounds
         self.grounding_time = time.monotonic() - began
 
@@ -119,29 +127,26 @@ class Tampest:
         """One motion time limit; None to retry with a longer one."""
         self.stats.iterations += 1
         self.stats.solver_instances += 1
-        encoding = Encoding(self.ground, self.motion_reads)
-        self.lemmas.clear()  # they name the previous encoding's variables
-        solver = z3.SolverFor("QF_FD") if encoding.finite else z3.Solver()
+        self.lemmas.clear()  # they name the previous round's variables
         with timed(self.stats, "encoding_time"):
-            solver.add(*encoding.initial())
+            steps = self.new_steps()
         learned = Refinements(list(self.proven.explanations))
         checked, stride = 0, 1  # the last horizon checked; the distance to the next one
         for h in range(1, self.h_max + 1):
             self.stats.horizon = h
             with timed(self.stats, "encoding_time"):
-                solver.add(*encoding.step())
+                steps.add_step()
             for explanation in learned.explanations:
-                self.add_lemmas(solver, encoding, explanation, h)
+                self.add_lemmas(steps, explanation, h)
             if h < min(checked + stride, self.h_max):
                 continue
             checked, skipped = h, self.stats.horizons_skipped
-            # the goal at h under an assumption, not push/pop: what z3 learns while
+            # the goal at h under an assumption, not push/pop: what the solver learns while
             # refuting one plan (and the lemmas) carries over to the next check
-            goal = z3.Bool(f"goal_{h}")
             with timed(self.stats, "encoding_time"):
-                solver.add(z3.Implies(goal, encoding.goal(h)))
-            while self.check(solver, goal, last=h == self.h_max):
-                plan = self.extract(solver.model(), encoding, h)
+                steps.add_goal(h)
+            while self.check(steps, h, last=h == self.h_max):
+                plan = self.extract(steps, h)
                 result, new = self.check_motions(plan, learned)
                 if result is not None:
                     return result
@@ -149,7 +154,7 @@ class Tampest:
                     return None  # nothing new to learn: motions need more time
                 for explanation in new:
                     for step in range(1, h + 1):
-                        self.add_lemmas(solver, encoding, explanation, step)
+                        self.add_lemmas(steps, explanation, step)
             if self.stats.horizons_skipped > skipped:
                 # each check given up costs its whole patience, and a plan at a larger
                 # horizon is as good: after each, leave more horizons unchecked, and give
@@ -168,38 +173,50 @@ class Tampest:
                                "map (raise --horizon)")
         return None
 
-    def check(self, solver: z3.Solver, goal: z3.BoolRef, last: bool) -> bool:
+    def check(self, steps, h: int, last: bool) -> bool:
         """Whether the goal is reachable at this horizon. Below the largest horizon, a
         check that outlasts `patience` SAT conflicts gives up on the horizon (False): a plan
         found at a larger horizon is as good (steps may be empty), and proving short
         horizons impossible can be far harder than planning at a longer one (ten places to
         visit in nine steps is a pigeonhole problem for the SAT solver)."""
-        left = self.budget.left()
-        solver.set("timeout", UNLIMITED if left is None else max(1, int(left * 1000)))
-        solver.set("max_conflicts", UNLIMITED if last else self.patience)
-        before = conflicts(solver)
+        before = steps.conflicts()
         started = time.monotonic()
-        answer = solver.check(goal)
+        answer = steps.check(h, None if last else self.patience, self.budget.left())
         self.stats.solver_checks += 1
         self.stats.task_planner_calls += 1
         self.stats.task_planning_time += time.monotonic() - started
-        if answer == z3.unknown:
+        if answer is None:
             if last or self.budget.expired:
-                raise Unknown(solver.reason_unknown())
+                raise Unknown(steps.reason_unknown())
             self.stats.horizons_skipped += 1
             return False
-        if answer == z3.sat:
+        if answer:
             # patience follows the slowest plan found, so that big problems, where finding
             # a plan is slow too, do not skip the horizons they can answer; proving a
             # horizon impossible gets no more than that
-            self.patience = max(self.patience, PATIENCE_FACTOR * (conflicts(solver) - before))
-        return answer == z3.sat
+            self.patience = max(self.patience, PATIENCE_FACTOR * (steps.conflicts() - before))
+        return answer
 
-    def extract(self, model: z3.ModelRef, encoding: Encoding, h: int) -> SequentialPlan:
+    def new_steps(self):
+        """The round's solver: the SAT one (`tampest_cnf`) where every changing fluent is
+        finite, unless z3 is asked for; z3 else."""
+        encoding = Encoding(self.ground, self.motion_reads)
+        if self.sat_solver != "z3" and encoding.finite:
+            try:
+                return CnfSteps(encoding, self.h_max)
+            except EncodingUnsupported:
+                if self.sat_solver == "sat":
+                    raise
+        elif self.sat_solver == "sat":
+            raise EncodingUnsupported("a changing fluent is not finite: the SAT solver "
+                                      "needs Booleans, objects and counters (use z3)")
+        return Z3Steps(encoding)
+
+    def extract(self, steps, h: int) -> SequentialPlan:
         """The model's actions step by step, mapped back to the lifted actions; within a
         step they do not interfere, so their order is free."""
         instances = [ActionInstance(self.abstraction.ground_actions[name])
-                     for names in encoding.plan_names(model, h) for name in names]
+                     for names in steps.plan_names(h) for name in names]
         return SequentialPlan(instances).replace_action_instances(
             self.abstraction.map_back_by_name)
 
@@ -233,16 +250,15 @@ class Tampest:
         return self.motion_timeout if left is None else min(self.motion_timeout, left)
 
     # ------------------------------------------------------------------ lemmas
-    def add_lemmas(self, solver: z3.Solver, encoding: Encoding,
-                   explanation: GroundExplanation, step: int) -> None:
+    def add_lemmas(self, steps, explanation: GroundExplanation, step: int) -> None:
         """The explanation's lemmas at one step: `do → condition` for every action it
-        covers, built once per encoding at step 1 and renamed to the others."""
+        covers, built once per round at step 1 and renamed to the others."""
         with timed(self.stats, "lemma_time"):
             lemma = self.lemmas.get(explanation)
             if lemma is None:
                 conditions = self.ground_conditions(explanation)
-                lemma = self.lemmas[explanation] = encoding.refinement(conditions)
-            solver.add(encoding.at_step(lemma, step))
+                lemma = self.lemmas[explanation] = steps.lemma(conditions)
+            steps.add_lemma(lemma, step)
             self.stats.lemmas += len(self.ground_conditions(explanation))
 
     def ground_conditions(self, explanation: GroundExplanation) -> dict[str, upm.FNode]:
@@ -266,6 +282,46 @@ class Tampest:
                                *constraint.obstacles.values()]:
                 reads |= fve.get(expression)
         return reads
+
+
+class Z3Steps:
+    """Steps, lemmas, goals and checks over one incremental z3 solver (`Encoding`'s terms):
+    the SMT solver where a number is not a counter, or on request."""
+
+    def __init__(self, encoding: Encoding):
+        self.encoding = encoding
+        self.solver = z3.SolverFor("QF_FD") if encoding.finite else z3.Solver()
+        self.solver.add(*encoding.initial())
+        self.goals: dict[int, z3.BoolRef] = {}
+
+    def add_step(self) -> None:
+        self.solver.add(*self.encoding.step())
+
+    def lemma(self, conditions: dict[str, upm.FNode]) -> z3.BoolRef:
+        return self.encoding.refinement(conditions)
+
+    def add_lemma(self, lemma: z3.BoolRef, t: int) -> None:
+        self.solver.add(self.encoding.at_step(lemma, t))
+
+    def add_goal(self, h: int) -> None:
+        goal = self.goals[h] = z3.Bool(f"goal_{h}")
+        self.solver.add(z3.Implies(goal, self.encoding.goal(h)))
+
+    def check(self, h: int, max_conflicts: int | None, timeout: float | None) -> bool | None:
+        self.solver.set("timeout", UNLIMITED if timeout is None
+                        else max(1, int(timeout * 1000)))
+        self.solver.set("max_conflicts", UNLIMITED if max_conflicts is None else max_conflicts)
+        answer = self.solver.check(self.goals[h])
+        return None if answer == z3.unknown else answer == z3.sat
+
+    def reason_unknown(self) -> str:
+        return self.solver.reason_unknown()
+
+    def conflicts(self) -> int:
+        return conflicts(self.solver)
+
+    def plan_names(self, h: int) -> list[list[str]]:
+        return self.encoding.plan_names(self.solver.model(), h)
 
 
 def conflicts(solver: z3.Solver) -> int:

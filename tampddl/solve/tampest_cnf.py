@@ -1,0 +1,481 @@
+"""TAMPEST's steps as CNF for a CDCL SAT solver (Glucose 4.2 through PySAT).
+
+The same planning encoding as `tampest_encoding` (its structure analysis is reused: mutable
+fluents, writers and readers, counters), written as clauses instead of z3 terms, for
+problems whose changing fluents are all finite: Booleans, objects and counters. z3's
+finite-domain solver bit-blasts such problems to SAT too, but its SAT core was the limit:
+on a ten-door Doors instance at horizon 36, after two refuted plans, z3 found no plan in
+120 s, while Glucose found one in 2.2 s on z3's own CNF of the same formula
+(docs/solving.md).
+
+State t holds, per mutable fluent, one variable for a Boolean and one per value for an
+object fluent or a counter (exactly one true: the fluent's value). An object fluent's
+values are those it can take (its initial value and what effects assign); a counter's are
+its initial value widened by what `horizon` steps can add or take away, cut where a
+precondition keeps it (`(< (carried ?r) (capacity ?r))`).
+
+Every step is the same clauses over its own variables: step 1 is built once over *slots*
+(state 0, state 1, step 1's actions, their auxiliaries) and each step t maps the slots to
+its variables with one array lookup. Lemmas are built once over the same slots and mapped
+the same way.
+"""
+
+from __future__ import annotations
+
+import threading
+from fractions import Fraction
+from typing import Callable
+
+import numpy as np
+import unified_planning.model as upm
+from pysat.solvers import Solver
+from unified_planning.model.effect import EffectKind
+from unified_planning.model.operators import OperatorKind as Op
+
+from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
+
+SAT_SOLVER = "glucose42"
+PAIRWISE_AT_MOST_ONE = 6  # up to this many literals, pairwise clauses; past it, a ladder
+
+Value = object  # an object fluent's upm.Object, a counter's int
+Literal = int | bool  # a slot or variable literal, or a constant truth
+
+
+class Template:
+    """Clauses over slots, flattened for mapping: `literals` with signs, clause `ends`."""
+
+    def __init__(self, clauses: list[list[int]], slots: int):
+        self.slots = slots  # the highest slot used (local auxiliaries included)
+        self.ends = np.cumsum([len(c) for c in clauses])[:-1] if clauses else np.zeros(0, int)
+        flat = [lit for clause in clauses for lit in clause]
+        self.literals = np.array(flat, dtype=np.int64)
+        self.count = len(clauses)
+
+    def mapped(self, slot_to_var: np.ndarray) -> list[list[int]]:
+        if not self.count:
+            return []
+        lits = self.literals
+        values = np.sign(lits) * slot_to_var[np.abs(lits)]
+        return [part.tolist() for part in np.split(values, self.ends)]
+
+
+class Clauses:
+    """Tseitin translation of UP conditions into clauses, over a literal space given by
+    `state` (a fluent's value → literal) and `fresh` (a new auxiliary)."""
+
+    def __init__(self, steps: CnfSteps, state: Callable[[upm.FNode, Value], int],
+                 fresh: Callable[[], int]):
+        self.steps, self.state, self.fresh = steps, state, fresh
+        self.clauses: list[list[int]] = []
+        self.cache: dict[upm.FNode, Literal] = {}
+
+    def require(self, node: upm.FNode, guard: int | None = None) -> None:
+        """`guard → node` (just `node` without a guard)."""
+        if node.node_type == Op.AND:
+            for arg in node.args:
+                self.require(arg, guard)
+            return
+        lit = self.lit(node)
+        if lit is True:
+            return
+        prefix = [] if guard is None else [-guard]
+        self.clauses.append(prefix if lit is False else prefix + [lit])
+
+    def lit(self, node: upm.FNode) -> Literal:
+        if node not in self.cache:
+            self.cache[node] = self._lit(node)
+        return self.cache[node]
+
+    def _lit(self, node: upm.FNode) -> Literal:
+        kind = node.node_type
+        if kind == Op.BOOL_CONSTANT:
+            return node.bool_constant_value()
+        if kind == Op.FLUENT_EXP:
+            if node in self.steps.domains:
+                return self.state(node, True)
+            return self.steps.static(node).bool_constant_value()
+        if kind == Op.NOT:
+            inner = self.lit(node.arg(0))
+            return (not inner) if isinstance(inner, bool) else -inner
+        if kind == Op.AND:
+            return self.conjunction([self.lit(a) for a in node.args])
+        if kind == Op.OR:
+            return -lit_of(self.conjunction([negate(self.lit(a)) for a in node.args]))
+        if kind == Op.IMPLIES:
+            return -lit_of(self.conjunction([self.lit(node.arg(0)),
+                                             negate(self.lit(node.arg(1)))]))
+        if kind in (Op.IFF, Op.EQUALS) and node.arg(0).type.is_bool_type():
+            a, b = self.lit(node.arg(0)), self.lit(node.arg(1))
+            both = self.conjunction([a, b])
+            neither = self.conjunction([negate(a), negate(b)])
+            return -lit_of(self.conjunction([negate(both), negate(neither)]))
+        if kind in COMPARISONS:
+            return self.comparison(node)
+        raise EncodingUnsupported(f"{node}: {kind.name} is not supported by the SAT encoding")
+
+    def conjunction(self, lits: list[Literal]) -> Literal:
+        if any(lit is False for lit in lits):
+            return False
+        lits = list(dict.fromkeys(lit for lit in lits if lit is not True))
+        if not lits:
+            return True
+        if len(lits) == 1:
+            return lits[0]
+        aux = self.fresh()  # aux ↔ ∧ lits
+        self.clauses += [[-aux, lit] for lit in lits]
+        self.clauses.append([aux] + [-lit for lit in lits])
+        return aux
+
+    def disjunction(self, lits: list[Literal]) -> Literal:
+        return negate(self.conjunction([negate(lit) for lit in lits]))
+
+    def comparison(self, node: upm.FNode) -> Literal:
+        """An (in)equality between finite terms: the disjunction, over the pairs of values
+        the sides can take, of the pairs where it holds."""
+        left, right = (self.values(arg) for arg in node.args)
+        test = COMPARISONS[node.node_type]
+        cases = [self.conjunction([a, b]) for u, a in left.items() for v, b in right.items()
+                 if test(u, v)]
+        return self.disjunction(cases)
+
+    def values(self, node: upm.FNode) -> dict[Value, Literal]:
+        """A finite term's possible values, each with the literal saying it has it."""
+        steps = self.steps
+        if node.is_fluent_exp() and node in steps.domains:
+            return {value: self.state(node, value) for value in steps.domains[node]}
+        if node.is_fluent_exp():
+            node = steps.static(node)
+        if node.is_object_exp():
+            return {node.object(): True}
+        if node.is_int_constant() or node.is_real_constant():
+            return {Fraction(node.constant_value()): True}
+        if node.node_type in (Op.PLUS, Op.MINUS):
+            return self.arithmetic(node)
+        raise EncodingUnsupported(f"{node}: not a finite term the SAT encoding supports")
+
+    def arithmetic(self, node: upm.FNode) -> dict[Value, Literal]:
+        result: dict[Value, list[Literal]] = {}
+        sides = [self.values(arg) for arg in node.args]
+        if len(sides) != 2 or (node.node_type == Op.MINUS and len(sides) != 2):
+            raise EncodingUnsupported(f"{node}: only binary sums and differences")
+        sign = 1 if node.node_type == Op.PLUS else -1
+        for u, a in sides[0].items():
+            for v, b in sides[1].items():
+                result.setdefault(u + sign * v, []).append(self.conjunction([a, b]))
+        return {value: self.disjunction(lits) for value, lits in result.items()}
+
+
+COMPARISONS = {
+    Op.EQUALS: lambda a, b: a == b, Op.LE: lambda a, b: a <= b, Op.LT: lambda a, b: a < b,
+}
+
+
+def negate(lit: Literal) -> Literal:
+    return (not lit) if isinstance(lit, bool) else -lit
+
+
+def lit_of(lit: Literal) -> int:
+    """Literals only where `conjunction` of non-constants returned one (never a bool)."""
+    if isinstance(lit, bool):
+        raise AssertionError("constant where a literal was expected")
+    return lit
+
+
+class CnfSteps:
+    """Steps, lemmas, goals and checks over one incremental SAT solver (`tampest.Steps`)."""
+
+    def __init__(self, structure: Encoding, horizon: int):
+        self.structure = structure
+        self.problem = structure.problem
+        self.actions = structure.actions
+        self.domains = self.fluent_domains(horizon)
+        self.state_slots: dict[tuple[upm.FNode, Value], int] = {}
+        for fluent, domain in self.domains.items():
+            for value in domain:
+                self.state_slots[fluent, value] = len(self.state_slots) + 1
+        self.width = len(self.state_slots)  # variables per state
+        self.solver = Solver(name=SAT_SOLVER)
+        self.variables = 0
+        self.states: list[np.ndarray] = []  # per state t: its variables, slot order
+        self.step_vars: list[np.ndarray] = [np.zeros(0, np.int64)]  # per step: actions, aux
+        self.goals: dict[int, int] = {}
+        self.model: list[int] | None = None
+        self.template, self.step_aux = self.transition_template()
+        self.add_clauses(self.initial_clauses())
+
+    # ------------------------------------------------------------------ domains
+    def fluent_domains(self, horizon: int) -> dict[upm.FNode, list[Value]]:
+        domains: dict[upm.FNode, list[Value]] = {}
+        for fluent in self.structure.mutable:
+            kind = fluent.type
+            if kind.is_bool_type():
+                domains[fluent] = [True]
+            elif kind.is_user_type():
+                domains[fluent] = self.object_domain(fluent)
+            elif fluent in self.structure.counters:
+                domains[fluent] = self.counter_domain(fluent, horizon)
+            else:
+                raise EncodingUnsupported(f"{fluent}: a numeric fluent that is not a counter")
+        return domains
+
+    def object_domain(self, fluent: upm.FNode) -> list[Value]:
+        """The initial value and every value an effect may assign, in the problem's order."""
+        values = {self.static(fluent).object()}
+        for action in self.structure.writers[fluent]:
+            for effect in action.action.effects:
+                if effect.fluent != fluent:
+                    continue
+                value = effect.value
+                if value.is_fluent_exp() and value not in self.structure.writers:
+                    value = self.static(value)
+                if not value.is_object_exp():
+                    return list(self.problem.objects(fluent.type))
+                values.add(value.object())
+        return [o for o in self.problem.objects(fluent.type) if o in values]
+
+    def counter_domain(self, fluent: upm.FNode, horizon: int) -> list[Value]:
+        low, high = self.structure.counters[fluent].bounds(horizon)
+        return [Fraction(v) for v in range(low, high + 1)]
+
+    def static(self, fluent: upm.FNode) -> upm.FNode:
+        return self.structure.initial_value(fluent)
+
+    def may_set(self, action, fluent: upm.FNode, value: Value) -> bool:
+        """Whether one of the action's effects may give `fluent` this value (a static
+        fluent's value is its initial one: Doors' `open-pose`)."""
+        for effect in action.action.effects:
+            if effect.fluent != fluent:
+                continue
+            if effect.kind in (EffectKind.INCREASE, EffectKind.DECREASE):
+                return True
+            target = effect.value
+            if target.is_fluent_exp() and target not in self.structure.writers:
+                target = self.static(target)
+            if target.is_bool_constant():
+                if target.bool_constant_value() == (value is True):
+                    return True
+            elif target.is_object_exp():
+                if target.object() == value:
+                    return True
+            else:
+                return True  # a value computed in the state: any
+        return False
+
+    # ------------------------------------------------------------------ slots and variables
+    def fresh_vars(self, count: int) -> np.ndarray:
+        first = self.variables + 1
+        self.variables += count
+        return np.arange(first, first + count, dtype=np.int64)
+
+    def slot_space(self, t: int, local: int = 0) -> np.ndarray:
+        """Slot → variable for step t: state t-1, state t, step t's actions and auxiliaries,
+        then `local` new variables (a lemma's own auxiliaries)."""
+        parts = [np.zeros(1, np.int64), self.states[t - 1], self.states[t], self.step_vars[t]]
+        if local:
+            parts.append(self.fresh_vars(local))
+        return np.concatenate(parts)
+
+    def action_slot(self, index: int) -> int:
+        return 2 * self.width + 1 + index
+
+    def state_slot(self, which: int) -> Callable[[upm.FNode, Value], int]:
+        """Slots of state 0 (`which` 0: before step 1) or state 1."""
+        return lambda fluent, value: self.state_slots[fluent, value] + which * self.width
+
+    def transition_template(self) -> tuple[Template, int]:
+        base = 2 * self.width + len(self.actions)
+        counter = [base]
+
+        def fresh() -> int:
+            counter[0] += 1
+            return counter[0]
+
+        before = Clauses(self, self.state_slot(0), fresh)  # conditions read state 0
+        for index, action in enumerate(self.actions):
+            do = self.action_slot(index)
+            for condition in action.action.preconditions:
+                before.require(condition, do)
+            for effect in action.action.effects:
+                self.effect_clauses(before, effect, do)
+        for fluent in self.structure.mutable:
+            self.frame_and_mutex(before, fluent, fresh)
+            self.exactly_one(before, [self.state_slot(1)(fluent, v)
+                                      for v in self.domains[fluent]], fresh)
+        return Template(before.clauses, counter[0]), counter[0] - base
+
+    def effect_clauses(self, before: Clauses, effect, do: int) -> None:
+        """`do → state 1 has the effect`, its value read in state 0."""
+        fluent, now = effect.fluent, self.state_slot(1)
+        if effect.is_conditional() or effect.is_forall():
+            raise EncodingUnsupported("conditional or universal effects")
+        if fluent.type.is_bool_type():
+            value = before.lit(effect.value)
+            after = now(fluent, True)
+            if value is True or value is False:
+                before.clauses.append([-do, after if value else -after])
+            else:
+                before.clauses += [[-do, -value, after], [-do, value, -after]]
+            return
+        if effect.kind in (EffectKind.INCREASE, EffectKind.DECREASE):
+            sign = 1 if effect.kind == EffectKind.INCREASE else -1
+            self.counter_effect(before, fluent, effect.value, sign, do)
+            return
+        for value, lit in before.values(effect.value).items():
+            if lit is False:
+                continue
+            if (fluent, value) not in self.state_slots:
+                before.clauses.append([-do] + ([] if lit is True else [-lit]))
+                continue
+            premise = [-do] + ([] if lit is True else [-lit])
+            before.clauses.append(premise + [now(fluent, value)])
+
+    def counter_effect(self, before: Clauses, fluent, amount: upm.FNode, sign: int,
+                       do: int) -> None:
+        then, now = self.state_slot(0), self.state_slot(1)
+        for step, lit in before.values(amount).items():
+            for value in self.domains[fluent]:
+                premise = [-do, -then(fluent, value)] + ([] if lit is True else [-lit])
+                if lit is False:
+                    continue
+                target = value + sign * step
+                if (fluent, target) in self.state_slots:
+                    before.clauses.append(premise + [now(fluent, target)])
+                else:  # past what `horizon` steps reach: not taken from this value
+                    before.clauses.append(premise)
+
+    def frame_and_mutex(self, clauses: Clauses, fluent: upm.FNode,
+                        fresh: Callable[[], int]) -> None:
+        """A value appears only through an action that may set it; at most one writer per
+        fluent and step, and no reader beside a writer (any order of a step's actions is
+        then the same plan)."""
+        then, now = self.state_slot(0), self.state_slot(1)
+        index = {action.name: i for i, action in enumerate(self.actions)}
+        writers = [self.action_slot(index[a.name]) for a in self.structure.writers[fluent]]
+        for value in self.domains[fluent]:
+            setters = [self.action_slot(index[a.name])
+                       for a in self.structure.writers[fluent] if self.may_set(a, fluent, value)]
+            clauses.clauses.append([-now(fluent, value), then(fluent, value), *setters])
+            if fluent.type.is_bool_type():  # and disappears only through one that may clear it
+                clearers = [self.action_slot(index[a.name])
+                            for a in self.structure.writers[fluent]
+                            if self.may_set(a, fluent, False)]
+                clauses.clauses.append([now(fluent, value), -then(fluent, value), *clearers])
+        self.at_most_one(clauses, writers, fresh)
+        readers = [self.action_slot(index[a.name]) for a in self.structure.readers[fluent]]
+        if readers and writers:
+            written = writers[0] if len(writers) == 1 else fresh()
+            if len(writers) > 1:
+                clauses.clauses += [[-w, written] for w in writers]
+            clauses.clauses += [[-written, -r] for r in readers]
+
+    def exactly_one(self, clauses: Clauses, lits: list[int], fresh) -> None:
+        if len(lits) == 1:
+            return  # a Boolean: its one variable is the fluent
+        clauses.clauses.append(list(lits))
+        self.at_most_one(clauses, lits, fresh)
+
+    @staticmethod
+    def at_most_one(clauses: Clauses, lits: list[int], fresh) -> None:
+        if len(lits) <= 1:
+            return
+        if len(lits) <= PAIRWISE_AT_MOST_ONE:
+            clauses.clauses += [[-a, -b] for i, a in enumerate(lits) for b in lits[i + 1:]]
+            return
+        # sequential counter: s_i ↔ some of lits[0..i] is true
+        previous = None
+        for i, lit in enumerate(lits[:-1]):
+            seen = fresh()
+            clauses.clauses.append([-lit, seen])
+            if previous is not None:
+                clauses.clauses += [[-previous, seen], [-previous, -lit]]
+            previous = seen
+        clauses.clauses.append([-previous, -lits[-1]])
+
+    # ------------------------------------------------------------------ the steps
+    def initial_clauses(self) -> list[list[int]]:
+        self.states.append(self.fresh_vars(self.width))
+        result = []
+        for (fluent, value), slot in self.state_slots.items():
+            var = int(self.states[0][slot - 1])
+            start = self.static(fluent)
+            holds = (start.bool_constant_value() if value is True
+                     else (start.object() == value if start.is_object_exp()
+                           else Fraction(start.constant_value()) == value))
+            result.append([var if holds else -var])
+        return result
+
+    def add_step(self) -> None:
+        self.states.append(self.fresh_vars(self.width))
+        self.step_vars.append(self.fresh_vars(len(self.actions) + self.step_aux))
+        t = len(self.states) - 1
+        self.add_clauses(self.template.mapped(self.slot_space(t)))
+
+    def lemma(self, conditions: dict[str, upm.FNode]) -> Template:
+        """`do → condition (state 0)` for each named action, over step 1's slots."""
+        index = {action.name: i for i, action in enumerate(self.actions)}
+        base = 2 * self.width + len(self.actions) + self.step_aux
+        counter = [base]
+
+        def fresh() -> int:
+            counter[0] += 1
+            return counter[0]
+
+        clauses = Clauses(self, self.state_slot(0), fresh)
+        for name, condition in conditions.items():
+            clauses.require(condition, self.action_slot(index[name]))
+        return Template(clauses.clauses, counter[0])
+
+    def add_lemma(self, lemma: Template, t: int) -> None:
+        local = lemma.slots - (2 * self.width + len(self.actions) + self.step_aux)
+        self.add_clauses(lemma.mapped(self.slot_space(t, local)))
+
+    def add_goal(self, h: int) -> None:
+        """The goal at state h, under an assumption (`check` assumes it)."""
+        state = self.states[h]
+        clauses = Clauses(self, lambda f, v: int(state[self.state_slots[f, v] - 1]),
+                          lambda: int(self.fresh_vars(1)[0]))
+        guard = int(self.fresh_vars(1)[0])
+        for goal in self.problem.goals:
+            clauses.require(goal, guard)
+        self.add_clauses(clauses.clauses)
+        self.goals[h] = guard
+
+    def add_clauses(self, clauses: list[list[int]]) -> None:
+        self.solver.append_formula(clauses)
+
+    # ------------------------------------------------------------------ checks
+    def check(self, h: int, max_conflicts: int | None, timeout: float | None) -> bool | None:
+        """Sat, unsat, or None when a limit stopped it."""
+        self.solver.conf_budget(-1 if max_conflicts is None else max_conflicts)
+        timer = None
+        if timeout is not None:
+            timer = threading.Timer(timeout, self.solver.interrupt)
+            timer.start()
+        try:
+            answer = self.solver.solve_limited(assumptions=[self.goals[h]],
+                                               expect_interrupt=True)
+        finally:
+            if timer is not None:
+                timer.cancel()
+            self.solver.clear_interrupt()
+        self.model = self.solver.get_model() if answer else None
+        return answer
+
+    def conflicts(self) -> int:
+        return int(self.solver.accum_stats().get("conflicts", 0))
+
+    @staticmethod
+    def reason_unknown() -> str:
+        return f"{SAT_SOLVER} stopped at its conflict or time limit"
+
+    def plan_names(self, h: int) -> list[list[str]]:
+        model = self.model
+        result = []
+        for t in range(1, h + 1):
+            ids = self.step_vars[t][:len(self.actions)]
+            result.append([self.actions[i].name for i, var in enumerate(ids)
+                           if model[var - 1] > 0])
+        return result
+
+    def close(self) -> None:
+        self.solver.delete()
