@@ -188,6 +188,7 @@ class CnfSteps:
         self.structure = structure
         self.problem = structure.problem
         self.actions = structure.actions
+        self.action_index = {action.name: i for i, action in enumerate(self.actions)}
         self.domains = self.fluent_domains(horizon)
         self.state_slots: dict[tuple[upm.FNode, Value], int] = {}
         for fluent, domain in self.domains.items():
@@ -234,7 +235,13 @@ class CnfSteps:
         return [o for o in self.problem.objects(fluent.type) if o in values]
 
     def counter_domain(self, fluent: upm.FNode, horizon: int) -> list[Value]:
+        """What `horizon` steps can reach, within the fluent type's bounds."""
         low, high = self.structure.counters[fluent].bounds(horizon)
+        kind = fluent.type
+        if kind.lower_bound is not None:
+            low = max(low, int(Fraction(kind.lower_bound)))
+        if kind.upper_bound is not None:
+            high = min(high, int(Fraction(kind.upper_bound)))
         return [Fraction(v) for v in range(low, high + 1)]
 
     def static(self, fluent: upm.FNode) -> upm.FNode:
@@ -317,9 +324,7 @@ class CnfSteps:
                 before.clauses += [[-do, -value, after], [-do, value, -after]]
             return
         if effect.kind in (EffectKind.INCREASE, EffectKind.DECREASE):
-            sign = 1 if effect.kind == EffectKind.INCREASE else -1
-            self.counter_effect(before, fluent, effect.value, sign, do)
-            return
+            return  # per counter and amount, in `counter_steps`
         for value, lit in before.values(effect.value).items():
             if lit is False:
                 continue
@@ -329,19 +334,29 @@ class CnfSteps:
             premise = [-do] + ([] if lit is True else [-lit])
             before.clauses.append(premise + [now(fluent, value)])
 
-    def counter_effect(self, before: Clauses, fluent, amount: upm.FNode, sign: int,
-                       do: int) -> None:
+    def counter_steps(self, clauses: Clauses, fluent: upm.FNode, fresh) -> None:
+        """A counter's increases and decreases, grouped by amount: one literal per amount
+        says that an action adding it is taken (at most one writer is), and each value
+        moves by it (clauses per value and amount, not per value and action: Delivery has
+        hundreds of loading actions and a hundred values)."""
         then, now = self.state_slot(0), self.state_slot(1)
-        for step, lit in before.values(amount).items():
-            for value in self.domains[fluent]:
-                premise = [-do, -then(fluent, value)] + ([] if lit is True else [-lit])
-                if lit is False:
+        by_amount: dict[Fraction, list[int]] = {}
+        for index, action in enumerate(self.actions):
+            for effect in action.action.effects:
+                if effect.fluent != fluent or effect.kind not in (EffectKind.INCREASE,
+                                                                  EffectKind.DECREASE):
                     continue
-                target = value + sign * step
+                sign = 1 if effect.kind == EffectKind.INCREASE else -1
+                amount = sign * Fraction(self.structure.static_value(effect.value))
+                by_amount.setdefault(amount, []).append(self.action_slot(index))
+        for amount, takers in by_amount.items():
+            taken = clauses.disjunction(takers)
+            for value in self.domains[fluent]:
+                target = value + amount
                 if (fluent, target) in self.state_slots:
-                    before.clauses.append(premise + [now(fluent, target)])
+                    clauses.clauses.append([-taken, -then(fluent, value), now(fluent, target)])
                 else:  # past what `horizon` steps reach: not taken from this value
-                    before.clauses.append(premise)
+                    clauses.clauses.append([-taken, -then(fluent, value)])
 
     def frame_and_mutex(self, clauses: Clauses, fluent: upm.FNode,
                         fresh: Callable[[], int]) -> None:
@@ -349,24 +364,26 @@ class CnfSteps:
         fluent and step, and no reader beside a writer (any order of a step's actions is
         then the same plan)."""
         then, now = self.state_slot(0), self.state_slot(1)
-        index = {action.name: i for i, action in enumerate(self.actions)}
+        index = self.action_index
         writers = [self.action_slot(index[a.name]) for a in self.structure.writers[fluent]]
+        written = clauses.disjunction(writers)
         for value in self.domains[fluent]:
             setters = [self.action_slot(index[a.name])
                        for a in self.structure.writers[fluent] if self.may_set(a, fluent, value)]
-            clauses.clauses.append([-now(fluent, value), then(fluent, value), *setters])
+            clauses.clauses.append([-now(fluent, value), then(fluent, value),
+                                    *(setters if len(setters) < len(writers) else [written])])
             if fluent.type.is_bool_type():  # and disappears only through one that may clear it
                 clearers = [self.action_slot(index[a.name])
                             for a in self.structure.writers[fluent]
                             if self.may_set(a, fluent, False)]
-                clauses.clauses.append([now(fluent, value), -then(fluent, value), *clearers])
+                clauses.clauses.append([now(fluent, value), -then(fluent, value),
+                                        *(clearers if len(clearers) < len(writers)
+                                          else [written])])
         self.at_most_one(clauses, writers, fresh)
         readers = [self.action_slot(index[a.name]) for a in self.structure.readers[fluent]]
-        if readers and writers:
-            written = writers[0] if len(writers) == 1 else fresh()
-            if len(writers) > 1:
-                clauses.clauses += [[-w, written] for w in writers]
-            clauses.clauses += [[-written, -r] for r in readers]
+        clauses.clauses += [[-written, -r] for r in readers]
+        if fluent in self.structure.counters:
+            self.counter_steps(clauses, fluent, fresh)
 
     def exactly_one(self, clauses: Clauses, lits: list[int], fresh) -> None:
         if len(lits) == 1:
@@ -412,7 +429,7 @@ class CnfSteps:
 
     def lemma(self, conditions: dict[str, upm.FNode]) -> Template:
         """`do → condition (state 0)` for each named action, over step 1's slots."""
-        index = {action.name: i for i, action in enumerate(self.actions)}
+        index = self.action_index
         base = 2 * self.width + len(self.actions) + self.step_aux
         counter = [base]
 
