@@ -42,21 +42,23 @@ Literal = int | bool  # a slot or variable literal, or a constant truth
 
 
 class Template:
-    """Clauses over slots, flattened for mapping: `literals` with signs, clause `ends`."""
+    """Clauses over slots, flattened for mapping: signed slot `literals` and each clause's
+    (start, end) in them."""
 
     def __init__(self, clauses: list[list[int]], slots: int):
         self.slots = slots  # the highest slot used (local auxiliaries included)
-        self.ends = np.cumsum([len(c) for c in clauses])[:-1] if clauses else np.zeros(0, int)
-        flat = [lit for clause in clauses for lit in clause]
-        self.literals = np.array(flat, dtype=np.int64)
+        ends = np.cumsum([len(c) for c in clauses], dtype=np.int64).tolist()
+        self.bounds = list(zip([0, *ends[:-1]], ends))
+        self.literals = np.array([lit for clause in clauses for lit in clause], dtype=np.int64)
+        self.signs = np.sign(self.literals)
+        self.magnitudes = np.abs(self.literals)
         self.count = len(clauses)
 
     def mapped(self, slot_to_var: np.ndarray) -> list[list[int]]:
-        if not self.count:
-            return []
-        lits = self.literals
-        values = np.sign(lits) * slot_to_var[np.abs(lits)]
-        return [part.tolist() for part in np.split(values, self.ends)]
+        """The clauses over the variables `slot_to_var` gives (one vectorised lookup, then
+        list slices: numpy's split into a million small arrays took seconds)."""
+        flat = (self.signs * slot_to_var[self.magnitudes]).tolist()
+        return [flat[start:end] for start, end in self.bounds]
 
 
 class Clauses:
@@ -189,6 +191,7 @@ class CnfSteps:
         self.problem = structure.problem
         self.actions = structure.actions
         self.action_index = {action.name: i for i, action in enumerate(self.actions)}
+        self._settable: dict[tuple[str, upm.FNode], frozenset | None] = {}
         self.domains = self.fluent_domains(horizon)
         self.state_slots: dict[tuple[upm.FNode, Value], int] = {}
         for fluent, domain in self.domains.items():
@@ -247,26 +250,29 @@ class CnfSteps:
     def static(self, fluent: upm.FNode) -> upm.FNode:
         return self.structure.initial_value(fluent)
 
-    def may_set(self, action, fluent: upm.FNode, value: Value) -> bool:
-        """Whether one of the action's effects may give `fluent` this value (a static
-        fluent's value is its initial one: Doors' `open-pose`)."""
-        for effect in action.action.effects:
-            if effect.fluent != fluent:
-                continue
-            if effect.kind in (EffectKind.INCREASE, EffectKind.DECREASE):
-                return True
-            target = effect.value
-            if target.is_fluent_exp() and target not in self.structure.writers:
-                target = self.static(target)
-            if target.is_bool_constant():
-                if target.bool_constant_value() == (value is True):
-                    return True
-            elif target.is_object_exp():
-                if target.object() == value:
-                    return True
-            else:
-                return True  # a value computed in the state: any
-        return False
+    def settable(self, action, fluent: upm.FNode) -> frozenset | None:
+        """The values the action's effects may give `fluent`, None for any (a value
+        computed in the state, or a counter's step); a static fluent's value is its initial
+        one (Doors' `open-pose`). Memoised: asked per value and writer."""
+        key = (action.name, fluent)
+        if key not in self._settable:
+            values: set | None = set()
+            for effect in action.action.effects:
+                if effect.fluent != fluent:
+                    continue
+                target = effect.value
+                if target.is_fluent_exp() and target not in self.structure.writers:
+                    target = self.static(target)
+                if effect.kind in (EffectKind.INCREASE, EffectKind.DECREASE):
+                    values = None
+                elif target.is_bool_constant() and values is not None:
+                    values.add(target.bool_constant_value())
+                elif target.is_object_exp() and values is not None:
+                    values.add(target.object())
+                else:
+                    values = None
+            self._settable[key] = None if values is None else frozenset(values)
+        return self._settable[key]
 
     # ------------------------------------------------------------------ slots and variables
     def fresh_vars(self, count: int) -> np.ndarray:
@@ -367,23 +373,30 @@ class CnfSteps:
         index = self.action_index
         writers = [self.action_slot(index[a.name]) for a in self.structure.writers[fluent]]
         written = clauses.disjunction(writers)
+        setters = self.setters(fluent)
         for value in self.domains[fluent]:
-            setters = [self.action_slot(index[a.name])
-                       for a in self.structure.writers[fluent] if self.may_set(a, fluent, value)]
             clauses.clauses.append([-now(fluent, value), then(fluent, value),
-                                    *(setters if len(setters) < len(writers) else [written])])
+                                    *shortest(setters[value], writers, written)])
             if fluent.type.is_bool_type():  # and disappears only through one that may clear it
-                clearers = [self.action_slot(index[a.name])
-                            for a in self.structure.writers[fluent]
-                            if self.may_set(a, fluent, False)]
                 clauses.clauses.append([now(fluent, value), -then(fluent, value),
-                                        *(clearers if len(clearers) < len(writers)
-                                          else [written])])
+                                        *shortest(setters[False], writers, written)])
         self.at_most_one(clauses, writers, fresh)
         readers = [self.action_slot(index[a.name]) for a in self.structure.readers[fluent]]
         clauses.clauses += [[-written, -r] for r in readers]
         if fluent in self.structure.counters:
             self.counter_steps(clauses, fluent, fresh)
+
+    def setters(self, fluent: upm.FNode) -> dict[Value, list[int]]:
+        """Per value (and False for a Boolean), the slots of the writers that may set it."""
+        values = list(self.domains[fluent]) + ([False] if fluent.type.is_bool_type() else [])
+        result: dict[Value, list[int]] = {value: [] for value in values}
+        for action in self.structure.writers[fluent]:
+            slot = self.action_slot(self.action_index[action.name])
+            settable = self.settable(action, fluent)
+            for value in (values if settable is None else settable):
+                if value in result:
+                    result[value].append(slot)
+        return result
 
     def exactly_one(self, clauses: Clauses, lits: list[int], fresh) -> None:
         if len(lits) == 1:
@@ -496,3 +509,9 @@ class CnfSteps:
 
     def close(self) -> None:
         self.solver.delete()
+
+
+def shortest(setters: list[int], writers: list[int], written: Literal) -> list[Literal]:
+    """The setters of a value, or the literal that some writer is taken when they all are
+    (a counter's value, or a fluent every writer may set)."""
+    return [written] if len(setters) == len(writers) else setters
