@@ -130,6 +130,13 @@ class Tampest:
         self.lemmas.clear()  # they name the previous round's variables
         with timed(self.stats, "encoding_time"):
             steps = self.new_steps()
+        try:
+            return self.search(steps)
+        finally:
+            steps.close()  # the SAT solver's memory, before the next round's
+
+    def search(self, steps) -> SolveResult | None:
+        """Algorithm 3's horizons over one round's solver."""
         learned = Refinements(list(self.proven.explanations))
         checked, stride = 0, 1  # the last horizon checked; the distance to the next one
         for h in range(1, self.h_max + 1):
@@ -322,6 +329,9 @@ class Z3Steps:
 
     def plan_names(self, h: int) -> list[list[str]]:
         return self.encoding.plan_names(self.solver.model(), h)
+
+    def close(self) -> None:
+        pass  # z3 frees the solver with its last reference
 
 
 def conflicts(solver: z3.Solver) -> int:

@@ -206,6 +206,9 @@ class CnfSteps:
         self.model: list[int] | None = None
         self.template, self.step_aux = self.transition_template()
         self.add_clauses(self.initial_clauses())
+        # the goal translated once now, so that what the CNF cannot say is found here, where
+        # the caller can still take z3, not at the first check
+        Clauses(self, self.state_slot(0), lambda: 0).require(all_goals(self.problem))
 
     # ------------------------------------------------------------------ domains
     def fluent_domains(self, horizon: int) -> dict[upm.FNode, list[Value]]:
@@ -515,3 +518,7 @@ def shortest(setters: list[int], writers: list[int], written: Literal) -> list[L
     """The setters of a value, or the literal that some writer is taken when they all are
     (a counter's value, or a fluent every writer may set)."""
     return [written] if len(setters) == len(writers) else setters
+
+
+def all_goals(problem: upm.Problem) -> upm.FNode:
+    return problem.environment.expression_manager.And(*problem.goals)
