@@ -12,12 +12,15 @@ Usage: python benchmarks/paper_grids.py maze,delivery,maze3d [--grid small|paper
            [--every N] [--only NAME,...] [--keep DIR]
 
 `--keep DIR` keeps each solve's statistics file there (DIR/TREE-SOLVER-INSTANCE.json), for
-looking into the failures afterwards.
+looking into the failures afterwards. A solver written `tampest/z3` or `tampest/sat` is
+TAMPEST with that `--tampest-solver`. With two columns, the last line is the time ratio
+(first over second, geometric mean) on the instances both solved.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import json
 import os
 import statistics
@@ -61,11 +64,14 @@ def environment(tree: Path) -> dict[str, str]:
 
 def solve(tree: Path, domain: Path, problem: Path, solver: str, timeout: float,
           folder: Path, keep: Path | None = None) -> Run:
-    stats = (keep / f"{tree.name}-{solver}-{problem.stem}.json" if keep
+    stats = (keep / f"{tree.name}-{solver.replace('/', '-')}-{problem.stem}.json" if keep
              else folder / f"stats-{time.monotonic_ns()}.json")
+    planner, _, sat_solver = solver.partition("/")
+    options = ["--tampest-solver", sat_solver] if sat_solver else []
     began = time.monotonic()
     finished = subprocess.run([sys.executable, "-m", "tampddl", "solve", str(domain),
-                               str(problem), "--planner", solver, "--timeout", str(timeout),
+                               str(problem), "--planner", planner, *options,
+                               "--timeout", str(timeout),
                                "--seed", "0", "--stats-file", str(stats)],
                               cwd=problem.parent, env=environment(tree), text=True,
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False)
@@ -135,7 +141,17 @@ def main() -> None:
         print("| median time, solved | " + " | ".join(
             f"{statistics.median([r.seconds for r in runs[c] if r.solved]):.1f} s"
             if any(r.solved for r in runs[c]) else "-" for c in columns) + " |")
+        if len(columns) == 2:
+            print(time_ratio(*(runs[c] for c in columns)))
         print(f"load average at end: {os.getloadavg()[0]:.1f}")
+
+
+def time_ratio(first: list[Run], second: list[Run]) -> str:
+    both = [(a.seconds, b.seconds) for a, b in zip(first, second) if a.solved and b.solved]
+    if not both:
+        return "time ratio: no instance solved by both"
+    mean = math.exp(statistics.mean(math.log(max(a, 0.01) / max(b, 0.01)) for a, b in both))
+    return f"time ratio, first / second column, on the {len(both)} solved by both: {mean:.2f}x"
 
 
 if __name__ == "__main__":
