@@ -19,6 +19,8 @@ from tampddl.solve.result import RunReport
 DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.md
 # when the default cannot take a problem (Tamer has no type hierarchies), in this order
 FALLBACK_PLANNERS = ("fast-downward", "enhsp")
+TAMPEST_SOLVERS = ("auto", "sat", "z3")  # `Tampest.new_steps`; named here, not imported:
+# importing the solvers (z3, PySAT) would slow every command's start
 
 # a planner that ignores the metric still finds valid plans (Tamer ignores action costs)
 METRIC_FEATURES = set(FEATURES["QUALITY_METRICS"]) | set(FEATURES["ACTIONS_COST_KIND"])
@@ -65,7 +67,7 @@ def add_parser(commands) -> None:
     solve.add_argument("--seed", type=int, default=0)
     solve.add_argument("--horizon", type=int, default=None,
                        help="--planner tampest: the largest number of steps (default: 100)")
-    solve.add_argument("--tampest-solver", choices=["auto", "sat", "z3"], default="auto",
+    solve.add_argument("--tampest-solver", choices=TAMPEST_SOLVERS, default="auto",
                        help="--planner tampest: the solver of its encoding; auto: the SAT "
                        "solver (Glucose) where every changing fluent is finite, z3 else "
                        "(default: auto; docs/solving.md)")

@@ -1,6 +1,6 @@
 """TAMPEST (the paper's Algorithm 3): an incremental SMT planner whose refinements are lemmas.
 
-    per motion time limit: ONE z3 solver, asserted the initial state;
+    per motion time limit: ONE solver (Glucose on CNF, or z3), asserted the initial state;
       for h = 1..h_max: add step h, and the lemmas of every explanation so far at step h;
         push; assert goal(h); while sat: check the plan's motions;
           all realisable → done; else pop, add the new explanations' lemmas at steps 1..h,
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Protocol
 
 import unified_planning.model as upm
 import z3
@@ -44,7 +45,6 @@ FIRST_PATIENCE = 1000
 PATIENCE_FACTOR = 3  # ... and then at most this times the slowest plan found
 MAX_STRIDE = 4  # horizons checked after some are given up: every 2nd, then every 4th
 UNLIMITED = 4294967295  # z3's "no limit" for timeout and max_conflicts
-SOLVERS = ("auto", "sat", "z3")  # auto: the SAT solver where the encoding is finite
 
 
 @dataclass
@@ -56,6 +56,24 @@ class TampestStatistics(Statistics):
     encoding_time: float = 0.0  # building the steps' z3 terms and asserting them
     lemma_time: float = 0.0  # instantiating refinements as lemmas and asserting them
     horizons_skipped: int = 0  # horizons given up on after `patience`, not proven impossible
+
+
+class Steps(Protocol):
+    """One round's incremental solver: steps, lemmas (built over step 1, added at any
+    step), the goal at a horizon under an assumption, and checks (`CnfSteps`, `Z3Steps`)."""
+
+    def add_step(self) -> None: ...
+    def lemma(self, conditions: dict[str, upm.FNode]) -> object: ...
+    def add_lemma(self, lemma: object, t: int) -> None: ...
+    def add_goal(self, h: int) -> None: ...
+
+    def check(self, h: int, max_conflicts: int | None, timeout: float | None) -> bool | None:
+        """Sat, unsat, or None when a limit stopped it."""
+
+    def reason_unknown(self) -> str: ...
+    def conflicts(self) -> int: ...
+    def plan_names(self, h: int) -> list[list[str]]: ...
+    def close(self) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -76,7 +94,7 @@ def tampest_solve(problem: upm.Problem, oracle: MotionOracle, timeout: float | N
                   statistics: TampestStatistics | None = None,
                   sat_solver: str = "auto") -> SolveResult:
     """`statistics`, when given, is the object updated as the search goes (for a watcher);
-    `sat_solver` one of SOLVERS."""
+    `sat_solver` "auto" (Glucose where the encoding is finite, z3 else), "sat" or "z3"."""
     started = time.monotonic()
     solver = Tampest(problem, oracle, Budget(timeout), motion_timeout, horizon, sat_solver)
     solver.stats = statistics if statistics is not None else solver.stats
@@ -135,7 +153,7 @@ class Tampest:
         finally:
             steps.close()  # the SAT solver's memory, before the next round's
 
-    def search(self, steps) -> SolveResult | None:
+    def search(self, steps: Steps) -> SolveResult | None:
         """Algorithm 3's horizons over one round's solver."""
         learned = Refinements(list(self.proven.explanations))
         checked, stride = 0, 1  # the last horizon checked; the distance to the next one
@@ -180,7 +198,7 @@ class Tampest:
                                "map (raise --horizon)")
         return None
 
-    def check(self, steps, h: int, last: bool) -> bool:
+    def check(self, steps: Steps, h: int, last: bool) -> bool:
         """Whether the goal is reachable at this horizon. Below the largest horizon, a
         check that outlasts `patience` SAT conflicts gives up on the horizon (False): a plan
         found at a larger horizon is as good (steps may be empty), and proving short
@@ -204,7 +222,7 @@ class Tampest:
             self.patience = max(self.patience, PATIENCE_FACTOR * (steps.conflicts() - before))
         return answer
 
-    def new_steps(self):
+    def new_steps(self) -> Steps:
         """The round's solver: the SAT one (`tampest_cnf`) where every changing fluent is
         finite, unless z3 is asked for; z3 else."""
         encoding = Encoding(self.ground, self.motion_reads)
@@ -219,7 +237,7 @@ class Tampest:
                                       "needs Booleans, objects and counters (use z3)")
         return Z3Steps(encoding)
 
-    def extract(self, steps, h: int) -> SequentialPlan:
+    def extract(self, steps: Steps, h: int) -> SequentialPlan:
         """The model's actions step by step, mapped back to the lifted actions; within a
         step they do not interfere, so their order is free."""
         instances = [ActionInstance(self.abstraction.ground_actions[name])
@@ -257,7 +275,7 @@ class Tampest:
         return self.motion_timeout if left is None else min(self.motion_timeout, left)
 
     # ------------------------------------------------------------------ lemmas
-    def add_lemmas(self, steps, explanation: GroundExplanation, step: int) -> None:
+    def add_lemmas(self, steps: Steps, explanation: GroundExplanation, step: int) -> None:
         """The explanation's lemmas at one step: `do → condition` for every action it
         covers, built once per round at step 1 and renamed to the others."""
         with timed(self.stats, "lemma_time"):
