@@ -157,3 +157,43 @@ def test_a_disjunctive_precondition_and_object_equality() -> None:
     expected = answers(z3)
     assert answers(cnf) == expected and True in expected and expected[0] is False
     assert runs(tampest, cnf, HORIZON)
+
+
+def marking(mark_first: bool) -> Problem:
+    """Mark each of three places, moving along p0 → p1 → p2: `mark` reads where the robot
+    is, `move` changes it."""
+    place = UserType("place")
+    at = Fluent("at", place)
+    marked = Fluent("marked", BoolType(), p=place)
+    next_to = Fluent("next", BoolType(), a=place, b=place)
+    mark = InstantaneousAction("mark", p=place)
+    mark.add_precondition(Equals(at, mark.p))
+    mark.add_effect(marked(mark.p), True)
+    move = InstantaneousAction("move", a=place, b=place)
+    move.add_precondition(Equals(at, move.a))
+    move.add_precondition(next_to(move.a, move.b))
+    move.add_effect(at, move.b)
+    problem = Problem("marking")
+    places = [Object(f"p{i}", place) for i in range(3)]
+    problem.add_objects(places)
+    problem.add_fluent(at, default_initial_value=places[0])
+    problem.add_fluent(marked, default_initial_value=False)
+    problem.add_fluent(next_to, default_initial_value=False)
+    for a, b in zip(places, places[1:]):
+        problem.set_initial_value(next_to(a, b), True)
+    problem.add_actions([mark, move] if mark_first else [move, mark])
+    for item in places:
+        problem.add_goal(marked(item))
+    return problem
+
+
+@pytest.mark.parametrize("solver", ["sat", "z3"])
+def test_a_reader_shares_a_step_with_a_later_writer_only(solver: str) -> None:
+    """∃-step: with `mark` before `move` in the step order, marking a place and leaving it
+    share a step (3 steps for 5 actions); with `move` first, they cannot (5 steps). The plan
+    lists each step's actions in that order, so it runs."""
+    for mark_first, steps in [(True, 3), (False, 5)]:
+        result = tampest_solve(marking(mark_first), NoMotions(), timeout=30, sat_solver=solver)
+        assert result.outcome is Outcome.SOLVED and result.statistics.horizon == steps
+        assert [a.action.name for a in result.plan.actions] == [
+            "mark", "move", "mark", "move", "mark"]

@@ -239,7 +239,7 @@ class Tampest:
 
     def extract(self, steps: Steps, h: int) -> SequentialPlan:
         """The model's actions step by step, mapped back to the lifted actions; within a
-        step they do not interfere, so their order is free."""
+        step in the encoding's order of actions, which the step is valid in."""
         instances = [ActionInstance(self.abstraction.ground_actions[name])
                      for names in steps.plan_names(h) for name in names]
         return SequentialPlan(instances).replace_action_instances(

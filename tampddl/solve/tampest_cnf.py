@@ -384,10 +384,25 @@ class CnfSteps:
                 clauses.clauses.append([now(fluent, value), -then(fluent, value),
                                         *shortest(setters[False], writers, written)])
         self.at_most_one(clauses, writers, fresh)
-        readers = [self.action_slot(index[a.name]) for a in self.structure.readers[fluent]]
-        clauses.clauses += [[-written, -r] for r in readers]
+        self.readers_after_writers(clauses, fluent, fresh)
         if fluent in self.structure.counters:
             self.counter_steps(clauses, fluent, fresh)
+
+    def readers_after_writers(self, clauses: Clauses, fluent: upm.FNode, fresh) -> None:
+        """No reader after a writer of the step's order (`Encoding.reader_groups`): a chain
+        of literals, the k-th true when one of the first k writers is taken."""
+        writers = [self.action_slot(self.action_index[w.name])
+                   for w in self.structure.writers[fluent]]
+        made, chain = 0, None  # writers folded into the chain so far; its last literal
+        for count, readers in self.structure.reader_groups(fluent):
+            while made < count:
+                link = fresh()
+                clauses.clauses.append([-writers[made], link])
+                if chain is not None:
+                    clauses.clauses.append([-chain, link])
+                chain, made = link, made + 1
+            clauses.clauses += [[-chain, -self.action_slot(self.action_index[r.name])]
+                                for r in readers]
 
     def setters(self, fluent: upm.FNode) -> dict[Value, list[int]]:
         """Per value (and False for a Boolean), the slots of the writers that may set it."""

@@ -7,10 +7,12 @@ effect changes are constants, their initial values, so they cost nothing.
 
 Step t (t ≥ 1) goes from state t-1 to state t. Its action Bools imply their preconditions
 (at t-1) and effects (at t); explanatory frame axioms let a fluent change only when an
-action writing it is taken. Several actions may share a step when they do not interfere:
-at most one writer per fluent, and no action reading a fluent that another one writes.
-Reads include the fluents of an action's motion constraints, so a step's motions see the
-same state whatever order its actions are run in, and any order is a valid plan.
+action writing it is taken. Several actions may share a step (∃-step semantics): at most
+one writer per fluent, and, in a fixed order of the actions, no action reading a fluent
+that an earlier one of the step writes. Reads include the fluents of an action's motion
+constraints, so run in that order each action, and each motion, sees state t-1's values of
+what it reads; the plan lists a step's actions in that order. The order puts actions
+without motions first: unloading at a pose and driving away can share a step.
 
 A *counter* is a numeric fluent with an integral initial value that effects only increase
 or decrease by integral constants or assign integral constants (Delivery's load). It is an
@@ -27,6 +29,7 @@ six-rover Rovers map). Lemmas over a step's actions and previous state are copie
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -68,8 +71,12 @@ class Encoding:
         self.fve = ground.environment.free_vars_extractor
         self.index = {obj: i for i, obj in enumerate(ground.all_objects)}
         self.by_index = list(ground.all_objects)
-        self.actions = [self.describe(a, motion_reads.get(a.name, set()))
-                        for a in ground.actions]
+        # the order of a step's actions (∃-step semantics): actions without motions first,
+        # so that a step may load or unload at a pose and then drive away
+        self.actions = sorted((self.describe(a, motion_reads.get(a.name, set()))
+                               for a in ground.actions),
+                              key=lambda a: bool(motion_reads.get(a.name)))
+        self.position = {a.name: i for i, a in enumerate(self.actions)}
         self.mutable = sorted({f for a in self.actions for f in a.writes}, key=str)
         self.writers, self.readers = self.writers_and_readers()
         self.counters = {f: c for f in self.mutable
@@ -112,6 +119,19 @@ class Encoding:
                 if fluent in readers:
                     readers[fluent].append(action)
         return writers, readers
+
+    def reader_groups(self, fluent: upm.FNode) -> list[tuple[int, list[GroundAction]]]:
+        """The fluent's readers grouped by how many of its writers come before them in the
+        step order: (k, readers after exactly the first k writers), k > 0. A reader
+        may share a step with a writer that comes after it (it reads the value before the
+        change), not with one before it (∃-step semantics, Rintanen et al. 2006)."""
+        writers = [self.position[w.name] for w in self.writers[fluent]]
+        groups: dict[int, list[GroundAction]] = {}
+        for reader in self.readers[fluent]:
+            before = bisect.bisect_left(writers, self.position[reader.name])
+            if before:
+                groups.setdefault(before, []).append(reader)
+        return sorted(groups.items())
 
     @property
     def finite(self) -> bool:
@@ -273,12 +293,13 @@ class Encoding:
         result = [implies(changed, written)]
         if len(writers) > 1:
             result.append(z3.AtMost(*writers, 1))
-        readers = [self.chosen(t)[r.name] for r in self.readers[fluent]]
-        if readers:
-            # a reader next to a writer could see either value: keep them in different
-            # steps (one clause-set per fluent, not one implication per reader: a move
-            # reads every door's pose, so there are thousands of readers)
-            result.append(implies(written, z3.Not(any_of(readers))))
+        chosen = self.chosen(t)
+        for count, readers in self.reader_groups(fluent):
+            # a reader after a writer in the step's order would see the old value: not in
+            # one step (one implication per group, not per reader: a move reads every
+            # door's pose, so there are thousands of readers)
+            before = any_of([chosen[w.name] for w in self.writers[fluent][:count]])
+            result.append(implies(before, z3.Not(any_of([chosen[r.name] for r in readers]))))
         return result
 
     def refinement(self, conditions: dict[str, upm.FNode]) -> z3.BoolRef:
