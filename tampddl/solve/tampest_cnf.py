@@ -307,6 +307,7 @@ class CnfSteps:
             return counter[0]
 
         before = Clauses(self, self.state_slot(0), fresh)  # conditions read state 0
+        self._some: dict[frozenset[int], int] = {}  # `some_of`, within this template
         for index, action in enumerate(self.actions):
             do = self.action_slot(index)
             for condition in action.action.preconditions:
@@ -401,8 +402,20 @@ class CnfSteps:
                 if chain is not None:
                     clauses.clauses.append([-chain, link])
                 chain, made = link, made + 1
-            clauses.clauses += [[-chain, -self.action_slot(self.action_index[r.name])]
-                                for r in readers]
+            slots = [self.action_slot(self.action_index[r.name]) for r in readers]
+            clauses.clauses += [[-chain, -some] for some in self.some_of(clauses, slots, fresh)]
+
+    def some_of(self, clauses: Clauses, slots: list[int], fresh) -> list[int]:
+        """Literals one of which is true when one of `slots` is: the slots themselves when
+        few, else one literal shared by every fluent read by the same set of actions (each
+        Rovers move reads all ten doors' poses: 50,000 clauses per door become one)."""
+        if len(slots) <= 2:
+            return slots
+        key = frozenset(slots)
+        if key not in self._some:
+            some = self._some[key] = fresh()
+            clauses.clauses += [[-slot, some] for slot in slots]
+        return [self._some[key]]
 
     def setters(self, fluent: upm.FNode) -> dict[Value, list[int]]:
         """Per value (and False for a Boolean), the slots of the writers that may set it."""
