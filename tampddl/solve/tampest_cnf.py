@@ -229,15 +229,10 @@ class CnfSteps:
         """The initial value and every value an effect may assign, in the problem's order."""
         values = {self.static(fluent).object()}
         for action in self.structure.writers[fluent]:
-            for effect in action.action.effects:
-                if effect.fluent != fluent:
-                    continue
-                value = effect.value
-                if value.is_fluent_exp() and value not in self.structure.writers:
-                    value = self.static(value)
-                if not value.is_object_exp():
-                    return list(self.problem.objects(fluent.type))
-                values.add(value.object())
+            settable = self.settable(action, fluent)
+            if settable is None:
+                return list(self.problem.objects(fluent.type))
+            values |= settable
         return [o for o in self.problem.objects(fluent.type) if o in values]
 
     def counter_domain(self, fluent: upm.FNode, horizon: int) -> list[Value]:
