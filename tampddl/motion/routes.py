@@ -69,10 +69,11 @@ class RouteFinder:
             found = grid.path(self.cell_of(start), self.cell_of(goal), radius,
                               reach=self.outer + self.size)
             if found is not None:
-                corners = _shortcut(*found, grid.clearance)
+                cells, free = found
+                corners = _spaced(_shortcut(cells, free, grid.clearance), self.outer / self.size,
+                                  free, grid.clearance)
                 points = [self.centre_of(cell) for cell in corners]
-                return _spaced([tuple(start[:2]), *points[1:-1], tuple(goal[:2])],
-                               self.outer)
+                return [tuple(start[:2]), *points[1:-1], tuple(goal[:2])]
         return None
 
     def radii(self) -> list[float]:
@@ -239,15 +240,19 @@ def _shortcut(cells: list[tuple[int, int]], free: np.ndarray,
     i = 0
     while i < len(cells) - 1:
         j = i + 1
-        while j + 1 < len(cells):
-            line = _line(cells[i], cells[j + 1])
-            least = along[i : j + 2].min()
-            if not (free[line] & (clearance[line] >= least - 1e-9)).all():
-                break
+        while j + 1 < len(cells) and _sees(cells[i], cells[j + 1], free, clearance,
+                                             along[i : j + 2].min()):
             j += 1
         corners.append(cells[j])
         i = j
     return corners
+
+
+def _sees(a: tuple[int, int], b: tuple[int, int], free: np.ndarray, clearance: np.ndarray,
+          least: float) -> bool:
+    """The segment from a to b runs through `free` cells with at least `least` clearance."""
+    line = _line(a, b)
+    return bool((free[line] & (clearance[line] >= least - 1e-9)).all())
 
 
 def _graph(free: np.ndarray, index: np.ndarray, cost: np.ndarray) -> coo_matrix:
@@ -271,14 +276,21 @@ def _graph(free: np.ndarray, index: np.ndarray, cost: np.ndarray) -> coo_matrix:
                                                  np.concatenate(targets))), shape=(n, n)).tocsr()
 
 
-def _spaced(points: list[tuple[float, float]], gap: float) -> list[tuple[float, float]]:
-    """`points` without those closer than `gap` to the last one kept (the ends are kept):
-    the grid's staircases become legs the body can drive."""
-    kept = [points[0]]
-    for point in points[1:-1]:
-        if math.dist(point, kept[-1]) >= gap and math.dist(point, points[-1]) >= gap:
-            kept.append(point)
-    kept.append(points[-1])
+def _spaced(corners: list[tuple[int, int]], gap: float, free: np.ndarray,
+            clearance: np.ndarray) -> list[tuple[int, int]]:
+    """`corners` without those closer than `gap` cells to the last one kept or to the end
+    (the ends are kept): the grid's staircases become legs the body can drive. A corner is
+    dropped only where the segment that replaces its two legs keeps their clearance:
+    dropping one at a corridor's mouth used to cut the corner through the wall or a door."""
+    kept = [corners[0]]
+    for here, after in zip(corners[1:-1], corners[2:]):
+        close = min(math.dist(here, kept[-1]), math.dist(here, corners[-1])) < gap
+        legs = np.concatenate([np.stack(_line(kept[-1], here)), np.stack(_line(here, after))],
+                              axis=1)
+        if not (close and _sees(kept[-1], after, free, clearance,
+                                clearance[tuple(legs)].min())):
+            kept.append(here)
+    kept.append(corners[-1])
     return kept
 
 
