@@ -13,9 +13,11 @@ from tampddl.bench import maze
 from tampddl.bench.generate import write_grid
 from tampddl.frontend import load
 from tampddl.manifest import Geometry, MapWorkspace
+from tampddl.manifest.model import MotionSpec
 from tampddl.motion.answer import FAILED, FIXED, PROOF, MotionAnswerer, is_clear
 from tampddl.motion.checkers import make_checker
-from tampddl.motion.routes import RouteFinder, routed_waypoints
+from tampddl.motion.planning import plan
+from tampddl.motion.routes import RouteFinder, Turning, pivoted_waypoints, routed_waypoints
 from tampddl.motion.types import MotionQuery, Obstacle
 from test_motion_proofs import SE2, corridor, query
 
@@ -135,3 +137,75 @@ def test_a_door_sliding_into_its_pocket_is_its_direct_motion() -> None:
     answer = answerer.answer(q, 1.0)
     assert answer.result.solved and answer.result.status == DIRECT
     assert answerer.stats.route_attempts == 0
+
+
+def delivery_workspace() -> MapWorkspace:
+    """The paper's Delivery map, drawn as `bench generate` draws it (0.1 m cells)."""
+    import numpy as np
+
+    from tampddl.bench import delivery
+    from tampddl.manifest import OccupancyGrid
+
+    cells = np.flipud(np.where(delivery.walls(), 100, 0)).astype(np.int8).copy()
+    return MapWorkspace(None, None, OccupancyGrid(0.1, (0.0, 0.0, 0.0), cells))
+
+
+DELIVERY_ROBOT = Geometry(footprint=((-5.0, -5.0), (5.0, -5.0), (5.0, 5.0), (-5.0, 5.0)),
+                          motion=MotionSpec("reeds-shepp", 2.0))
+DOOR = Geometry(footprint=((-7.5, -1.0), (7.5, -1.0), (7.5, 1.0), (-7.5, 1.0)),
+                motion=MotionSpec("se2"))
+
+
+@pytest.mark.parametrize("start, target, opened", [
+    ("c8", "u6", ("d0", "d5", "d8", "d9")),  # out of d8's pocket, its open door 0.5 m beside
+    ("u3", "c5", ("d2", "d3", "d4", "d5", "d6", "d9")),  # into c5's pocket, past d4 open
+])
+def test_motions_into_and_out_of_delivery_pockets_turn_on_the_spot(
+        start: str, target: str, opened: tuple[str, ...]) -> None:
+    """Motions of delivery-6-0402-2 and delivery-10-1100-2 that exist and failed at the 1 s
+    motion limit: a 10 m square Reeds-Shepp robot must turn 90 degrees in a 15 m wide
+    pocket, which no Reeds-Shepp curve between two route poses does and RRTConnect did not
+    find within 1 s. The route's legs now turn on the spot where the body's disc is free."""
+    from tampddl.bench import delivery
+
+    places = delivery.PICKUPS | delivery.UNLOADS
+    doors = tuple(Obstacle(name, DOOR, poses[name in opened])
+                  for name, poses in delivery.DOORS.items())
+    workspace = delivery_workspace()
+    answerer = MotionAnswerer(workspace, seed=0)
+    q = MotionQuery("r1", DELIVERY_ROBOT, places[start], (places[target],), doors)
+    answer = answerer.answer(q, 1.0)
+    assert answer.result.solved and FAILED not in answerer.stats.counts
+    assert answerer.stats.pivoted >= 1
+    path = answer.result.path
+    assert path[0] == places[start] and path[-1] == places[target]
+    assert is_clear(make_checker(workspace, DELIVERY_ROBOT, doors), path)
+
+
+def test_a_turn_on_the_spot_is_found_on_the_poses_heading_line() -> None:
+    """In a 12 m corridor a 10 m square cannot turn (its diagonal is 14.1 m); past the
+    corridor's open end it can. The turning point lies on the pose's heading line, and the
+    pivoted poses drive straight to it, turn there, drive on to the goal, and turn there."""
+    import numpy as np
+
+    from tampddl.manifest import OccupancyGrid
+
+    cells = np.zeros((400, 600), dtype=np.int8)  # 60 x 40 m; x < 30 m is a corridor
+    cells[:100, :300] = cells[220:, :300] = 100  # y from 10 to 22 m
+    workspace = MapWorkspace(None, None, OccupancyGrid(0.1, (0.0, 0.0, 0.0), cells))
+    checker = make_checker(workspace, DELIVERY_ROBOT)
+    turning = Turning(checker.is_free, 0.2, 40.0, 0.5, 0.1 / math.sqrt(50))
+    start = (8.0, 16.0, 0.0)
+    assert not turning.turns(start[:2], 0.0, math.pi / 2)
+    found = turning.point(start, reverses=True)
+    assert found is not None and found[1] == pytest.approx(16.0)
+    assert 33.7 < found[0] < 36.0  # where the disc clears the walls' ends (33.74 m)
+    goal = (50.0, 30.0, math.pi / 2)
+    poses = pivoted_waypoints([found, goal[:2]], start, goal, True, turning)
+    leg = math.atan2(goal[1] - found[1], goal[0] - found[0])
+    spot = [p for p in poses if p[:2] == found]  # arrive, then turn to head along the leg
+    assert poses[: len(spot)] == spot and spot[0] == (found[0], 16.0, 0.0)
+    assert spot[-1][2] == pytest.approx(leg) and len(spot) == 1 + math.ceil(leg / 0.2)
+    assert poses[-1] == goal and poses[-2][:2] == goal[:2]  # the goal's turn on the spot
+    legs = MotionQuery("r1", DELIVERY_ROBOT, start, tuple(poses))
+    assert plan(legs, checker, search=False).solved  # every leg a direct motion

@@ -32,13 +32,15 @@ from tampddl.motion.collision2d import footprint_of
 from tampddl.motion.planning import plan
 from tampddl.motion.projection import Projection, project
 from tampddl.motion.proofs import DiscProver
-from tampddl.motion.routes import RouteFinder, routed_waypoints
+from tampddl.motion.routes import (TURN_REACH, RouteFinder, Turning, pivoted_waypoints,
+                                   routed_waypoints, turn_step)
 from tampddl.motion.types import CollisionChecker, MotionQuery, MotionResult, Obstacle, Pose
 
 PROVEN = "Impossible (proven: disconnected)"
 REUSED = "Exact solution (reused)"
 FIXED_MAP = "Exact solution (fixed map)"
 ROUTED = "Exact solution (routed)"
+UNCHARGED = 3600.0  # seconds: the limit of planning direct motions only (no search)
 
 # How a query was answered, as counted in MotionStatistics.
 CACHE, PROOF, REUSE, FIXED, SEARCH, FAILED = (
@@ -54,6 +56,7 @@ class MotionStatistics:
     proof_attempts: int = 0  # proofs tried (answered or "don't know")
     proof_attempt_time: float = 0.0
     routed: int = 0  # searches answered by following a route (routes.py)
+    pivoted: int = 0  # of them, along legs turning on the spot (routes.py)
     route_attempts: int = 0
 
     def add(self, how: str, seconds: float) -> None:
@@ -81,6 +84,7 @@ class MotionAnswerer:
     _provers: dict[Any, DiscProver | None] = field(default_factory=dict, repr=False)
     _routes: dict[Any, RouteFinder | None] = field(default_factory=dict, repr=False)
     projection: bool = True  # 3D: proofs and routes on the 2D projection (projection.py)
+    pivots: bool = True  # 2D: routes that turn on the spot where a leg is not direct
     _projections: dict[Any, Projection | None] = field(default_factory=dict, repr=False)
 
     def answer(self, query: MotionQuery, time_limit: float) -> Answer:
@@ -190,23 +194,69 @@ class MotionAnswerer:
         if finder is None:
             return None, 0.0
         self.stats.route_attempts += 1
+        legs = self._legs(query, finder, obstacles, lift)
+        # Direct legs, like the route, are a bounded computation (collision checks along
+        # known curves), not charged to the limit; most routes need nothing else. Where a
+        # leg is not direct (a pose whose heading the corridor cannot swing round), or
+        # the ends see each other, the legs that turn on the spot are tried (2D), and only
+        # then a search on the legs.
+        result = None if legs is None else self._direct(legs, checker)
+        pivoted = None
+        if result is None or not result.solved:
+            pivoted = self._pivoted(query, checker, finder, obstacles)
+            if pivoted is not None:
+                result = self._direct(pivoted, checker)
+        began = time.perf_counter()
+        if legs is not None and not result.solved:
+            result = plan(pivoted or legs, checker, planner=self.planner,
+                          time_limit=time_limit, seed=self.seed, interpolate=True)
+        spent = time.perf_counter() - began
+        if result is None or not result.solved:
+            return None, spent
+        self.stats.pivoted += pivoted is not None
+        self.stats.routed += 1
+        return replace(result, status=ROUTED), spent
+
+    @staticmethod
+    def _legs(query: MotionQuery, finder: RouteFinder, obstacles: tuple[Obstacle, ...],
+              lift: Any) -> MotionQuery | None:
+        """The query through the poses of its routes' corners; None when a segment has no
+        route or no segment has corners (the ends see each other)."""
         points: list[Pose] = []
         for a, b in zip((query.start, *query.waypoints), query.waypoints):
             corners = finder.route(a, b, obstacles)
             if corners is None:
-                return None, 0.0
+                return None
             points += lift(corners, points[-1] if points else a, b)
         if len(points) == len(query.waypoints):
-            return None, 0.0  # no corners: the ordinary search tries the direct motion first
-        legs = replace(query, waypoints=tuple(points))
-        began = time.perf_counter()
-        result = plan(legs, checker, planner=self.planner, time_limit=time_limit,
-                      seed=self.seed, interpolate=True)
-        spent = time.perf_counter() - began
-        if not result.solved:
-            return None, spent
-        self.stats.routed += 1
-        return replace(result, status=ROUTED), spent
+            return None
+        return replace(query, waypoints=tuple(points))
+
+    def _direct(self, query: MotionQuery, checker: CollisionChecker) -> MotionResult:
+        return plan(query, checker, planner=self.planner, time_limit=UNCHARGED,
+                    seed=self.seed, interpolate=True, search=False)
+
+    def _pivoted(self, query: MotionQuery, checker: CollisionChecker, finder: RouteFinder,
+                 obstacles: tuple[Obstacle, ...]) -> MotionQuery | None:
+        """The query along routes of straight legs that turn on the spot (routes.py),
+        between turning points on the heading lines of its poses where there are such
+        points; None on a 3D world or for a body that cannot reverse."""
+        motion = query.geometry.motion
+        if (not self.pivots or isinstance(self.workspace, MeshWorkspace)
+                or (motion and motion.model == "dubins")):
+            return None
+        # turns checked at headings that move no point of the body more than a map cell
+        turning = Turning(checker.is_free,
+                          turn_step(motion.turning_radius if motion else None, checker.resolution),
+                          TURN_REACH * finder.outer, finder.size / 2,
+                          checker.resolution / finder.outer)
+        poses: list[Pose] = []
+        for a, b in zip((query.start, *query.waypoints), query.waypoints):
+            ta, tb = (turning.point(p, reverses=True) or tuple(p[:2]) for p in (a, b))
+            corners = finder.route((*ta, a[2]), (*tb, b[2]), obstacles) or [ta, tb]
+            poses += pivoted_waypoints([ta, *corners[1:-1], tb], poses[-1] if poses else a,
+                                       b, True, turning)
+        return replace(query, waypoints=tuple(poses))
 
     def _router(self, query: MotionQuery) -> tuple[RouteFinder | None, tuple[Obstacle, ...], Any]:
         """The route finder of the query's footprint on a 2D map or a 3D world's projection,

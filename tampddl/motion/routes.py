@@ -18,7 +18,8 @@ caller runs its ordinary search.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Callable, Sequence
 
 import numpy as np
 from scipy import ndimage
@@ -314,3 +315,125 @@ def routed_waypoints(corners: Sequence[tuple[float, float]], start: Pose, goal: 
 def _angle(a: float) -> float:
     """`a` wrapped into [-π, π)."""
     return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+# -- turning on the spot -------------------------------------------------------------------
+#
+# A square 10 m robot in a 15 m pocket cannot swing its heading round by driving (a
+# Reeds-Shepp curve between two poses sweeps the walls), and a sampling planner almost
+# never finds the many short back-and-forth moves that turn it where it stands: the
+# motion exists and the search fails. A body that may reverse turns on the spot through
+# poses a small heading step apart (OMPL's shortest Reeds-Shepp path between two of them
+# strays about ρ·step/4 from the spot), wherever the disc it sweeps is free.
+
+TURN_REACH = 4.0  # a place to turn is looked for up to this many body radii from a pose
+
+
+def turn_step(turning_radius: float | None, resolution: float) -> float:
+    """Heading step between the poses of a turn on the spot: a Reeds-Shepp car strays at
+    most a map cell from the spot (an SE(2) body turns in place anyway)."""
+    if not turning_radius:
+        return 0.25
+    return min(0.2, 4.0 * resolution / turning_radius)
+
+
+@dataclass(frozen=True)
+class Turning:
+    """Where a body turns on the spot: `is_free` checks one pose (the real footprint and the
+    query's obstacles), at headings `arc` radians apart; places to turn are looked for
+    every `spacing` metres up to `reach` metres along a line; a turn's poses are `step`
+    radians apart."""
+
+    is_free: Callable[[Pose], bool]
+    step: float
+    reach: float
+    spacing: float
+    arc: float
+
+    def turns(self, position: tuple[float, float], start: float, end: float) -> bool:
+        """The body turns at `position` from heading `start` to `end` (sampled: a filter,
+        the planner checks the motions)."""
+        count = max(1, math.ceil(abs(end - start) / self.arc))
+        return all(self.is_free((position[0], position[1], start + (end - start) * k / count))
+                   for k in range(count + 1))
+
+    def point(self, pose: Pose, reverses: bool) -> tuple[float, float] | None:
+        """The point nearest to `pose` on its heading line where the body turns through
+        every heading, reached by a straight motion; None within the reach."""
+        found = self._slide(pose[:2], float(pose[2]), reverses,
+                            lambda here: (here, float(pose[2]) + 2 * math.pi))
+        return None if found is None else found[0]
+
+    def toward(self, here: tuple[float, float], heading: float, there: tuple[float, float],
+               reverses: bool) -> tuple[tuple[float, float], float] | None:
+        """The point nearest to `here` on the line it was reached along (`heading`) where
+        the body turns to head for `there`, and that heading; None within the reach."""
+        return self._slide(here, heading, reverses,
+                           lambda p: (p, _along(p, there, heading, reverses)))
+
+    def _slide(self, origin: Sequence[float], heading: float, reverses: bool,
+               turn: Callable[[tuple[float, float]], tuple[tuple[float, float], float]]
+               ) -> tuple[tuple[float, float], float] | None:
+        """The first point from `origin` along `heading` (ahead, then behind when the body
+        reverses, growing apart) where `turn` gives a heading the body turns to; a direction
+        ends where the straight motion along it is blocked (sampled every `spacing`)."""
+        directions = [1.0, -1.0] if reverses else [1.0]
+        for k in range(math.floor(self.reach / self.spacing) + 1):
+            for sign in list(directions)[: 1 if k == 0 else 2]:
+                d = sign * k * self.spacing
+                here = (origin[0] + d * math.cos(heading), origin[1] + d * math.sin(heading))
+                if not self.is_free((*here, heading)):
+                    directions.remove(sign)
+                    continue
+                target = turn(here)
+                if self.turns(here, heading, target[1]):
+                    return target
+        return None
+
+
+def pivoted_waypoints(corners: Sequence[tuple[float, float]], start: Pose, goal: Pose,
+                      reverses: bool, turning: Turning) -> list[Pose]:
+    """The poses to pass through along `corners` (the first may be a turning point on the
+    start's heading line, the last one on the goal's): straight legs, the body heading
+    along each (backwards when it reverses and that turns it less), turning on the spot at
+    each corner, or at the nearest point on the line it came along where it can; where it
+    cannot, the corner's pose heads half-way between its legs. Ends with the goal."""
+    poses: list[Pose] = []
+    heading, last = float(start[2]), len(corners) - 1
+    for i, here in enumerate(corners):
+        if i < last:
+            after = _along(here, corners[i + 1], heading, reverses)
+        else:
+            after = heading + _angle(float(goal[2]) - heading)
+        if abs(after - heading) > 1e-9 and not turning.turns(here, heading, after):
+            moved = turning.toward(here, heading, corners[i + 1], reverses) \
+                if 0 < i < last else None
+            if moved is None:
+                if 0 < i < last:
+                    poses.append((here[0], here[1], heading + _angle(after - heading) / 2))
+                heading = after
+                continue
+            here, after = moved
+        at_goal = i == last and math.dist(here, goal[:2]) < 1e-9
+        if not at_goal and (i > 0 or math.dist(here, start[:2]) > 1e-9):
+            poses.append((here[0], here[1], heading))
+        poses += _turn(here, heading, after, turning.step)[: -1 if at_goal else None]
+        heading = after
+    return [*poses, tuple(goal)]
+
+
+def _along(here: tuple[float, float], there: tuple[float, float], heading: float,
+           reverses: bool) -> float:
+    """The heading from `here` to `there` (or the opposite one, when the body reverses and
+    it is nearer `heading`), continuous with `heading`."""
+    forward = math.atan2(there[1] - here[1], there[0] - here[0])
+    if reverses and abs(_angle(forward + math.pi - heading)) < abs(_angle(forward - heading)):
+        forward += math.pi
+    return heading + _angle(forward - heading)
+
+
+def _turn(position: tuple[float, float], start: float, end: float, step: float) -> list[Pose]:
+    """The poses after `start` of a turn on the spot to `end`, `step` radians apart."""
+    count = math.ceil(abs(end - start) / step - 1e-9)
+    return [(position[0], position[1], start + (end - start) * k / count)
+            for k in range(1, count + 1)]
