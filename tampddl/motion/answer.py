@@ -12,8 +12,10 @@
 
 On 2D maps (and 3D projections) the searches of 4 and 5 first follow a route (`routes.py`):
 the motion is cut at the corners of the shortest chain of coarse cells where the body fits,
-and the planner plans the short legs in turn (most are direct motions); only when that fails
-does the ordinary search run, with the time left.
+and the planner plans the short legs in turn (most are direct motions). Where a leg is not
+direct on a 2D map, legs that are straight lines turning on the spot are tried (the body
+cannot swing round in a pocket), then a search on the legs; only when that fails does the
+ordinary search run, with the time left.
 
 With `proofs=False` only 1 and 5 run, without routes: the paper's exact behaviour, for
 comparison.
@@ -187,9 +189,10 @@ class MotionAnswerer:
     def _follow_route(self, query: MotionQuery, checker: CollisionChecker,
                       time_limit: float) -> tuple[MotionResult | None, float]:
         """The query planned leg by leg along routes between its points, and the seconds
-        the legs took; None when there is no route or a leg fails (the ordinary search
-        then runs). Finding the route is not charged to the time limit: like a proof, it
-        is a bounded computation on the map, not a search that may run on."""
+        the legs' search took; None when there is no route or a leg fails (the ordinary
+        search then runs). Finding the route and planning direct legs are not charged to
+        the time limit: like a proof, they are bounded computations on the map, not a
+        search that may run on."""
         finder, obstacles, lift = self._router(query)
         if finder is None:
             return None, 0.0
