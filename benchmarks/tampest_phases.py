@@ -4,7 +4,8 @@ For each problem, in this process (this tree's code):
 - grounding: UP's own grounder against ours (`tampddl.solve.grounding`) on the abstract
   problem, with a check that both give the same ground actions;
 - encoding: the first H steps translated from the ground actions at every step (the old
-  path) against step 1 translated once and renamed (`Encoding.step`);
+  path) against step 1 translated once and renamed (`Encoding.step`), and the same steps
+  as CNF for Glucose (`tampest_cnf.CnfSteps`: its template, then the mapped steps);
 then, with `--solve`, one `tampddl solve --planner tampest` per `--tree` (default: this one),
 one at a time, and the phases of its statistics: grounding, encoding, lemmas, z3, motion.
 
@@ -79,6 +80,24 @@ def compare_encoding(problem, steps: int) -> None:
         fresh += seconds(lambda: encoding.transition(t))[1]  # the old path, same terms
     print(f"  motion reads {reads_time:.2f} s; {steps} steps: translated at every step "
           f"{fresh:.2f} s, renamed {renamed:.2f} s ({fresh / renamed:.1f}x)", flush=True)
+    compare_cnf(ground, reads, steps, renamed)
+
+
+def compare_cnf(ground, reads, steps: int, z3_steps: float) -> None:
+    """The CNF encoding (Glucose) of the same steps: its template, then the mapped steps,
+    against z3's renamed steps."""
+    from tampddl.solve.tampest_cnf import CnfSteps
+    from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
+
+    try:
+        cnf, template = seconds(lambda: CnfSteps(Encoding(ground, reads), steps))
+    except EncodingUnsupported as error:
+        print(f"  CNF: not finite ({error})", flush=True)
+        return
+    mapped = sum(seconds(cnf.add_step)[1] for _ in range(steps))
+    print(f"  CNF: template {template:.2f} s ({cnf.template.count} clauses a step), "
+          f"{steps} steps {mapped:.2f} s; z3's renamed steps / CNF's: "
+          f"{z3_steps / max(mapped, 1e-9):.1f}x", flush=True)
 
 
 def solve(tree: Path, domain: Path, problem: Path, timeout: float) -> dict:
