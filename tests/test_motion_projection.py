@@ -52,6 +52,15 @@ def random_world(rng: np.random.Generator, folder: Path) -> list[tuple]:
     return boxes
 
 
+def random_worlds(rng: np.random.Generator, tmp_path: Path, count: int):
+    """`count` random worlds, each in its own folder: (boxes, workspace, robot, door)."""
+    for world in range(count):
+        folder = tmp_path / f"w{world}"
+        folder.mkdir()
+        boxes = random_world(rng, folder)
+        yield (boxes, *setup(folder))
+
+
 def setup(folder: Path) -> tuple[MeshWorkspace, Geometry, Geometry]:
     robot = write(folder, "robot", [centred_box((1.0, 1.0, 1.0))])
     door = write(folder, "door", [centred_box((0.3, 2.5, 2.4))])
@@ -96,11 +105,7 @@ def test_every_free_pose_projects_into_the_proofs_free_space(tmp_path: Path) -> 
     cells. Were a wall the cube can pass over used, poses above it would fail this."""
     rng = np.random.default_rng(3)
     free = over_low = 0
-    for world in range(12):
-        folder = tmp_path / f"w{world}"
-        folder.mkdir()
-        boxes = random_world(rng, folder)
-        workspace, robot, door = setup(folder)
+    for boxes, workspace, robot, door in random_worlds(rng, tmp_path, 12):
         projection = project(workspace, robot)
         assert projection.prover is not None
         doors = random_doors(rng, door)
@@ -143,11 +148,7 @@ def test_proofs_are_sound_against_the_exact_disc_space(tmp_path: Path) -> None:
     standing doors), and so does its minimal ω alone."""
     rng = np.random.default_rng(5)
     proven = asked = 0
-    for world in range(15):
-        folder = tmp_path / f"w{world}"
-        folder.mkdir()
-        boxes = random_world(rng, folder)
-        workspace, robot, door = setup(folder)
+    for boxes, workspace, robot, door in random_worlds(rng, tmp_path, 15):
         answerer = MotionAnswerer(workspace)
         doors = random_doors(rng, door)
         projection = answerer._projection(MotionQuery("r", robot, upright(rng), ()))
@@ -222,11 +223,7 @@ def test_proven_queries_are_never_solved_by_a_search(tmp_path: Path, worlds: int
     SE(3) search (RRTConnect) for `seconds`."""
     rng = np.random.default_rng(8)
     searched = 0
-    for world in range(worlds):
-        folder = tmp_path / f"w{world}"
-        folder.mkdir()
-        random_world(rng, folder)
-        workspace, robot, door = setup(folder)
+    for _, workspace, robot, door in random_worlds(rng, tmp_path, worlds):
         answerer, doors = MotionAnswerer(workspace), random_doors(rng, door)
         checker = make_checker(workspace, robot, doors)
         for _ in range(200):
