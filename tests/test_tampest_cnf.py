@@ -197,3 +197,29 @@ def test_a_reader_shares_a_step_with_a_later_writer_only(solver: str) -> None:
         assert result.outcome is Outcome.SOLVED and result.statistics.horizon == steps
         assert [a.action.name for a in result.plan.actions] == [
             "mark", "move", "mark", "move", "mark"]
+
+
+def test_constants_inside_disjunctions_and_implications() -> None:
+    """A static fluent inside `or`, `implies` and `iff` is a constant for the CNF (true
+    here, and false under a negation): both encodings agree, and the plan runs."""
+    from unified_planning.shortcuts import Iff, Implies
+
+    flag, ready, done = (Fluent(n, BoolType()) for n in ("flag", "ready", "done"))
+    prepare = InstantaneousAction("prepare")
+    prepare.add_effect(ready, True)
+    finish = InstantaneousAction("finish")
+    finish.add_precondition(Or(flag, done))  # flag is static and true
+    finish.add_precondition(Or(Not(flag), ready))  # so this needs ready
+    finish.add_precondition(Implies(flag, ready))
+    finish.add_precondition(Iff(flag, ready))
+    finish.add_effect(done, True)
+    problem = Problem("constants")
+    for fluent in (flag, ready, done):
+        problem.add_fluent(fluent, default_initial_value=False)
+    problem.set_initial_value(flag, True)
+    problem.add_actions([prepare, finish])
+    problem.add_goal(done)
+    tampest, cnf, z3 = both(problem)
+    expected = answers(z3)
+    assert answers(cnf) == expected and expected[:2] == [False, True]
+    assert runs(tampest, cnf, HORIZON)

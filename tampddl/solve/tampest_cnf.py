@@ -22,6 +22,7 @@ the same way.
 
 from __future__ import annotations
 
+import itertools
 import threading
 from fractions import Fraction
 from typing import Callable
@@ -102,15 +103,13 @@ class Clauses:
         if kind == Op.AND:
             return self.conjunction([self.lit(a) for a in node.args])
         if kind == Op.OR:
-            return -lit_of(self.conjunction([negate(self.lit(a)) for a in node.args]))
+            return self.disjunction([self.lit(a) for a in node.args])
         if kind == Op.IMPLIES:
-            return -lit_of(self.conjunction([self.lit(node.arg(0)),
-                                             negate(self.lit(node.arg(1)))]))
+            return self.disjunction([negate(self.lit(node.arg(0))), self.lit(node.arg(1))])
         if kind in (Op.IFF, Op.EQUALS) and node.arg(0).type.is_bool_type():
             a, b = self.lit(node.arg(0)), self.lit(node.arg(1))
-            both = self.conjunction([a, b])
-            neither = self.conjunction([negate(a), negate(b)])
-            return -lit_of(self.conjunction([negate(both), negate(neither)]))
+            return self.disjunction([self.conjunction([a, b]),
+                                     self.conjunction([negate(a), negate(b)])])
         if kind in COMPARISONS:
             return self.comparison(node)
         raise EncodingUnsupported(f"{node}: {kind.name} is not supported by the SAT encoding")
@@ -158,7 +157,7 @@ class Clauses:
     def arithmetic(self, node: upm.FNode) -> dict[Value, Literal]:
         result: dict[Value, list[Literal]] = {}
         sides = [self.values(arg) for arg in node.args]
-        if len(sides) != 2 or (node.node_type == Op.MINUS and len(sides) != 2):
+        if len(sides) != 2:
             raise EncodingUnsupported(f"{node}: only binary sums and differences")
         sign = 1 if node.node_type == Op.PLUS else -1
         for u, a in sides[0].items():
@@ -174,13 +173,6 @@ COMPARISONS = {
 
 def negate(lit: Literal) -> Literal:
     return (not lit) if isinstance(lit, bool) else -lit
-
-
-def lit_of(lit: Literal) -> int:
-    """Literals only where `conjunction` of non-constants returned one (never a bool)."""
-    if isinstance(lit, bool):
-        raise AssertionError("constant where a literal was expected")
-    return lit
 
 
 class CnfSteps:
@@ -295,12 +287,8 @@ class CnfSteps:
 
     def transition_template(self) -> tuple[Template, int]:
         base = 2 * self.width + len(self.actions)
-        counter = [base]
-
-        def fresh() -> int:
-            counter[0] += 1
-            return counter[0]
-
+        slots = itertools.count(base + 1)
+        fresh = slots.__next__  # auxiliaries after the states' and actions' slots
         before = Clauses(self, self.state_slot(0), fresh)  # conditions read state 0
         self._some: dict[frozenset[int], int] = {}  # `some_of`, within this template
         for index, action in enumerate(self.actions):
@@ -313,7 +301,8 @@ class CnfSteps:
             self.frame_and_mutex(before, fluent, fresh)
             self.exactly_one(before, [self.state_slot(1)(fluent, v)
                                       for v in self.domains[fluent]], fresh)
-        return Template(before.clauses, counter[0]), counter[0] - base
+        highest = next(slots) - 1
+        return Template(before.clauses, highest), highest - base
 
     def effect_clauses(self, before: Clauses, effect, do: int) -> None:
         """`do → state 1 has the effect`, its value read in state 0."""
@@ -333,13 +322,11 @@ class CnfSteps:
         for value, lit in before.values(effect.value).items():
             if lit is False:
                 continue
-            if (fluent, value) not in self.state_slots:
-                before.clauses.append([-do] + ([] if lit is True else [-lit]))
-                continue
             premise = [-do] + ([] if lit is True else [-lit])
-            before.clauses.append(premise + [now(fluent, value)])
+            reachable = (fluent, value) in self.state_slots  # else: not taken then
+            before.clauses.append(premise + [now(fluent, value)] if reachable else premise)
 
-    def counter_steps(self, clauses: Clauses, fluent: upm.FNode, fresh) -> None:
+    def counter_steps(self, clauses: Clauses, fluent: upm.FNode) -> None:
         """A counter's increases and decreases, grouped by amount: one literal per amount
         says that an action adding it is taken (at most one writer is), and each value
         moves by it (clauses per value and amount, not per value and action: Delivery has
@@ -366,8 +353,7 @@ class CnfSteps:
     def frame_and_mutex(self, clauses: Clauses, fluent: upm.FNode,
                         fresh: Callable[[], int]) -> None:
         """A value appears only through an action that may set it; at most one writer per
-        fluent and step, and no reader beside a writer (any order of a step's actions is
-        then the same plan)."""
+        fluent and step, and no reader after a writer in the step's order."""
         then, now = self.state_slot(0), self.state_slot(1)
         index = self.action_index
         writers = [self.action_slot(index[a.name]) for a in self.structure.writers[fluent]]
@@ -382,7 +368,7 @@ class CnfSteps:
         self.at_most_one(clauses, writers, fresh)
         self.readers_after_writers(clauses, fluent, fresh)
         if fluent in self.structure.counters:
-            self.counter_steps(clauses, fluent, fresh)
+            self.counter_steps(clauses, fluent)
 
     def readers_after_writers(self, clauses: Clauses, fluent: upm.FNode, fresh) -> None:
         """No reader after a writer of the step's order (`Encoding.reader_groups`): a chain
@@ -468,22 +454,19 @@ class CnfSteps:
 
     def lemma(self, conditions: dict[str, upm.FNode]) -> Template:
         """`do → condition (state 0)` for each named action, over step 1's slots."""
-        index = self.action_index
-        base = 2 * self.width + len(self.actions) + self.step_aux
-        counter = [base]
-
-        def fresh() -> int:
-            counter[0] += 1
-            return counter[0]
-
-        clauses = Clauses(self, self.state_slot(0), fresh)
+        slots = itertools.count(self.step_slots + 1)  # the lemma's own auxiliaries
+        clauses = Clauses(self, self.state_slot(0), slots.__next__)
         for name, condition in conditions.items():
-            clauses.require(condition, self.action_slot(index[name]))
-        return Template(clauses.clauses, counter[0])
+            clauses.require(condition, self.action_slot(self.action_index[name]))
+        return Template(clauses.clauses, next(slots) - 1)
 
     def add_lemma(self, lemma: Template, t: int) -> None:
-        local = lemma.slots - (2 * self.width + len(self.actions) + self.step_aux)
-        self.add_clauses(lemma.mapped(self.slot_space(t, local)))
+        self.add_clauses(lemma.mapped(self.slot_space(t, lemma.slots - self.step_slots)))
+
+    @property
+    def step_slots(self) -> int:
+        """Slots a step has: states t-1 and t, its actions, its auxiliaries."""
+        return 2 * self.width + len(self.actions) + self.step_aux
 
     def add_goal(self, h: int) -> None:
         """The goal at state h, under an assumption (`check` assumes it)."""
