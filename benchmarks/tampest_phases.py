@@ -1,7 +1,7 @@
 """TAMPEST's phase times on given instances, and the old paths measured in the same run.
 
 For each problem, in this process (this tree's code):
-- grounding: UP's own grounder against ours (`tampddl.solve.grounding`) on the abstract
+- grounding: UP's own grounder against ours (`tampddl.abstraction.grounding`) on the abstract
   problem, with a check that both give the same ground actions;
 - encoding: the first H steps translated from the ground actions at every step (the old
   path) against step 1 translated once and renamed (`Encoding.step`), and the same steps
@@ -46,8 +46,8 @@ def seconds(work):
 
 
 def compare_grounding(problem, with_up: bool) -> None:
-    from tampddl.solve.abstraction import Refinements, abstract_problem
-    from tampddl.solve.grounding import FastGrounder, up_ground_problem
+    from tampddl.abstraction.problem import Refinements, abstract_problem
+    from tampddl.abstraction.grounding import FastGrounder, up_ground_problem
 
     lifted = abstract_problem(problem, Refinements())
     (ours, _), ours_time = seconds(lambda: FastGrounder(lifted).run())
@@ -61,9 +61,9 @@ def compare_grounding(problem, with_up: bool) -> None:
 
 
 def compare_encoding(problem, steps: int) -> None:
-    from tampddl.solve.abstraction import Abstraction
-    from tampddl.solve.tampest import Tampest
-    from tampddl.solve.tampest_encoding import Encoding
+    from tampddl.abstraction.problem import Abstraction
+    from tampddl.solve.tampest.search import Tampest
+    from tampddl.solve.tampest.encoding import Encoding
 
     abstraction = Abstraction(problem, grounded=True)
     ground = abstraction.ground[0]
@@ -86,8 +86,8 @@ def compare_encoding(problem, steps: int) -> None:
 def compare_cnf(ground, reads, steps: int, z3_steps: float) -> None:
     """The CNF encoding (Glucose) of the same steps: its template, then the mapped steps,
     against z3's renamed steps."""
-    from tampddl.solve.tampest_cnf import CnfSteps
-    from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
+    from tampddl.solve.tampest.cnf import CnfSteps
+    from tampddl.solve.tampest.encoding import Encoding, EncodingUnsupported
 
     try:
         cnf, template = seconds(lambda: CnfSteps(Encoding(ground, reads), steps))

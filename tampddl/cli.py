@@ -8,7 +8,7 @@ import sys
 
 from tampddl import __version__
 from tampddl.commands import bench, convert, fmt, lint, lsp, render, solve, validate
-from tampddl.commands.common import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR
+from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR
 
 COMMANDS = (lint, convert, solve, validate, render, fmt, lsp, bench)  # in --help's order
 

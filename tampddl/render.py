@@ -95,8 +95,8 @@ def plan_states(task: t.Task, steps) -> list[dict[str, str]]:
     """Where every movable stands in each state of the plan (initial state first)."""
     from tampddl.lower.up import lower_to_up
     from tampddl.poses import pose_fluents
-    from tampddl.solve.abstraction import Refinements, abstract_problem
-    from tampddl.validate import plan_from_steps
+    from tampddl.abstraction.problem import Refinements, abstract_problem
+    from tampddl.lower.plans import plan_from_steps
     from unified_planning.shortcuts import SequentialSimulator
 
     lowered = lower_to_up(task)

@@ -15,14 +15,14 @@ import math
 from dataclasses import dataclass, field
 
 import unified_planning.model as upm
-from unified_planning.plans import ActionInstance, SequentialPlan
 
 from tampddl.motion.checkers import make_checker
 from tampddl.motion.planning import interpolate_path, validity_step
 from tampddl.motion.types import Obstacle, Pose
-from tampddl.solve.abstraction import Refinements, abstract_problem
+from tampddl.abstraction.problem import Refinements, abstract_problem
 from tampddl.solve.motion_oracle import configuration, geometry
-from tampddl.solve.simulate import GroundMotion, PlanInvalid, ground_motions
+from tampddl.abstraction.simulate import GroundMotion, PlanInvalid, ground_motions
+from tampddl.lower.plans import plan_from_steps
 
 POSE_TOLERANCE = 1e-3  # metres / radians between a path's end and its configuration
 MAX_STEP_CELLS = 4.0  # largest move between two states of a path, in map cells
@@ -38,34 +38,6 @@ class Validation:
     @property
     def valid(self) -> bool:
         return not self.problems
-
-
-def plan_from_steps(problem: upm.Problem, steps, to_up=None) -> SequentialPlan:
-    """Names to UP: `[("move", ("r1", "s", "g")), ...]`; ValueError saying which step is
-    wrong for unknown names, a wrong number of arguments or arguments of the wrong type.
-    `to_up` maps a step of the task's actions to UP's (`UpLowering.up_step`)."""
-    actions = []
-    for number, (name, args) in enumerate(steps, 1):
-        if to_up is not None:
-            try:
-                name, args = to_up(name, tuple(args))
-            except ValueError as error:
-                raise ValueError(f"step {number}: {error}") from None
-        if not problem.has_action(name):
-            raise ValueError(f"step {number}: no action `{name}`")
-        action = problem.action(name)
-        if len(args) != len(action.parameters):
-            raise ValueError(f"step {number}: `{name}` takes {len(action.parameters)} "
-                             f"arguments, given {len(args)}")
-        unknown = [a for a in args if not problem.has_object(a)]
-        if unknown:
-            raise ValueError(f"step {number}: no object `{unknown[0]}`")
-        objects = [problem.object(a) for a in args]
-        for parameter, obj in zip(action.parameters, objects):
-            if not parameter.type.is_compatible(obj.type):
-                raise ValueError(f"step {number}: `{obj.name}` is not a {parameter.type}")
-        actions.append(ActionInstance(action, objects))
-    return SequentialPlan(actions, problem.environment)
 
 
 def validate(problem: upm.Problem, steps, paths: dict[int, list[list[Pose]]] | None,

@@ -23,7 +23,7 @@ from tampddl.codes import CODES
 from tampddl.diagnostics import Diagnostic, DiagnosticSink, Severity
 from tampddl.lower.pddlstream import lower_to_pddlstream
 from tampddl.lower.up import LoweringError, lower_to_up
-from tampddl.solve.refinements import load_refinements
+from tampddl.abstraction.refinements import load_refinements
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "diagnostics.md"
 

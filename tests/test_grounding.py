@@ -1,4 +1,4 @@
-"""The grounder (`tampddl.solve.grounding`) against UP's, the refinements' prefilter
+"""The grounder (`tampddl.abstraction.grounding`) against UP's, the refinements' prefilter
 (`Abstraction.covered`), and TAMPEST's steps and lemmas copied by renaming against the
 same formulas translated afresh: real UP, real z3, shipped and generated instances."""
 
@@ -15,11 +15,11 @@ from unified_planning.shortcuts import (BoolType, Fluent, InstantaneousAction, I
 from tampddl.cli import main
 from tampddl.frontend import load
 from tampddl.lower.up import lower_to_up
-from tampddl.solve.abstraction import Abstraction, Refinements, abstract_problem
-from tampddl.solve.grounding import FastGrounder, fast_groundable, up_ground_problem
-from tampddl.solve.refinements import GroundExplanation
-from tampddl.solve.tampest import Tampest
-from tampddl.solve.tampest_encoding import Encoding, all_of, implies
+from tampddl.abstraction.problem import Abstraction, Refinements, abstract_problem
+from tampddl.abstraction.grounding import FastGrounder, fast_groundable, up_ground_problem
+from tampddl.abstraction.refinements import GroundExplanation
+from tampddl.solve.tampest.search import Tampest
+from tampddl.solve.tampest.encoding import Encoding, all_of, implies
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SHIPPED = [(EXAMPLES / "doors" / "domain.pddl", EXAMPLES / "doors" / f"doors-{n}.pddl")

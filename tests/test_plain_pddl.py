@@ -15,8 +15,8 @@ from tampddl.cli import main
 from tampddl.frontend import load
 from tampddl.lower.pddl import lower_to_pddl
 from tampddl.lower.up import lower_to_up
-from tampddl.solve.abstraction import Refinements
-from tampddl.solve.refinements import explanations_from_json
+from tampddl.abstraction.problem import Refinements
+from tampddl.abstraction.refinements import explanations_from_json
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FAST_DOWNWARD = Path(up_fast_downward.__file__).parent / "downward" / "fast-downward.py"
@@ -111,7 +111,7 @@ def test_a_bad_refinements_file_is_x002(tmp_path: Path, capsys, text: str) -> No
 
 
 def test_external_planner_command_solves_the_abstract_problem() -> None:
-    from tampddl.solve.abstraction import abstract_problem
+    from tampddl.abstraction.problem import abstract_problem
     from tampddl.solve.external import ExternalPlanner
 
     problem = doors_problem()
@@ -125,7 +125,7 @@ def test_external_planner_command_solves_the_abstract_problem() -> None:
 def test_external_planner_is_killed_with_its_children_at_the_time_out(tmp_path: Path) -> None:
     import time
 
-    from tampddl.solve.abstraction import abstract_problem
+    from tampddl.abstraction.problem import abstract_problem
     from tampddl.solve.external import ExternalPlanner
 
     marker = tmp_path / "child.pid"

@@ -107,7 +107,7 @@ def test_every_output_is_checked_before_the_solve(capsys, tmp_path: Path, monkey
 def test_statistics_survive_a_child_that_overruns_its_limit() -> None:
     """The child updates its figures and then hangs (as Tamer does past a time limit): the
     report the parent makes at the limit carries the last figures sent."""
-    from tampddl.solve.meta import Outcome, Statistics
+    from tampddl.solve.result import Outcome, Statistics
     from tampddl.commands.child import run_in_child
 
     def work(watch):
@@ -125,7 +125,7 @@ def test_statistics_survive_a_child_that_overruns_its_limit() -> None:
 def test_a_solver_process_that_dies_says_how() -> None:
     """A child killed without a report (as by the out-of-memory killer) is an error whose
     message names the signal, not an empty one."""
-    from tampddl.solve.meta import Outcome
+    from tampddl.solve.result import Outcome
     from tampddl.commands.child import run_in_child
 
     def work(watch):

@@ -12,9 +12,9 @@ from unified_planning.shortcuts import SequentialSimulator, get_environment
 
 from tampddl.frontend import load
 from tampddl.lower.up import lower_to_up
-from tampddl.solve.abstraction import Refinements, abstract_problem, is_motion_problem
-from tampddl.solve.refinements import GroundExplanation, refinement
-from tampddl.solve.simulate import PlanInvalid, ground_motions
+from tampddl.abstraction.problem import Refinements, abstract_problem, is_motion_problem
+from tampddl.abstraction.refinements import GroundExplanation, refinement
+from tampddl.abstraction.simulate import PlanInvalid, ground_motions
 from tampddl.solve.task_planner import SOLVED, TaskPlanner
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -102,7 +102,7 @@ def test_an_inapplicable_plan_is_reported(doors) -> None:
 
 
 def test_grounded_refinements_reduce_to_literals_and_map_back(doors) -> None:
-    from tampddl.solve.abstraction import Abstraction
+    from tampddl.abstraction.problem import Abstraction
 
     objects = doors.objects
     refinements = Refinements()
@@ -151,7 +151,7 @@ def test_proven_refinements_survive_a_restart_and_sampled_ones_do_not(doors) -> 
 
 
 def test_grounded_and_lemma_backends_take_the_proven_form(doors) -> None:
-    from tampddl.solve.abstraction import Abstraction
+    from tampddl.abstraction.problem import Abstraction
 
     objects = doors.objects
     refinements = Refinements()
@@ -166,7 +166,7 @@ def test_grounded_and_lemma_backends_take_the_proven_form(doors) -> None:
 
 
 def test_proven_refinements_round_trip_through_json(doors) -> None:
-    from tampddl.solve.refinements import explanation_to_json, explanations_from_json
+    from tampddl.abstraction.refinements import explanation_to_json, explanations_from_json
 
     explanation = proven_blocked_by_d0(doors.objects)
     document = explanation_to_json(explanation)

@@ -11,10 +11,10 @@ from unified_planning.shortcuts import (GE, LT, BoolType, Equals, Fluent, Instan
                                         IntType, Not, Object, Problem, RealType, UserType)
 
 from tampddl.cli import main
-from tampddl.solve.meta import Outcome
-from tampddl.solve.meta import Budget
-from tampddl.solve.tampest import Tampest, tampest_solve
-from tampddl.solve.tampest_encoding import Counter, Encoding
+from tampddl.solve.result import Outcome
+from tampddl.solve.result import Budget
+from tampddl.solve.tampest.search import Tampest, tampest_solve
+from tampddl.solve.tampest.encoding import Counter, Encoding
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 DOORS = EXAMPLES / "doors"

@@ -9,10 +9,11 @@ import pytest
 from unified_planning.shortcuts import (BoolType, Equals, Fluent, InstantaneousAction, Not,
                                         Object, Or, Problem, UserType)
 
-from tampddl.solve.meta import Budget, Outcome
-from tampddl.solve.tampest import Tampest, Z3Steps, tampest_solve
-from tampddl.solve.tampest_cnf import CnfSteps
-from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
+from tampddl.solve.result import Budget, Outcome
+from tampddl.solve.tampest.search import Tampest, tampest_solve
+from tampddl.solve.tampest.smt import Z3Steps
+from tampddl.solve.tampest.cnf import CnfSteps
+from tampddl.solve.tampest.encoding import Encoding, EncodingUnsupported
 from test_tampest import NoMotions, delivery, lights, tour
 
 HORIZON = 8

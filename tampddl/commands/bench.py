@@ -8,7 +8,8 @@ import sys
 from pathlib import Path
 
 from tampddl.bench.generate import DIMENSIONS, generate_grid, planned_files, write_grid
-from tampddl.commands.common import EXIT_CLEAN, EXIT_INPUT_ERROR, folder_problem
+from tampddl.commands.common import folder_problem
+from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS
 
 
 def run(args: argparse.Namespace) -> int:
@@ -34,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_INPUT_ERROR
     print(f"wrote {len(instances)} {args.domain} {args.dim.upper()} instance(s) ({args.grid} "
           f"grid, seed {args.seed}) to {args.output}")
-    return EXIT_CLEAN
+    return EXIT_SUCCESS
 
 
 def add_parser(commands) -> None:

@@ -23,8 +23,7 @@ from dataclasses import asdict
 from typing import Callable
 
 from tampddl.processes import GRACE, kill_tree, wait_for_group
-from tampddl.solve.meta import Outcome, Statistics
-from tampddl.solve.result import RunReport
+from tampddl.solve.result import TIME_RAN_OUT, Outcome, RunReport, Statistics
 
 PROGRESS_PERIOD = 0.2  # seconds between two looks at the child's statistics
 TERMINATING = (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)
@@ -64,7 +63,7 @@ def run_in_child(work: Callable[[Watch], RunReport], timeout: float | None) -> R
     child = context.Process(target=child_main, args=(work, sender, lifeline_read,
                                                      lifeline_write), daemon=False)
     started = time.monotonic()
-    progress = RunReport(Outcome.TIMEOUT, message="the time limit ran out")
+    progress = RunReport(Outcome.TIMEOUT, message=TIME_RAN_OUT)
     previous = install_handlers(child)
     try:
         child.start()

@@ -1,4 +1,5 @@
-"""What every command shares: exit statuses and how findings reach standard error."""
+"""What every command shares: how findings reach standard error, and where output may go
+(exit codes: `tampddl.exit_codes`)."""
 
 from __future__ import annotations
 
@@ -7,12 +8,6 @@ from pathlib import Path
 
 from tampddl.diagnostics import Diagnostic
 from tampddl.report.formatters import format_capped
-
-EXIT_CLEAN = 0
-EXIT_FINDINGS = 1
-EXIT_INPUT_ERROR = 2
-EXIT_INTERNAL_ERROR = 3  # a bug in tampddl, never the user's input
-
 
 def report_to_stderr(diagnostics: list[Diagnostic]) -> None:
     if diagnostics:

@@ -7,9 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from tampddl.commands.common import (
-    EXIT_CLEAN, EXIT_INPUT_ERROR, folder_problem, output_problem, report_to_stderr,
-)
+from tampddl.commands.common import folder_problem, output_problem, report_to_stderr
+from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS
 
 
 def add_parser(commands) -> None:
@@ -53,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     text = "\n".join(filter(None, [str(lowered.problem), describe_motion(lowered.problem)]))
     if args.output is None:
         sys.stdout.write(text + "\n")
-        return EXIT_CLEAN
+        return EXIT_SUCCESS
     target = args.output / f"{result.tasks[0].problem_name}.up.txt"
     problem = output_problem(args.output, target, args.force)
     if problem:
@@ -62,14 +61,14 @@ def run(args: argparse.Namespace) -> int:
     args.output.mkdir(parents=True, exist_ok=True)
     target.write_text(text + "\n", encoding="utf-8")
     print(f"wrote {target}")
-    return EXIT_CLEAN
+    return EXIT_SUCCESS
 
 
 def to_pddl(args: argparse.Namespace, problem) -> int:
     from tampddl.diagnostics import DiagnosticSink
     from tampddl.lower.pddl import lower_to_pddl
-    from tampddl.solve.abstraction import Refinements
-    from tampddl.solve.refinements import load_refinements
+    from tampddl.abstraction.problem import Refinements
+    from tampddl.abstraction.refinements import load_refinements
 
     refinements = Refinements()
     if args.refinements is not None:
@@ -83,7 +82,7 @@ def to_pddl(args: argparse.Namespace, problem) -> int:
     plain = lower_to_pddl(problem, refinements)
     if args.output is None:
         sys.stdout.write(plain.domain + "\n" + plain.problem + "\n")
-        return EXIT_CLEAN
+        return EXIT_SUCCESS
     return write_folder(args, lambda: plain.write(args.output, force=args.force))
 
 
@@ -114,4 +113,4 @@ def write_folder(args: argparse.Namespace, write) -> int:
         print(f"tampddl: {error} exists; pass --force to replace it", file=sys.stderr)
         return EXIT_INPUT_ERROR
     print("wrote " + ", ".join(str(p) for p in written))
-    return EXIT_CLEAN
+    return EXIT_SUCCESS

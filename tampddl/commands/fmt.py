@@ -15,12 +15,12 @@ import sys
 import tempfile
 from pathlib import Path
 
-from tampddl.commands.common import EXIT_CLEAN, EXIT_INPUT_ERROR, report_to_stderr
+from tampddl.commands.common import report_to_stderr
+from tampddl.exit_codes import EXIT_FINDINGS, EXIT_INPUT_ERROR, EXIT_SUCCESS
 from tampddl.diagnostics import DiagnosticSink
 from tampddl.format.source import Formatted, format_source
 from tampddl.syntax.parser import read_source
 
-EXIT_CHANGES = 1
 STDIN = Path("-")
 
 
@@ -40,7 +40,7 @@ def add_parser(commands) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    status = EXIT_CLEAN
+    status = EXIT_SUCCESS
     for path in args.files:
         text = read_input(path, report_to_stderr)
         if text is None:
@@ -74,15 +74,15 @@ def act_on(path: Path, formatted: Formatted, args: argparse.Namespace) -> int:
     if args.check:
         if formatted.changed:
             print(f"would reformat {path}", file=sys.stderr)
-        return EXIT_CHANGES if formatted.changed else EXIT_CLEAN
+        return EXIT_FINDINGS if formatted.changed else EXIT_SUCCESS
     if args.write and path != STDIN:
         if formatted.changed:
             replace_file(path, formatted.text)
             print(f"reformatted {path}", file=sys.stderr)
-        return EXIT_CLEAN
+        return EXIT_SUCCESS
     if not args.diff:
         sys.stdout.write(formatted.text)
-    return EXIT_CLEAN
+    return EXIT_SUCCESS
 
 
 def replace_file(path: Path, text: str) -> None:

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from tampddl.commands.common import EXIT_CLEAN, EXIT_FINDINGS, EXIT_INPUT_ERROR
+from tampddl.exit_codes import EXIT_FINDINGS, EXIT_INPUT_ERROR, EXIT_SUCCESS
 from tampddl.diagnostics import Diagnostic, Severity
 from tampddl.report.formatters import FORMATTERS, MAX_PER_FILE, SourceCache, format_capped, summary
 
@@ -41,4 +41,4 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_INPUT_ERROR
     threshold = {Severity.ERROR} if args.fail_on == "error" else {Severity.ERROR,
                                                                   Severity.WARNING}
-    return EXIT_FINDINGS if any(d.severity in threshold for d in diagnostics) else EXIT_CLEAN
+    return EXIT_FINDINGS if any(d.severity in threshold for d in diagnostics) else EXIT_SUCCESS

@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from tampddl.commands.common import EXIT_CLEAN, EXIT_INPUT_ERROR, report_to_stderr
+from tampddl.commands.common import report_to_stderr
+from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS
 
 
 def add_parser(commands) -> None:
@@ -37,11 +38,11 @@ def run(args: argparse.Namespace) -> int:
     try:
         steps = None
         if args.plan is not None:
-            from tampddl.outputs import read_plan
+            from tampddl.plan_files import read_plan
 
             steps = read_plan(args.plan)
         print(f"wrote {render_problem(result.tasks[0], args.output, steps)}")
     except (RenderError, OSError, ValueError, KeyError) as error:
         print(f"tampddl: {error}", file=sys.stderr)
         return EXIT_INPUT_ERROR
-    return EXIT_CLEAN
+    return EXIT_SUCCESS

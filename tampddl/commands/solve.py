@@ -10,11 +10,11 @@ from pathlib import Path
 
 from unified_planning.model.problem_kind import FEATURES
 
-from tampddl import outputs
+from tampddl import outputs, plan_files
 from tampddl.commands.child import Interrupted, run_in_child
-from tampddl.solve.meta import Outcome
+from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR, signalled
 from tampddl.solve.pddlstream_run import parse_planner
-from tampddl.solve.result import RunReport
+from tampddl.solve.result import Outcome, RunReport
 
 DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.md
 # when the default cannot take a problem (Tamer has no type hierarchies), in this order
@@ -87,20 +87,20 @@ def run(args: argparse.Namespace) -> int:
     unwritable = outputs_problem(args)
     if unwritable:
         print(f"tampddl: {unwritable}", file=sys.stderr)
-        return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+        return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
     result = load(args.domain, [args.problem])
     if result.diagnostics:
         sys.stderr.write(format_text(result.diagnostics))
     if result.has_errors or not result.tasks:
-        return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+        return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
     task = result.tasks[0]
     try:
         lowered = lower_to_up(task, define_costs=True)
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
-        return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+        return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
     if solve_refusal(task):
-        return finish(RunReport(Outcome.UNSUPPORTED), outputs.EXIT_INPUT_ERROR,
+        return finish(RunReport(Outcome.UNSUPPORTED), EXIT_INPUT_ERROR,
                       f"tampddl: {solve_refusal(task)}")
     chosen = args.planner is not None
     args.planner = args.planner or DEFAULT_PLANNER
@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
         return solve_with_pddlstream(args, task, lowered, algorithm)
     planner = make_planner(args)
     if planner is None:
-        return outputs.EXIT_INPUT_ERROR
+        return EXIT_INPUT_ERROR
     kinds = PlannerKinds(lowered.problem)
     refused = refusal(planner, kinds)
     if refused and not chosen and not args.planner_cmd:
@@ -118,16 +118,17 @@ def run(args: argparse.Namespace) -> int:
             refused, args.planner = "", planner.name
     if refused:
         print(f"tampddl: {refused}", file=sys.stderr)
-        return finish(RunReport(Outcome.UNSUPPORTED), outputs.EXIT_INPUT_ERROR)
+        return finish(RunReport(Outcome.UNSUPPORTED), EXIT_INPUT_ERROR)
     workspace = task.manifest.workspace if task.manifest is not None else None
     try:
         report = run_in_child(lambda watch: solve_in_child(lowered.problem, planner, workspace,
                                                            args, watch), args.timeout)
     except Interrupted as signal:
+        code = signalled(signal.signum)
         print(f"tampddl: stopped by {signal}; the solver and its processes were killed "
-              f"(exit code {128 + signal.signum})", file=sys.stderr)
+              f"(exit code {code})", file=sys.stderr)
         write_statistics(args, "interrupted", signal.statistics)
-        return 128 + signal.signum
+        return code
     return report_and_write(args, task, lowered, workspace, report)
 
 
@@ -144,13 +145,13 @@ def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
                    + ", ".join(pddlstream_run.ALGORITHMS))
     failure = failure or pddlstream_run.missing_pddlstream()
     if failure:
-        return finish(RunReport(Outcome.ERROR, message=failure), outputs.EXIT_INPUT_ERROR,
+        return finish(RunReport(Outcome.ERROR, message=failure), EXIT_INPUT_ERROR,
                       f"tampddl: {failure}")
     try:
         converted = lower_to_pddlstream(task)
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
-        return finish(RunReport(Outcome.ERROR, message="input error"), outputs.EXIT_INPUT_ERROR)
+        return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
     report = pddlstream_run.run_pddlstream(converted, algorithm, args.timeout,
                                            args.motion_timeout, args.seed,
                                            getattr(args, "motion_proofs", "on"))
@@ -249,7 +250,7 @@ class PlannerKinds:
     @property
     def abstract(self):
         if self._abstract is None:
-            from tampddl.solve.abstraction import Refinements, abstract_problem
+            from tampddl.abstraction.problem import Refinements, abstract_problem
 
             self._abstract = abstract_problem(self.problem, Refinements())
         return self._abstract
@@ -281,6 +282,9 @@ def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
 
     from tampddl.solve.meta import meta_solve
     from tampddl.solve.motion_oracle import UpMotionOracle
+    from tampddl.solve.result import Statistics
+    from tampddl.solve.tampest import TampestPlanner
+    from tampddl.solve.tampest.search import TampestStatistics, tampest_solve
 
     get_environment().credits_stream = None  # planners' banners are not our output
     warnings.filterwarnings("ignore", category=UserWarning)  # e.g. "Tamer does not support
@@ -290,9 +294,6 @@ def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
                             given_workspace=workspace,
                             proofs=getattr(args, "motion_proofs", "on") == "on",
                             projection=getattr(args, "motion_projection", "on") == "on")
-    from tampddl.solve.meta import Statistics
-    from tampddl.solve.tampest import TampestPlanner, TampestStatistics, tampest_solve
-
     if isinstance(planner, TampestPlanner):
         statistics = TampestStatistics()
         watch(statistics)
@@ -312,7 +313,7 @@ def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
     from tampddl.solve.metric import plan_metric
     from tampddl.validate import validate
 
-    code = outputs.EXIT_CODES[report.outcome]
+    code = report.outcome.exit_code
     problem = lowered.problem
     if report.outcome is Outcome.SOLVED:
         validation = validate(problem, report.steps, report.paths, workspace)
@@ -321,11 +322,11 @@ def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
                 print(f"tampddl: the plan found does not validate: {line}", file=sys.stderr)
             report = RunReport(Outcome.ERROR, statistics=report.statistics,
                                message="the plan found failed validation")
-            return finish(report, outputs.EXIT_INTERNAL_ERROR)
+            return finish(report, EXIT_INTERNAL_ERROR)
         report.metric = plan_metric(problem, report.steps)
         # from here on the task's own actions and arguments (UP's may be renamed copies)
         report.steps = [lowered.task_step(name, args) for name, args in report.steps]
-        for line in outputs.plan_lines(report.steps, report.metric):
+        for line in plan_files.plan_lines(report.steps, report.metric):
             print(line)
         write_files(args, task, report)
     elif report.message:
@@ -344,9 +345,9 @@ def write_statistics(args, outcome: str, statistics) -> None:
 
 def write_files(args, task, report: RunReport) -> None:
     if args.plan_file is not None:
-        outputs.write_plan(args.plan_file, report.steps, report.metric)
+        plan_files.write_plan(args.plan_file, report.steps, report.metric)
     if args.paths_file is not None:
-        outputs.write_json(args.paths_file, outputs.paths_document(report.steps, report.paths))
+        plan_files.write_paths(args.paths_file, report.steps, report.paths)
     if args.render is not None:
         from tampddl.render import render_problem
 
@@ -359,7 +360,7 @@ def finish(report: RunReport, code: int, reason: str = "") -> int:
         print(reason, file=sys.stderr)
     stats = report.statistics
     summary = outputs.SUMMARY.get(report.outcome, "")
-    if report.outcome is Outcome.ERROR and code == outputs.EXIT_INPUT_ERROR:
+    if report.outcome is Outcome.ERROR and code == EXIT_INPUT_ERROR:
         summary = "Input error."
     print(summary)
     if report.outcome is Outcome.SOLVED:

@@ -7,7 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from tampddl import outputs
+from tampddl import plan_files
+from tampddl.exit_codes import EXIT_INPUT_ERROR
 
 
 def add_parser(commands) -> None:
@@ -31,21 +32,21 @@ def run(args: argparse.Namespace) -> int:
     if result.diagnostics:
         sys.stderr.write(format_text(result.diagnostics))
     if result.has_errors or not result.tasks:
-        return outputs.EXIT_INPUT_ERROR
+        return EXIT_INPUT_ERROR
     try:
         lowered = lower_to_up(result.tasks[0], define_costs=True)
-        steps = outputs.read_plan(args.plan)
-        paths = outputs.read_paths(args.paths) if args.paths else None
+        steps = plan_files.read_plan(args.plan)
+        paths = plan_files.read_paths(args.paths) if args.paths else None
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
-        return outputs.EXIT_INPUT_ERROR
+        return EXIT_INPUT_ERROR
     except (OSError, ValueError) as error:
         print(f"tampddl: {error}", file=sys.stderr)
-        return outputs.EXIT_INPUT_ERROR
+        return EXIT_INPUT_ERROR
     task = result.tasks[0]
     if solve_refusal(task):
         print(f"tampddl: {solve_refusal(task)}", file=sys.stderr)
-        return outputs.EXIT_INPUT_ERROR
+        return EXIT_INPUT_ERROR
     workspace = task.manifest.workspace if task.manifest is not None else None
     report = validate(lowered.problem, steps, paths, workspace, lowered.up_step)
     for line in report.problems:

@@ -19,7 +19,7 @@ from unified_planning.io import PDDLReader, PDDLWriter
 from unified_planning.plans import SequentialPlan
 from unified_planning.shortcuts import Compiler
 
-from tampddl.solve.abstraction import Refinements, abstract_problem
+from tampddl.abstraction.problem import Refinements, abstract_problem
 
 OBJECT_FLUENT_FEATURES = {"OBJECT_FLUENTS", "FLUENTS_IN_OBJECT_ASSIGNMENTS"}
 

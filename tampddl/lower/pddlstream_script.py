@@ -254,14 +254,14 @@ def steps_and_paths(plan):
 
 
 def write_outputs(args, steps, paths) -> None:
-    from tampddl import outputs
+    from tampddl import plan_files
 
-    for line in outputs.plan_lines(steps):
+    for line in plan_files.plan_lines(steps):
         print(line)
     if args.plan_file:
-        outputs.write_plan(args.plan_file, steps)
+        plan_files.write_plan(args.plan_file, steps)
     if args.paths_file:
-        outputs.write_json(args.paths_file, outputs.paths_document(steps, paths))
+        plan_files.write_paths(args.paths_file, steps, paths)
 
 
 def parse(argv):
@@ -315,7 +315,9 @@ def main(argv=None) -> int:
     if plan is None:
         spent = time.perf_counter() - began
         print(f"no plan found ({args.algorithm}, {spent:.1f} s of {args.max_time:g} s)")
-        return 23 if spent >= args.max_time else 12
+        from tampddl.exit_codes import EXIT_OUT_OF_TIME, EXIT_UNSOLVED_INCOMPLETE
+
+        return EXIT_OUT_OF_TIME if spent >= args.max_time else EXIT_UNSOLVED_INCOMPLETE
     steps, paths = steps_and_paths(plan)
     write_outputs(args, steps, paths)
     return 0

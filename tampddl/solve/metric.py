@@ -10,7 +10,8 @@ from unified_planning.engines.sequential_simulator import (
 from unified_planning.model.walkers import StateEvaluator
 from unified_planning.shortcuts import SequentialSimulator
 
-from tampddl.solve.abstraction import Refinements, abstract_problem
+from tampddl.abstraction.problem import Refinements, abstract_problem
+from tampddl.lower.plans import plan_from_steps
 
 
 def plan_metric(problem: upm.Problem, steps) -> int | float | None:
@@ -19,8 +20,6 @@ def plan_metric(problem: upm.Problem, steps) -> int | float | None:
     whose actions are copies."""
     if not problem.quality_metrics:
         return None
-    from tampddl.validate import plan_from_steps
-
     metric = problem.quality_metrics[0]
     if metric.is_minimize_makespan():  # `total-time`: one time step per action here
         return len(steps)

@@ -20,9 +20,9 @@ from tampddl.motion.answer import CACHE, MotionAnswerer
 from tampddl.motion.cache import MotionCache
 from tampddl.motion.explain import explain
 from tampddl.motion.types import MotionQuery, Obstacle, Pose
-from tampddl.solve.meta import MotionOutcome
-from tampddl.solve.refinements import GroundExplanation
-from tampddl.solve.simulate import GroundMotion
+from tampddl.solve.result import MotionOutcome
+from tampddl.abstraction.refinements import GroundExplanation
+from tampddl.abstraction.simulate import GroundMotion
 
 
 class WorkspaceError(Exception):

@@ -9,6 +9,7 @@ as a child process). The plan and paths it writes are read back and validated by
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -17,17 +18,16 @@ import tempfile
 import time
 from pathlib import Path
 
-from tampddl.solve.meta import Outcome, Statistics
+from tampddl import plan_files
+from tampddl.exit_codes import EXIT_OUT_OF_TIME, EXIT_UNSOLVED_INCOMPLETE
 from tampddl.processes import GRACE, kill_tree
-from tampddl.solve.result import RunReport
+from tampddl.solve.result import TIME_RAN_OUT, Outcome, RunReport, Statistics
 
 ALGORITHMS = ("adaptive", "incremental", "focused", "binding")
 DEFAULT_ALGORITHM = {"derived": "incremental", "fluent": "adaptive"}  # docs/pddlstream.md
 DEFAULT_HOME = Path.home() / ".local" / "share" / "tampddl" / "pddlstream"
 INSTALL_HINT = ("build it with `make pddlstream` in tampddl's source tree (docs/pddlstream.md) "
                 "and set PDDLSTREAM_HOME to the folder it was built in")
-EXIT_NO_PLAN = 12  # problem.py: PDDLStream gave up before --max-time
-EXIT_OUT_OF_TIME = 23  # problem.py: --max-time ran out
 
 
 def pddlstream_home() -> Path:
@@ -99,10 +99,6 @@ def run_killed_at(command: list[str], folder: Path, limit: float,
 
 
 def read_report(folder: Path, status: int | None, log: str) -> RunReport:
-    import json
-
-    from tampddl import outputs
-
     statistics = Statistics()
     stats_file = folder / "stats.json"
     if stats_file.is_file():
@@ -113,15 +109,15 @@ def read_report(folder: Path, status: int | None, log: str) -> RunReport:
         statistics.motion_planning_time = counts["motion_time"] + counts["test_time"]
     if status is None or status == EXIT_OUT_OF_TIME:
         return RunReport(Outcome.TIMEOUT, statistics=statistics,
-                         message="the time limit ran out")
-    if status == EXIT_NO_PLAN:
+                         message=TIME_RAN_OUT)
+    if status == EXIT_UNSOLVED_INCOMPLETE:
         return RunReport(Outcome.UNSOLVED, statistics=statistics,
                          message="PDDLStream gave up without a plan (not a proof)")
     if status != 0 or not (folder / "plan").is_file():
         tail = " | ".join(log.strip().splitlines()[-3:])
         return RunReport(Outcome.ERROR, statistics=statistics,
                          message=f"PDDLStream's run failed (exit status {status}): {tail}")
-    steps = outputs.read_plan(folder / "plan")
-    paths = outputs.read_paths(folder / "paths.json")
+    steps = plan_files.read_plan(folder / "plan")
+    paths = plan_files.read_paths(folder / "paths.json")
     return RunReport(Outcome.SOLVED, steps, paths, statistics)
 

@@ -21,7 +21,8 @@ from unified_planning.model import tamp
 from unified_planning.model.problem_kind_versioning import LATEST_PROBLEM_KIND_VERSION
 from unified_planning.plans import ActionInstance, SequentialPlan
 
-from tampddl.solve.meta import Outcome, SolveResult, meta_solve
+from tampddl.solve.meta import meta_solve
+from tampddl.solve.result import Outcome, SolveResult
 from tampddl.solve.task_planner import TaskPlanner
 
 STATUS = {Outcome.SOLVED: Status.SOLVED_SATISFICING, Outcome.UNSOLVABLE: Status.UNSOLVABLE_PROVEN,
@@ -169,7 +170,7 @@ class TampestEngine(Engine, OneshotPlannerMixin):
                heuristic: Optional[Callable] = None, timeout: Optional[float] = None,
                output_stream: Optional[IO[str]] = None) -> PlanGenerationResult:
         from tampddl.solve.motion_oracle import UpMotionOracle
-        from tampddl.solve.tampest import tampest_solve
+        from tampddl.solve.tampest.search import tampest_solve
 
         oracle = UpMotionOracle(problem, self.motion_planner, self.refinements, self.seed)
         result = tampest_solve(problem, oracle, timeout, self.motion_timeout, self.horizon)

@@ -15,9 +15,9 @@ from typing import Iterable
 import unified_planning.model as upm
 from unified_planning.model.effect import EffectKind
 
-from tampddl.solve.grounding import (add_ground_actions, ground_problem, has_parameters,
+from tampddl.abstraction.grounding import (add_ground_actions, ground_problem, has_parameters,
                                      substitute)
-from tampddl.solve.refinements import GroundExplanation, refinement
+from tampddl.abstraction.refinements import GroundExplanation, refinement
 
 
 @dataclass

@@ -1,6 +1,6 @@
 """TAMPEST's steps as CNF for a CDCL SAT solver (Glucose 4.2 through PySAT).
 
-The same planning encoding as `tampest_encoding` (its structure analysis is reused: mutable
+The same planning encoding as `encoding` (its structure analysis is reused: mutable
 fluents, writers and readers, counters), written as clauses instead of z3 terms, for
 problems whose changing fluents are all finite: Booleans, objects and counters. z3's
 finite-domain solver bit-blasts such problems to SAT too, but its SAT core was the limit:
@@ -33,7 +33,7 @@ from pysat.solvers import Solver
 from unified_planning.model.effect import EffectKind
 from unified_planning.model.operators import OperatorKind as Op
 
-from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
+from tampddl.solve.tampest.encoding import Encoding, EncodingUnsupported
 
 SAT_SOLVER = "glucose42"
 PAIRWISE_AT_MOST_ONE = 6  # up to this many literals, pairwise clauses; past it, a ladder

@@ -10,7 +10,7 @@ from unified_planning.model.walkers import StateEvaluator
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import SequentialSimulator
 
-from tampddl.solve.abstraction import motion_constraints
+from tampddl.abstraction.problem import motion_constraints
 
 
 class PlanInvalid(Exception):

@@ -24,27 +24,25 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import unified_planning.model as upm
-import z3
 from unified_planning.plans import ActionInstance, SequentialPlan
 
-from tampddl.motion.types import Pose
-from tampddl.solve.abstraction import Abstraction, Refinements
-from tampddl.solve.meta import Budget, MotionOracle, Outcome, SolveResult, Statistics, timed
-from tampddl.solve.refinements import GroundExplanation
-from tampddl.solve.simulate import PlanInvalid, ground_motions
-from tampddl.solve.tampest_cnf import CnfSteps
-from tampddl.solve.tampest_encoding import Encoding, EncodingUnsupported
+from tampddl.abstraction.problem import Abstraction, Refinements
+from tampddl.abstraction.refinements import GroundExplanation
+from tampddl.abstraction.simulate import PlanInvalid
+from tampddl.solve.motion_check import MotionChecker
+from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, Outcome, SolveResult,
+                                  Statistics, timed)
+from tampddl.solve.tampest import DEFAULT_HORIZON
+from tampddl.solve.tampest.cnf import CnfSteps
+from tampddl.solve.tampest.encoding import Encoding, EncodingUnsupported
+from tampddl.solve.tampest.smt import Z3Steps
 
-# steps: ten doors with ten extra places need 31, eight Delivery parcels 32; with the SAT
-# solver, horizons past what a plan needs cost little (steps may be empty)
-DEFAULT_HORIZON = 100
 # SAT conflicts a check below the largest horizon may take at first, not seconds: z3's
 # work does not depend on the machine's load, and a wall-clock limit also stopped z3 while
 # it was still taking in a step's new formulas (seconds on six rovers), before any search
 FIRST_PATIENCE = 1000
 PATIENCE_FACTOR = 3  # ... and then at most this times the slowest plan found
 MAX_STRIDE = 4  # horizons checked after some are given up: every 2nd, then every 4th
-UNLIMITED = 4294967295  # z3's "no limit" for timeout and max_conflicts
 
 
 @dataclass
@@ -76,15 +74,6 @@ class Steps(Protocol):
     def close(self) -> None: ...
 
 
-@dataclass(frozen=True)
-class TampestPlanner:
-    """`--planner tampest`: tells `solve_in_child` to run TAMPEST, not the meta-engine."""
-
-    horizon: int = DEFAULT_HORIZON
-    solver: str = "auto"
-    name: str = "tampest"
-
-
 class Unknown(Exception):
     """z3 gave up (the time budget ran out)."""
 
@@ -96,14 +85,14 @@ def tampest_solve(problem: upm.Problem, oracle: MotionOracle, timeout: float | N
     """`statistics`, when given, is the object updated as the search goes (for a watcher);
     `sat_solver` "auto" (Glucose where the encoding is finite, z3 else), "sat" or "z3"."""
     started = time.monotonic()
-    solver = Tampest(problem, oracle, Budget(timeout), motion_timeout, horizon, sat_solver)
-    solver.stats = statistics if statistics is not None else solver.stats
+    solver = Tampest(problem, oracle, Budget(timeout), motion_timeout, horizon, sat_solver,
+                     statistics if statistics is not None else TampestStatistics())
     try:
         result = solver.run()
     except EncodingUnsupported as error:
         result = SolveResult(Outcome.UNSUPPORTED, message=f"tampest: {error}")
     except Unknown as error:
-        result = SolveResult(Outcome.TIMEOUT, message=f"the time limit ran out (z3: {error})")
+        result = SolveResult(Outcome.TIMEOUT, message=f"{TIME_RAN_OUT} (z3: {error})")
     except PlanInvalid as error:
         result = SolveResult(Outcome.ERROR, message=f"tampest found an invalid plan: {error}")
     result.statistics = solver.stats
@@ -113,12 +102,13 @@ def tampest_solve(problem: upm.Problem, oracle: MotionOracle, timeout: float | N
 
 class Tampest:
     def __init__(self, problem: upm.Problem, oracle: MotionOracle, budget: Budget,
-                 motion_timeout: float, h_max: int, sat_solver: str = "auto"):
-        self.problem, self.oracle, self.budget = problem, oracle, budget
-        self.motion_timeout, self.h_max = motion_timeout, h_max
+                 motion_timeout: float, h_max: int, sat_solver: str = "auto",
+                 stats: TampestStatistics | None = None):
+        self.problem, self.budget, self.h_max = problem, budget, h_max
         self.sat_solver = sat_solver
         self.patience = FIRST_PATIENCE  # SAT conflicts a check below h_max may take
-        self.stats = TampestStatistics()
+        self.stats = stats if stats is not None else TampestStatistics()
+        self.motions = MotionChecker(problem, oracle, budget, self.stats, motion_timeout)
         self.em = problem.environment.expression_manager
         began = time.monotonic()
         self.abstraction = Abstraction(problem, grounded=True)
@@ -137,9 +127,8 @@ class Tampest:
             result = self.round()
             if result is not None:
                 return result
-            self.motion_timeout *= 2
-            self.stats.motion_time_limit_doublings += 1
-        return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
+            self.motions.double_time_limit()
+        return SolveResult(Outcome.TIMEOUT, message=TIME_RAN_OUT)
 
     def round(self) -> SolveResult | None:
         """One motion time limit; None to retry with a longer one."""
@@ -172,12 +161,14 @@ class Tampest:
                 steps.add_goal(h)
             while self.check(steps, h, last=h == self.h_max):
                 plan = self.extract(steps, h)
-                result, new = self.check_motions(plan, learned)
-                if result is not None:
-                    return result
-                if not new:
+                motions = self.motions.check(self.abstraction.lifted, plan, learned)
+                if motions.result is not None:
+                    return motions.result
+                if not motions.new:
                     return None  # nothing new to learn: motions need more time
-                for explanation in new:
+                for explanation in motions.new:
+                    if explanation.proven:  # a fact at every motion time limit
+                        self.proven.add(explanation)
                     for step in range(1, h + 1):
                         self.add_lemmas(steps, explanation, step)
             if self.stats.horizons_skipped > skipped:
@@ -188,7 +179,7 @@ class Tampest:
                 stride = min(2 * stride, MAX_STRIDE)
                 self.patience *= 2
             if self.budget.expired:
-                return SolveResult(Outcome.TIMEOUT, message="the time limit ran out")
+                return SolveResult(Outcome.TIMEOUT, message=TIME_RAN_OUT)
         if not learned.explanations:
             return SolveResult(Outcome.UNSOLVED, message=f"no plan of at most {self.h_max} "
                                "steps exists, even ignoring motion (raise --horizon)")
@@ -245,35 +236,6 @@ class Tampest:
         return SequentialPlan(instances).replace_action_instances(
             self.abstraction.map_back_by_name)
 
-    def check_motions(self, plan: SequentialPlan, learned: Refinements):
-        """Algorithm 2 on one plan: (the result, []) when every motion is realisable, else
-        (None, the explanations new to `learned`)."""
-        paths: dict[int, list[list[Pose]]] = {}
-        failed, new = False, []
-        with timed(self.stats, "simulation_time"):
-            motions = ground_motions(self.problem, self.abstraction.lifted, plan)
-        for motion in motions:
-            if self.budget.expired:
-                return SolveResult(Outcome.TIMEOUT, message="the time limit ran out"), []
-            outcome = self.oracle.check(motion, self.motion_limit())
-            self.stats.record(outcome)
-            if outcome.path is not None:
-                paths.setdefault(motion.step, []).append(outcome.path)
-                continue
-            failed = True
-            if outcome.explanation is not None and learned.add(outcome.explanation):
-                new.append(outcome.explanation)
-                self.stats.refinements_learned += 1
-                if outcome.explanation.proven:
-                    self.proven.add(outcome.explanation)
-        if not failed:
-            return SolveResult(Outcome.SOLVED, plan, paths), []
-        return None, new
-
-    def motion_limit(self) -> float:
-        left = self.budget.left()
-        return self.motion_timeout if left is None else min(self.motion_timeout, left)
-
     # ------------------------------------------------------------------ lemmas
     def add_lemmas(self, steps: Steps, explanation: GroundExplanation, step: int) -> None:
         """The explanation's lemmas at one step: `do → condition` for every action it
@@ -307,53 +269,3 @@ class Tampest:
                                *constraint.obstacles.values()]:
                 reads |= fve.get(expression)
         return reads
-
-
-class Z3Steps:
-    """Steps, lemmas, goals and checks over one incremental z3 solver (`Encoding`'s terms):
-    the SMT solver where a number is not a counter, or on request."""
-
-    def __init__(self, encoding: Encoding):
-        self.encoding = encoding
-        self.solver = z3.SolverFor("QF_FD") if encoding.finite else z3.Solver()
-        self.solver.add(*encoding.initial())
-        self.goals: dict[int, z3.BoolRef] = {}
-
-    def add_step(self) -> None:
-        self.solver.add(*self.encoding.step())
-
-    def lemma(self, conditions: dict[str, upm.FNode]) -> z3.BoolRef:
-        return self.encoding.refinement(conditions)
-
-    def add_lemma(self, lemma: z3.BoolRef, t: int) -> None:
-        self.solver.add(self.encoding.at_step(lemma, t))
-
-    def add_goal(self, h: int) -> None:
-        goal = self.goals[h] = z3.Bool(f"goal_{h}")
-        self.solver.add(z3.Implies(goal, self.encoding.goal(h)))
-
-    def check(self, h: int, max_conflicts: int | None, timeout: float | None) -> bool | None:
-        self.solver.set("timeout", UNLIMITED if timeout is None
-                        else max(1, int(timeout * 1000)))
-        self.solver.set("max_conflicts", UNLIMITED if max_conflicts is None else max_conflicts)
-        answer = self.solver.check(self.goals[h])
-        return None if answer == z3.unknown else answer == z3.sat
-
-    def reason_unknown(self) -> str:
-        return self.solver.reason_unknown()
-
-    def conflicts(self) -> int:
-        return conflicts(self.solver)
-
-    def plan_names(self, h: int) -> list[list[str]]:
-        return self.encoding.plan_names(self.solver.model(), h)
-
-    def close(self) -> None:
-        pass  # z3 frees the solver with its last reference
-
-
-def conflicts(solver: z3.Solver) -> int:
-    """The solver's SAT conflicts so far (z3 counts them over all its checks)."""
-    statistics = solver.statistics()
-    return sum(statistics.get_key_value(key) for key in statistics.keys()
-               if key in ("sat conflicts", "conflicts"))

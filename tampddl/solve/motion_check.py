@@ -1,0 +1,79 @@
+"""The paper's Algorithm 2, once for every engine: check a task plan's motions.
+
+    ground the plan's motions in the states where their actions start; for each, in order:
+      ask the motion oracle, within the motion time limit (never past the run's budget);
+      a path → keep it for its step; no path → keep the explanation when it is new;
+    every motion has a path → solved; else the new explanations, for the engine to refine.
+
+Every motion is checked, also after one has failed, so that one task plan teaches every
+failure it holds. The motion time limit starts at `--motion-timeout` and doubles when the
+engine finds no plan under its refinements (Algorithm 1's restart, and TAMPEST's new round):
+`MotionChecker.double_time_limit`. The meta-engine and TAMPEST differ only in what they do
+with the new explanations (refinements for the next task planner call, or lemmas).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import unified_planning.model as upm
+from unified_planning.plans import SequentialPlan
+
+from tampddl.abstraction.problem import Refinements
+from tampddl.abstraction.refinements import GroundExplanation
+from tampddl.abstraction.simulate import ground_motions
+from tampddl.motion.types import Pose
+from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, Outcome, SolveResult,
+                                  Statistics, timed)
+
+
+@dataclass
+class PlanCheck:
+    """What checking one plan's motions found: `result` is the solved (or timed-out) run, or
+    None when a motion has no path; `new` holds the explanations that `refinements` lacked."""
+
+    result: SolveResult | None
+    new: list[GroundExplanation] = field(default_factory=list)
+
+
+class MotionChecker:
+    """Algorithm 2 over one motion oracle, within one run's budget, counted in `stats`."""
+
+    def __init__(self, problem: upm.Problem, oracle: MotionOracle, budget: Budget,
+                 stats: Statistics, time_limit: float):
+        self.problem, self.oracle, self.budget = problem, oracle, budget
+        self.stats, self.time_limit = stats, time_limit
+
+    def check(self, abstract: upm.Problem, plan: SequentialPlan,
+              refinements: Refinements) -> PlanCheck:
+        """Every motion of `plan` (over `abstract`'s actions), in order; each new explanation
+        is added to `refinements` and returned in `PlanCheck.new`."""
+        paths: dict[int, list[list[Pose]]] = {}
+        failed, new = False, []
+        with timed(self.stats, "simulation_time"):
+            motions = ground_motions(self.problem, abstract, plan)
+        for motion in motions:
+            if self.budget.expired:
+                return PlanCheck(SolveResult(Outcome.TIMEOUT, message=TIME_RAN_OUT))
+            outcome = self.oracle.check(motion, self.query_limit())
+            self.stats.record(outcome)
+            if outcome.path is not None:
+                paths.setdefault(motion.step, []).append(outcome.path)
+                continue
+            failed = True
+            if outcome.explanation is not None and refinements.add(outcome.explanation):
+                new.append(outcome.explanation)
+                self.stats.refinements_learned += 1
+        if failed:
+            return PlanCheck(None, new)
+        return PlanCheck(SolveResult(Outcome.SOLVED, plan, paths))
+
+    def query_limit(self) -> float:
+        """The motion time limit, cut to what is left of the run's budget."""
+        left = self.budget.left()
+        return self.time_limit if left is None else min(self.time_limit, left)
+
+    def double_time_limit(self) -> None:
+        """No plan under the refinements: perhaps a motion needed more time (Algorithm 1)."""
+        self.time_limit *= 2
+        self.stats.motion_time_limit_doublings += 1
