@@ -288,12 +288,15 @@ def parse(argv):
 
 
 def main(argv=None) -> int:
+    from tampddl.exit_codes import (EXIT_INPUT_ERROR, EXIT_OUT_OF_TIME, EXIT_SUCCESS,
+                                    EXIT_UNSOLVED_INCOMPLETE)
+
     args = parse(argv)
     if not import_pddlstream():
         print("problem.py: PDDLStream is not importable; build it with `make pddlstream` in "
               "tampddl's source tree and set PDDLSTREAM_HOME to the folder it names",
               file=sys.stderr)
-        return 2
+        return EXIT_INPUT_ERROR
     from pddlstream.algorithms.meta import solve
 
     began = time.perf_counter()
@@ -315,12 +318,10 @@ def main(argv=None) -> int:
     if plan is None:
         spent = time.perf_counter() - began
         print(f"no plan found ({args.algorithm}, {spent:.1f} s of {args.max_time:g} s)")
-        from tampddl.exit_codes import EXIT_OUT_OF_TIME, EXIT_UNSOLVED_INCOMPLETE
-
         return EXIT_OUT_OF_TIME if spent >= args.max_time else EXIT_UNSOLVED_INCOMPLETE
     steps, paths = steps_and_paths(plan)
     write_outputs(args, steps, paths)
-    return 0
+    return EXIT_SUCCESS
 
 
 if __name__ == "__main__":
