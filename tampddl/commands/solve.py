@@ -280,11 +280,8 @@ class PlannerKinds:
 def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
     from unified_planning.environment import get_environment
 
-    from tampddl.solve.meta import meta_solve
+    from tampddl.solve.engines import run_engine
     from tampddl.solve.motion_oracle import UpMotionOracle
-    from tampddl.solve.result import Statistics
-    from tampddl.solve.tampest import TampestPlanner
-    from tampddl.solve.tampest.search import TampestStatistics, tampest_solve
 
     get_environment().credits_stream = None  # planners' banners are not our output
     warnings.filterwarnings("ignore", category=UserWarning)  # e.g. "Tamer does not support
@@ -294,16 +291,7 @@ def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
                             given_workspace=workspace,
                             proofs=getattr(args, "motion_proofs", "on") == "on",
                             projection=getattr(args, "motion_projection", "on") == "on")
-    if isinstance(planner, TampestPlanner):
-        statistics = TampestStatistics()
-        watch(statistics)
-        result = tampest_solve(problem, oracle, args.timeout, args.motion_timeout,
-                               planner.horizon, statistics, planner.solver)
-    else:
-        statistics = Statistics()
-        watch(statistics)
-        result = meta_solve(problem, planner, oracle, args.timeout, args.motion_timeout,
-                            statistics)
+    result = run_engine(problem, planner, oracle, args.timeout, args.motion_timeout, watch)
     steps = [(a.action.name, tuple(str(p) for p in a.actual_parameters))
              for a in result.plan.actions] if result.plan is not None else []
     return RunReport(result.outcome, steps, result.paths, result.statistics, result.message)
