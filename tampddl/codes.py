@@ -8,9 +8,15 @@ Every code here is documented in docs/diagnostics.md and exercised by a test.
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
-from tampddl.diagnostics import Severity
+
+class Severity(str, enum.Enum):
+    ERROR = "error"
+    WARNING = "warning"
+    NOTE = "note"
+
 
 E, W = Severity.ERROR, Severity.WARNING
 

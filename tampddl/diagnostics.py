@@ -2,16 +2,11 @@
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
 
-
-class Severity(str, enum.Enum):
-    ERROR = "error"
-    WARNING = "warning"
-    NOTE = "note"
+from tampddl.codes import CODES, Severity
 
 
 class Span(NamedTuple):
@@ -109,7 +104,5 @@ class DiagnosticSink:
 
 def default_severity(code: str) -> Severity:
     """Codes are registered in tampddl.codes; unknown codes are errors."""
-    from tampddl.codes import CODES
-
     info = CODES.get(code)
     return info.severity if info else Severity.ERROR

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import pytest
 
-from tampddl.codes import CODES
-from tampddl.diagnostics import Diagnostic, DiagnosticSink, Severity
+from tampddl.codes import CODES, Severity
+from tampddl.diagnostics import Diagnostic, DiagnosticSink
 from tampddl.lower.pddlstream import lower_to_pddlstream
 from tampddl.lower.up import LoweringError, lower_to_up
 from tampddl.abstraction.refinements import load_refinements

@@ -12,7 +12,8 @@ import pytest
 from jsonschema import Draft202012Validator
 from PIL import Image
 
-from tampddl.diagnostics import DiagnosticSink, Severity, Span
+from tampddl.codes import Severity
+from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.manifest import (
     Geometry,
     Manifest,

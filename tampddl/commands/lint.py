@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 from tampddl.exit_codes import EXIT_FINDINGS, EXIT_INPUT_ERROR, EXIT_SUCCESS
-from tampddl.diagnostics import Diagnostic, Severity
+from tampddl.codes import Severity
+from tampddl.diagnostics import Diagnostic
 from tampddl.report.formatters import FORMATTERS, MAX_PER_FILE, SourceCache, format_capped, summary
 
 

@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tampddl.check.task import Task
-from tampddl.diagnostics import Diagnostic, Severity, Span
+from tampddl.codes import Severity
+from tampddl.diagnostics import Diagnostic, Span
 from tampddl.frontend import load, lowering_diagnostics
 from tampddl.sources import editor_buffers
 

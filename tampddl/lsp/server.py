@@ -21,7 +21,8 @@ from pygls.uris import from_fs_path, to_fs_path
 
 from tampddl import __version__
 from tampddl.check.task import Task
-from tampddl.diagnostics import Diagnostic, Severity, Span
+from tampddl.codes import Severity
+from tampddl.diagnostics import Diagnostic, Span
 from tampddl.lsp.analysis import Analysis, analyse, file_group, is_manifest
 from tampddl.lsp.navigation import LOOKUPS, Found, Location, completions, find, symbols, word_at
 from tampddl.lsp.occurrences import Index, Occurrence, build_index

@@ -10,8 +10,8 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from tampddl import __version__
-from tampddl.codes import CODES
-from tampddl.diagnostics import Diagnostic, Severity
+from tampddl.codes import CODES, Severity
+from tampddl.diagnostics import Diagnostic
 
 
 class SourceCache:
