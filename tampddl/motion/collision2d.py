@@ -36,16 +36,12 @@ import shapely
 
 from tampddl.manifest.model import Footprint
 from tampddl.manifest.rosmap import OccupancyGrid
-from tampddl.motion.types import CollisionReport, Obstacle, Pose
+from tampddl.motion.types import FIXED, FREE, BatchReport, CollisionReport, Obstacle, Pose, as_poses
 from tampddl.motion.raster import (  # noqa: F401  (some re-exported for the tests)
     EPS, FootprintTables, Runs, convex_pieces, convex_runs, default_precision,
     footprint_of, footprint_polygon, footprint_radius, footprint_tables, polygon_runs,
     rotation, runs_mask,
 )
-
-FREE = CollisionReport(False)
-FIXED = CollisionReport(True)
-
 
 
 # -- layers of blocked cells ------------------------------------------------------------
@@ -175,37 +171,6 @@ def _distance_field(grid: OccupancyGrid, extent: int) -> np.ndarray:
 
     blocked = fixed_layer(grid, extent).blocked
     return ndimage.distance_transform_edt(~blocked).astype(np.float32)
-
-
-# -- batch results ----------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class BatchReport:
-    """Collision reports of many poses: ``fixed[i]``, and ``hits[i, j]`` for obstacle
-    ``names[j]``."""
-
-    fixed: np.ndarray
-    hits: np.ndarray
-    names: tuple[str, ...]
-
-    @property
-    def free(self) -> np.ndarray:
-        return ~self.fixed & ~self.hits.any(axis=1)
-
-    def report(self, i: int) -> CollisionReport:
-        names = frozenset(n for n, hit in zip(self.names, self.hits[i]) if hit)
-        return CollisionReport(bool(self.fixed[i]), names)
-
-    def reports(self) -> list[CollisionReport]:
-        return [self.report(i) for i in range(len(self.fixed))]
-
-
-def as_poses(poses: Iterable[Pose] | np.ndarray, size: int) -> np.ndarray:
-    array = np.asarray(poses, dtype=float)
-    if array.ndim != 2 or array.shape[1] != size:
-        raise ValueError(f"expected poses of {size} values, got an array of shape {array.shape}")
-    return array
 
 
 # -- the fast checker -------------------------------------------------------------------

@@ -36,15 +36,12 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 from tampddl.manifest.model import Bounds3, Geometry
-from tampddl.motion.collision2d import BatchReport, as_poses, convex_pieces
-from tampddl.motion.types import CollisionReport, Obstacle, Pose
+from tampddl.motion.raster import convex_pieces
+from tampddl.motion.types import FIXED, FREE, BatchReport, CollisionReport, Obstacle, Pose, as_poses
 
 RESOLUTION_FRACTION = 0.01  # resolution = 1% of the bounds' longest side, as OMPL's default
 BODY_FRACTION = 0.25  # ... and at most this fraction of the moving body's thinnest extent
 BOUNDS_GAP = 1e-6  # slabs start this fraction of the box's size outside it
-
-FREE = CollisionReport(False)
-FIXED = CollisionReport(True)
 
 
 # -- meshes ------------------------------------------------------------------------------

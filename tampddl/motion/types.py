@@ -1,4 +1,5 @@
-"""Data shared by the motion layer's modules: poses, obstacles, queries, results.
+"""Data shared by the motion layer's modules: poses, obstacles, queries, results, and the
+collision reports that the 2D and 3D checkers both return.
 
 All coordinates are world coordinates in metres and radians: (x, y, yaw) in SE(2),
 (x, y, z, qx, qy, qz, qw) in SE(3). Nothing here knows about pixels.
@@ -7,7 +8,9 @@ All coordinates are world coordinates in metres and radians: (x, y, yaw) in SE(2
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Iterable, Protocol
+
+import numpy as np
 
 from tampddl.manifest.model import Geometry
 
@@ -33,6 +36,38 @@ class CollisionReport:
     @property
     def free(self) -> bool:
         return not self.fixed and not self.obstacles
+
+
+FREE = CollisionReport(False)
+FIXED = CollisionReport(True)
+
+
+@dataclass(frozen=True)
+class BatchReport:
+    """Collision reports of many poses: ``fixed[i]``, and ``hits[i, j]`` for obstacle
+    ``names[j]``."""
+
+    fixed: np.ndarray
+    hits: np.ndarray
+    names: tuple[str, ...]
+
+    @property
+    def free(self) -> np.ndarray:
+        return ~self.fixed & ~self.hits.any(axis=1)
+
+    def report(self, i: int) -> CollisionReport:
+        names = frozenset(n for n, hit in zip(self.names, self.hits[i]) if hit)
+        return CollisionReport(bool(self.fixed[i]), names)
+
+    def reports(self) -> list[CollisionReport]:
+        return [self.report(i) for i in range(len(self.fixed))]
+
+
+def as_poses(poses: Iterable[Pose] | np.ndarray, size: int) -> np.ndarray:
+    array = np.asarray(poses, dtype=float)
+    if array.ndim != 2 or array.shape[1] != size:
+        raise ValueError(f"expected poses of {size} values, got an array of shape {array.shape}")
+    return array
 
 
 class CollisionChecker(Protocol):
