@@ -14,6 +14,7 @@ from PIL import Image, ImageDraw, ImageFont
 from tampddl.check import task as t
 from tampddl.check.binding import place
 from tampddl.check.types import TypeHierarchy
+from tampddl.manifest.meshes import load_mesh
 from tampddl.manifest.model import MapWorkspace, MeshWorkspace
 from tampddl.poses import initial_poses
 
@@ -128,8 +129,6 @@ def poses_in(state, fluents, problem, em) -> dict[str, str]:
 def mesh_background(workspace: MeshWorkspace) -> tuple[Frame, Image.Image]:
     """A 3D workspace seen from above: the bounds' (x, y) box, every triangle of the mesh
     projected onto it in dark grey."""
-    from tampddl.motion.collision3d import load_mesh
-
     (xmin, ymin, _), (xmax, ymax, _) = workspace.bounds
     scale = TARGET_WIDTH / (xmax - xmin)
     frame = Frame(xmin, ymax, scale)
@@ -146,8 +145,6 @@ def top_view(mesh_path, pose) -> list[tuple[float, float]]:
     """The outline (convex hull) of a mesh at a 3D pose seen from above."""
     from scipy.spatial import ConvexHull
     from scipy.spatial.transform import Rotation
-
-    from tampddl.motion.collision3d import load_mesh
 
     vertices = Rotation.from_quat(pose[3:7]).apply(np.asarray(load_mesh(mesh_path).vertices))
     points = vertices[:, :2] + np.asarray(pose[:2])

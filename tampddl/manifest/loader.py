@@ -18,6 +18,7 @@ from typing import Any, Iterator
 from jsonschema import Draft202012Validator, ValidationError
 
 from tampddl.diagnostics import DiagnosticSink, Note, Span, clip
+from tampddl.manifest.meshes import read_mesh
 from tampddl.manifest.model import (
     MOTION_MODELS,
     Bounds3,
@@ -281,7 +282,7 @@ class _Builder:
             )
         path = self.base / mesh
         span = self.document.span_of(("workspace", "mesh"))
-        loaded = _load_mesh(path, self.document.file, span, self.sink)
+        loaded = _checked_mesh(path, self.document.file, span, self.sink)
         return MeshWorkspace(path, bounds, loaded)
 
     # -- geometry -----------------------------------------------------------------------
@@ -309,7 +310,8 @@ class _Builder:
         mesh = self.base / name
         if mesh not in self.meshes:
             span = self.document.span_of(path)
-            self.meshes[mesh] = _load_mesh(mesh, self.document.file, span, self.sink) is not False
+            loaded = _checked_mesh(mesh, self.document.file, span, self.sink)
+            self.meshes[mesh] = loaded is not False
         return mesh
 
     # -- configurations -----------------------------------------------------------------
@@ -361,8 +363,9 @@ class _Builder:
         )
 
 
-def _load_mesh(path: Path, file: str, span: Span | None, sink: DiagnosticSink) -> Any:
-    """M003 if the file is missing; M010 if trimesh is installed and cannot load it.
+def _checked_mesh(path: Path, file: str, span: Span | None, sink: DiagnosticSink) -> Any:
+    """The mesh at ``path`` read by `read_mesh`, with M003 if the file is missing and M010
+    if trimesh is installed and cannot load it.
 
     Returns the trimesh object, None when trimesh is not installed, or False after an error.
     """
@@ -370,11 +373,11 @@ def _load_mesh(path: Path, file: str, span: Span | None, sink: DiagnosticSink) -
         sink.add(file, span, "M003", f"mesh '{path}' not found")
         return False
     try:
-        trimesh = importlib.import_module("trimesh")
+        importlib.import_module("trimesh")
     except ImportError:
         return None  # without trimesh the path is all we can check
     try:
-        mesh = trimesh.load(str(path), force="mesh")
+        mesh = read_mesh(path)
     except Exception as error:  # loaders raise anything from ValueError to KeyError
         sink.add(file, span, "M010", f"cannot read mesh '{path}': {error}")
         return False

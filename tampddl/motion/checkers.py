@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from tampddl.manifest.meshes import load_mesh
 from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace
 from tampddl.motion.collision2d import GridChecker, ShapelyChecker, footprint_of
-from tampddl.motion.collision3d import MeshChecker, geometry_mesh, load_mesh
+from tampddl.motion.collision3d import MeshChecker, geometry_mesh
 from tampddl.motion.types import CollisionChecker, Obstacle
 
 

@@ -29,12 +29,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
-from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
 
+from tampddl.manifest.meshes import load_mesh
 from tampddl.manifest.model import Bounds3, Geometry
 from tampddl.motion.raster import convex_pieces
 from tampddl.motion.types import FIXED, FREE, BatchReport, CollisionReport, Obstacle, Pose, as_poses
@@ -45,22 +44,6 @@ BOUNDS_GAP = 1e-6  # slabs start this fraction of the box's size outside it
 
 
 # -- meshes ------------------------------------------------------------------------------
-
-
-def load_mesh(path: Path | str) -> Any:
-    """A trimesh mesh read from ``path`` (cached while the file is unchanged)."""
-    path = Path(path)
-    return _load_mesh(str(path.resolve()), path.stat().st_mtime_ns)
-
-
-@lru_cache(maxsize=64)
-def _load_mesh(path: str, mtime_ns: int) -> Any:
-    import trimesh
-
-    mesh = trimesh.load(path, force="mesh")
-    if getattr(mesh, "is_empty", True) or len(mesh.faces) == 0:
-        raise ValueError(f"mesh '{path}' has no triangles")
-    return mesh
 
 
 def bvh_model(mesh: Any) -> Any:

@@ -42,6 +42,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 from scipy.spatial.transform import Rotation
 
+from tampddl.manifest.meshes import load_mesh
 from tampddl.manifest.model import Geometry
 from tampddl.motion.types import MotionQuery, MotionResult, Pose
 
@@ -246,8 +247,6 @@ def same_pose(a: Pose, b: Pose, tolerance: float = 1e-9) -> bool:
 
 @lru_cache(maxsize=64)
 def _mesh_hull_vertices(path: Path) -> np.ndarray:
-    from tampddl.motion.collision3d import load_mesh  # trimesh only when a mesh is used
-
     return _hull_vertices(np.asarray(load_mesh(path).vertices, dtype=float))
 
 

@@ -36,9 +36,10 @@ from typing import Any, Sequence
 import numpy as np
 import shapely
 
+from tampddl.manifest.meshes import load_mesh
 from tampddl.manifest.model import Bounds3, Geometry, MeshWorkspace
 from tampddl.manifest.rosmap import OccupancyGrid
-from tampddl.motion.collision3d import geometry_mesh, load_mesh
+from tampddl.motion.collision3d import geometry_mesh
 from tampddl.motion.proofs import DiscProver
 from tampddl.motion.raster import footprint_of
 from tampddl.motion.routes import RouteFinder

@@ -14,6 +14,7 @@ from typing import Sequence
 import numpy as np
 import shapely
 
+from tampddl.manifest.meshes import load_mesh
 from tampddl.manifest.model import Footprint, Geometry
 
 EPS = 1e-9  # cells: widen every rasterized extent by this much against rounding
@@ -37,8 +38,6 @@ def footprint_of(geometry: Geometry) -> Footprint:
     if geometry.footprint is not None:
         return geometry.footprint
     if geometry.mesh is not None:
-        from tampddl.motion.collision3d import load_mesh  # trimesh only when a mesh is used
-
         points = np.asarray(load_mesh(geometry.mesh).vertices)[:, :2]
         hull = shapely.MultiPoint(points).convex_hull
         if isinstance(hull, shapely.Polygon):
