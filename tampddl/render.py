@@ -14,7 +14,7 @@ from PIL import Image, ImageDraw, ImageFont
 from tampddl.check import task as t
 from tampddl.check.binding import place
 from tampddl.check.types import TypeHierarchy
-from tampddl.manifest.meshes import load_mesh
+from tampddl.manifest.meshes import load_mesh, workspace_mesh
 from tampddl.manifest.model import MapWorkspace, MeshWorkspace
 from tampddl.poses import initial_poses
 
@@ -133,8 +133,7 @@ def mesh_background(workspace: MeshWorkspace) -> tuple[Frame, Image.Image]:
     scale = TARGET_WIDTH / (xmax - xmin)
     frame = Frame(xmin, ymax, scale)
     image = Image.new("RGB", (TARGET_WIDTH, max(1, round((ymax - ymin) * scale))), (255,) * 3)
-    mesh = workspace.loaded if workspace.loaded not in (None, False) else \
-        load_mesh(workspace.mesh)
+    mesh = workspace_mesh(workspace)
     draw = ImageDraw.Draw(image)
     for triangle in np.asarray(mesh.triangles):
         draw.polygon([frame.point(x, y) for x, y, _ in triangle], fill=(60,) * 3)

@@ -30,6 +30,12 @@ def load_mesh(path: Path | str) -> Any:
     return mesh
 
 
+def workspace_mesh(workspace) -> Any:
+    """A `MeshWorkspace`'s walls: the mesh its manifest loaded, else read from its file."""
+    loaded = workspace.loaded
+    return loaded if loaded not in (None, False) else load_mesh(workspace.mesh)
+
+
 @lru_cache(maxsize=64)
 def _read_mesh(path: str, mtime_ns: int) -> Any:
     import trimesh

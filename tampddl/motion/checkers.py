@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from tampddl.manifest.meshes import load_mesh
+from tampddl.manifest.meshes import workspace_mesh
 from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace
 from tampddl.motion.collision2d import GridChecker, ShapelyChecker, footprint_of
 from tampddl.motion.collision3d import MeshChecker, geometry_mesh
@@ -39,8 +39,7 @@ def make_checker(
     if isinstance(workspace, MeshWorkspace):
         if moving.mesh is None:
             raise ValueError("a 3D workspace needs a mesh for the moving object")
-        loaded = workspace.loaded
-        mesh = loaded if loaded not in (None, False) else load_mesh(workspace.mesh)
+        mesh = workspace_mesh(workspace)
         moving_mesh = geometry_mesh(moving, workspace.bounds)
         return MeshChecker(mesh, workspace.bounds, moving_mesh, obstacles)
     raise TypeError(f"not a workspace: {workspace!r}")

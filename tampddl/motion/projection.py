@@ -36,7 +36,7 @@ from typing import Any, Sequence
 import numpy as np
 import shapely
 
-from tampddl.manifest.meshes import load_mesh
+from tampddl.manifest.meshes import load_mesh, workspace_mesh
 from tampddl.manifest.model import Bounds3, Geometry, MeshWorkspace
 from tampddl.manifest.rosmap import OccupancyGrid
 from tampddl.motion.collision3d import geometry_mesh
@@ -180,7 +180,7 @@ def project(workspace: MeshWorkspace, moving: Geometry) -> Projection | None:
     if moving.mesh is None:
         return None
     body = load_mesh(moving.mesh)
-    walls = workspace.loaded if workspace.loaded not in (None, False) else load_mesh(workspace.mesh)
+    walls = workspace_mesh(workspace)
     ball = inscribed_ball(body)
     centre_z = (workspace.bounds[0][2] + ball, workspace.bounds[1][2] - ball)
     prisms = [p for p in (mesh_prism(part) for part in walls.split(only_watertight=False))
