@@ -8,30 +8,17 @@ import sys
 import warnings
 from pathlib import Path
 
-from unified_planning.model.problem_kind import FEATURES
-
 from tampddl import outputs, plan_files
 from tampddl.commands.child import Interrupted, run_in_child
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR, signalled
 from tampddl.solve.pddlstream_run import parse_planner
+from tampddl.solve.planners import (
+    DEFAULT_PLANNER, FALLBACK_PLANNERS, PlannerKinds, fallback, make_planner, refusal,
+)
 from tampddl.solve.result import Outcome, RunReport
 
-DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.md
-# when the default cannot take a problem (Tamer has no type hierarchies), in this order
-FALLBACK_PLANNERS = ("fast-downward", "enhsp")
 TAMPEST_SOLVERS = ("auto", "sat", "z3")  # `Tampest.new_steps`; named here, not imported:
 # importing the solvers (z3, PySAT) would slow every command's start
-
-# a planner that ignores the metric still finds valid plans (Tamer ignores action costs)
-METRIC_FEATURES = set(FEATURES["QUALITY_METRICS"]) | set(FEATURES["ACTIONS_COST_KIND"])
-SHORT_NAMES = {"enhsp", "fast-downward", "tamer", "enhsp-any", "enhsp-opt", "fast-downward-opt"}
-
-
-def inner_planner(name: str) -> str:
-    """`tamp[enhsp]` and `enhsp` both name ENHSP as the task planner."""
-    if name.startswith("tamp[") and name.endswith("]"):
-        return name[5:-1]
-    return name
 
 
 def add_parser(commands) -> None:
@@ -107,15 +94,19 @@ def run(args: argparse.Namespace) -> int:
     algorithm = None if args.planner_cmd else parse_planner(args.planner)
     if algorithm is not None:
         return solve_with_pddlstream(args, task, lowered, algorithm)
-    planner = make_planner(args)
+    planner, error = make_planner(args.planner, args.planner_cmd,
+                                  getattr(args, "horizon", None),
+                                  getattr(args, "tampest_solver", "auto"))
     if planner is None:
+        print(f"tampddl: {error}", file=sys.stderr)
         return EXIT_INPUT_ERROR
     kinds = PlannerKinds(lowered.problem)
     refused = refusal(planner, kinds)
     if refused and not chosen and not args.planner_cmd:
-        planner = fallback(kinds)
-        if planner is not None:
-            refused, args.planner = "", planner.name
+        replacement, note = fallback(kinds)
+        if replacement is not None:
+            print(f"tampddl: {note}", file=sys.stderr)
+            planner, refused, args.planner = replacement, "", replacement.name
     if refused:
         print(f"tampddl: {refused}", file=sys.stderr)
         return finish(RunReport(Outcome.UNSUPPORTED), EXIT_INPUT_ERROR)
@@ -176,105 +167,6 @@ def outputs_problem(args) -> str | None:
             return f"{flag} {path}: {problem}"
         seen[path.resolve()] = flag
     return None
-
-
-def make_planner(args):
-    from tampddl.solve.external import ExternalPlanner, PlannerCommandError, check_command
-    from tampddl.solve.task_planner import TaskPlanner
-
-    if args.planner_cmd:
-        try:
-            check_command(args.planner_cmd)
-        except PlannerCommandError as error:
-            print(f"tampddl: {error}", file=sys.stderr)
-            return None
-        return ExternalPlanner(args.planner_cmd)
-    if args.planner == "tampest":
-        from tampddl.solve.tampest import DEFAULT_HORIZON, TampestPlanner
-
-        return TampestPlanner(getattr(args, "horizon", None) or DEFAULT_HORIZON,
-                              getattr(args, "tampest_solver", "auto"))
-    name = inner_planner(args.planner)
-    from unified_planning.environment import get_environment
-
-    if name not in get_environment().factory.engines:
-        print(f"tampddl: unknown planner `{args.planner}`; installed: tampest, "
-              + ", ".join(sorted(SHORT_NAMES & set(get_environment().factory.engines))),
-              file=sys.stderr)
-        return None
-    return TaskPlanner(name)
-
-
-def refusal(planner, kinds: PlannerKinds) -> str | None:
-    """Why a UP task planner cannot take the problem, in one line, with the installed
-    planners that can; None when it can (or is not a UP planner)."""
-    from tampddl.solve.task_planner import TaskPlanner
-
-    if not isinstance(planner, TaskPlanner):
-        return None
-    missing = kinds.missing(planner.name)
-    if not missing:
-        return None
-    from unified_planning.environment import get_environment
-
-    installed = SHORT_NAMES & set(get_environment().factory.engines)
-    able = [name for name in sorted(installed) if not kinds.missing(name)]
-    return (f"{planner.name} cannot take this problem: it does not support "
-            f"{', '.join(missing)}; " + (f"planners that can: {', '.join(able)}" if able
-                                         else "no installed planner can"))
-
-
-def fallback(kinds: PlannerKinds):
-    """The first of FALLBACK_PLANNERS that takes the problem (saying so), or None."""
-    from tampddl.solve.task_planner import TaskPlanner
-    from unified_planning.environment import get_environment
-
-    for name in FALLBACK_PLANNERS:
-        if name in get_environment().factory.engines and not kinds.missing(name):
-            print(f"tampddl: the default planner, {DEFAULT_PLANNER}, does not support "
-                  f"{', '.join(kinds.missing(DEFAULT_PLANNER))}; solving with {name} instead",
-                  file=sys.stderr)
-            return TaskPlanner(name)
-    return None
-
-
-class PlannerKinds:
-    """The abstract problem's kind, and its kind once object fluents are compiled away (as
-    TaskPlanner does for planners without them), each computed once, when first asked."""
-
-    def __init__(self, problem):
-        self.problem = problem
-        self._abstract = None
-        self._compiled = None
-
-    @property
-    def abstract(self):
-        if self._abstract is None:
-            from tampddl.abstraction.problem import Refinements, abstract_problem
-
-            self._abstract = abstract_problem(self.problem, Refinements())
-        return self._abstract
-
-    def compiled(self):
-        if self._compiled is None:
-            from unified_planning.exceptions import UPException
-
-            from tampddl.solve.task_planner import TaskPlanner
-
-            try:
-                self._compiled = TaskPlanner("").compile(self.abstract)[0].kind
-            except UPException:
-                self._compiled = self.abstract.kind
-        return self._compiled
-
-    def missing(self, name: str) -> list[str]:
-        from unified_planning.environment import get_environment
-
-        engine = get_environment().factory.engine(name)
-        if engine.supports(self.abstract.kind) or engine.supports(self.compiled()):
-            return []
-        return sorted(self.compiled().features - engine.supported_kind().features
-                      - METRIC_FEATURES)
 
 
 def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
