@@ -7,16 +7,18 @@ import argparse
 import sys
 
 from tampddl import __version__
-from tampddl.commands import bench, convert, fmt, lint, lsp, render, solve, validate
+from tampddl.commands import (
+    bench, convert, fmt, lint, lsp, planners, render, solve, validate,
+)
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR
 
-COMMANDS = (lint, convert, solve, validate, render, fmt, lsp, bench)  # in --help's order
+COMMANDS = (lint, convert, solve, planners, validate, render, fmt, lsp, bench)  # in --help's order
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tampddl", description="Task-and-motion planning problems in PDDL with path "
-        "constraints: lint, convert, solve, validate, render, fmt, lsp, bench.")
+        "constraints: lint, convert, solve, planners, validate, render, fmt, lsp, bench.")
     parser.add_argument("--version", action="version", version=f"tampddl {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:

@@ -21,6 +21,7 @@ import importlib.util
 import shutil
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 DEFAULT_PLANNER = "tamer"  # fastest of the three on the examples: docs/solving.md
 # when the default cannot take a problem (Tamer has no type hierarchies), in this order
@@ -108,8 +109,8 @@ PLANNERS = (
     Planner("enhsp", "ENHSP: numeric heuristic search, GBFS on h_add (Java)", UP,
             proves_unsolvable=True, optimal=False, install=ENHSP_INSTALL, engine="enhsp",
             needs_java=True),
-    Planner("enhsp-any", "ENHSP's anytime engine; as a oneshot planner it runs as enhsp (Java)", UP,
-            proves_unsolvable=True, optimal=False, install=ENHSP_INSTALL,
+    Planner("enhsp-any", "ENHSP's anytime engine; as a oneshot planner it runs as enhsp "
+            "(Java)", UP, proves_unsolvable=True, optimal=False, install=ENHSP_INSTALL,
             engine="enhsp-any", needs_java=True),
     Planner("enhsp-opt", "ENHSP, optimal: WA* on h_rmax (Java)", UP,
             proves_unsolvable=True, optimal=True, install=ENHSP_INSTALL, engine="enhsp-opt",
@@ -120,10 +121,9 @@ PLANNERS = (
     Planner("fast-downward-opt", "Fast Downward, optimal: A* on LM-cut, on the grounded "
             "problem", UP, proves_unsolvable=True, optimal=True,
             install=FAST_DOWNWARD_INSTALL, engine="fast-downward-opt"),
-    Planner("tampest", "TAMPEST: incremental SAT/SMT planning to a horizon (Algorithm 3); "
-            "no plan within it is not a proof", TAMPEST, proves_unsolvable=False,
-            optimal=False, install="pip install z3-solver python-sat", engine="tampest",
-            modules=("z3", "pysat")),
+    Planner("tampest", "TAMPEST: incremental SAT/SMT planning up to a horizon (Algorithm 3)",
+            TAMPEST, proves_unsolvable=False, optimal=False,
+            install="pip install z3-solver python-sat", engine="tampest", modules=("z3", "pysat")),
     Planner("pddlstream", "PDDLStream on the converted problem, in a process of its own",
             PDDLSTREAM, proves_unsolvable=False, optimal=False,
             install="make pddlstream, and PDDLSTREAM_HOME (docs/pddlstream.md)",
@@ -235,6 +235,86 @@ def default_choice(kinds: PlannerKinds) -> tuple[str | None, str]:
     if replacement is not None:
         return replacement.name, note
     return None, refused
+
+
+TEMPORAL = "`solve` takes no temporal problems yet"
+EXTERNAL_FIT = "up to the binary: it is given the grounded problem as plain PDDL"
+
+
+@dataclass(frozen=True)
+class Fit:
+    """Whether `solve --planner NAME` takes one problem."""
+
+    planner: Planner
+    fits: bool | None  # None: not known here (an external binary)
+    why_not: tuple[str, ...] = ()  # what in the problem it cannot take
+    missing: str | None = None  # why it is not installed, with what to install
+    note: str = ""  # what it makes of the problem when it takes it
+
+
+def fits(task, kinds: PlannerKinds) -> list[Fit]:
+    """For each planner, whether it takes `task` (checked; `kinds` of its UP problem lowered
+    with `define_costs=True`, as `solve` lowers it) and why not: not installed, a UP
+    feature its engine lacks, a temporal task (which `solve` refuses whatever the planner),
+    what PDDLStream's conversion cannot express."""
+    from tampddl.lower.up_temporal import solve_refusal
+
+    known = None if solve_refusal(task) is not None else kinds
+    return [fit(planner, known, task) for planner in PLANNERS]
+
+
+def fit(planner: Planner, kinds: PlannerKinds | None, task) -> Fit:
+    if planner.runs == EXTERNAL:
+        return Fit(planner, False, (TEMPORAL,)) if kinds is None else \
+            Fit(planner, None, note=EXTERNAL_FIT)
+    why = []
+    missing = planner.missing()
+    if kinds is None:
+        why.append(TEMPORAL)
+    elif planner.runs == PDDLSTREAM:
+        why.extend(pddlstream_limits(task))
+    elif engine_installed(planner.engine):
+        lacks = (kinds.missing(planner.engine) if planner.runs == UP
+                 else kinds.missing_as_given(planner.engine))
+        if lacks:
+            why.append(f"does not support {', '.join(lacks)}"
+                       + ("" if planner.runs == UP else
+                          " (`solve` does not check this before it runs it)"))
+    note = ""
+    if not why and not missing and kinds is not None and planner.engine is not None:
+        from unified_planning.environment import get_environment
+        from unified_planning.model.problem_kind import FEATURES
+
+        engine = get_environment().factory.engine(planner.engine)
+        lacking = (kinds.abstract.kind.features & metric_features()) \
+            - engine.supported_kind().features
+        metrics = sorted(lacking & set(FEATURES["QUALITY_METRICS"]))
+        if metrics:
+            note = f"ignores the metric ({', '.join(metrics)}); its plans stay valid"
+        elif lacking:
+            note = (f"its engine does not declare {', '.join(sorted(lacking))}; `solve` "
+                    "runs it all the same")
+    return Fit(planner, not why and not missing, tuple(why), missing, note)
+
+
+def pddlstream_limits(task) -> list[str]:
+    """What PDDLStream's conversion cannot express (L002), the first of it with where."""
+    from tampddl.lower.pddlstream import lower_to_pddlstream
+    from tampddl.lower.up import LoweringError
+
+    try:
+        lower_to_pddlstream(task)
+    except LoweringError as error:
+        found = error.sink.items
+        if not found:
+            return ["its conversion fails"]
+        first = found[0]
+        where = Path(first.file).name + (f":{first.span.line}:{first.span.column}"
+                                         if first.span is not None else "")
+        more = f" (and {len(found) - 1} more L002)" if len(found) > 1 else ""
+        return [f"its conversion cannot express this: {first.code} at {where}: "
+                f"{first.message}{more}"]
+    return []
 
 
 class PlannerKinds:
