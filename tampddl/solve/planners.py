@@ -11,8 +11,10 @@ configurations) and ENHSP (all three) return UNSOLVABLE_PROVEN, which the meta-e
 into exit code 11; Tamer returns UNSOLVABLE_INCOMPLETELY, TAMPEST's horizon is a bound,
 PDDLStream's "no plan" and an external planner's missing plan file are not proofs.
 
-Importing this module is cheap: UP's engines, z3 and PySAT are imported, or looked for, only
-inside the functions that need them.
+This module imports only the standard library at its top: UP's engines are imported, and z3
+and PySAT looked for (never imported), inside the functions that need them. (Its package,
+`tampddl.solve`, registers the `tamp` meta-engine with UP's factory when first imported,
+which loads UP and its engines.)
 """
 
 from __future__ import annotations
@@ -51,7 +53,7 @@ class Planner:
     proves_unsolvable: bool  # a proof the meta-engine can return as exit code 11
     optimal: bool | None  # optimal plans of the problem it is given; None: up to the binary
     install: str  # what to install when it is missing
-    engine: str | None = None  # its UP engine in the factory: what it takes, installed or not
+    engine: str | None = None  # its UP engine's name in the factory (what it takes)
     needs_java: bool = False
     modules: tuple[str, ...] = ()  # Python modules it needs importable
     stated: frozenset[str] | None = None  # what it takes, where no UP engine says it
