@@ -36,10 +36,10 @@ class Outcome(enum.Enum):
 
     @property
     def exit_code(self) -> int:
-        return EXIT_CODES[self]
+        return OUTCOME_CODES[self]
 
 
-EXIT_CODES = {Outcome.SOLVED: EXIT_SUCCESS, Outcome.UNSOLVABLE: EXIT_UNSOLVABLE,
+OUTCOME_CODES = {Outcome.SOLVED: EXIT_SUCCESS, Outcome.UNSOLVABLE: EXIT_UNSOLVABLE,
               Outcome.UNSOLVED: EXIT_UNSOLVED_INCOMPLETE, Outcome.TIMEOUT: EXIT_OUT_OF_TIME,
               Outcome.UNSUPPORTED: EXIT_INPUT_ERROR, Outcome.ERROR: EXIT_INTERNAL_ERROR}
 TIME_RAN_OUT = "the time limit ran out"
