@@ -1,7 +1,7 @@
 """The front end as one call: read files, parse, check, bind the map manifest.
 
-A file may hold a domain, a problem, or both (as DESIGN.md's example does); problems found
-in the domain file are checked when no other problem file is given.
+A file may hold a domain, a problem, or both (as the example of docs/design.md does);
+problems found in the domain file are checked when no other problem file is given.
 """
 
 from __future__ import annotations

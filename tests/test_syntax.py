@@ -13,7 +13,7 @@ from tampddl.syntax import ast
 from tampddl.syntax.parser import parse_text, pddl_parser
 
 PROJECT = Path(__file__).resolve().parents[1]
-DESIGN = PROJECT.parent / "shared" / "DESIGN.md"
+DESIGN = PROJECT / "docs" / "design.md"
 DESIGN_EXAMPLE = PROJECT / "examples" / "design" / "doors-2.pddl"
 
 
@@ -27,7 +27,6 @@ def design_blocks(language: str) -> list[str]:
     return re.findall(rf"```{language}\n(.*?)```", text, flags=re.S)
 
 
-@pytest.mark.skipif(not DESIGN.exists(), reason="../shared/DESIGN.md is absent")
 def test_design_lisp_blocks_parse_as_written() -> None:
     blocks = design_blocks("lisp")
     assert blocks
@@ -37,7 +36,6 @@ def test_design_lisp_blocks_parse_as_written() -> None:
         assert [type(d) for d in definitions] == [ast.Domain, ast.Problem]
 
 
-@pytest.mark.skipif(not DESIGN.exists(), reason="../shared/DESIGN.md is absent")
 def test_shipped_design_example_is_verbatim() -> None:
     lisp, = design_blocks("lisp")
     yaml_block, = design_blocks("yaml")

@@ -1,4 +1,4 @@
-; Doors (the paper's section 5; DESIGN.md's example): a robot drives through a row
+; Doors (the paper's section 5; the example of docs/design.md): a robot drives through a row
 ; of rooms. Each door is opened by standing on its button; every move must find a
 ; collision-free path that avoids each door where it currently is.
 (define (domain doors)

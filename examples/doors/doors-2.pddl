@@ -1,4 +1,4 @@
-; Doors with two doors (the problem of DESIGN.md's example).
+; Doors with two doors (the problem of the example in docs/design.md).
 (define (problem doors-2)
   (:domain doors)
   (:map "doors-2.yaml")
