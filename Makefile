@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench lint-examples clean pddlstream paper
+.PHONY: demo test test-slow bench lint-examples clean pddlstream paper docs
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +20,15 @@ test: $(STAMP)
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -m slow
+
+# The documentation site (mkdocs.yml over docs/) into site/; the docs extra installs MkDocs.
+DOCS_STAMP := $(VENV)/.installed-docs
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/pip install --quiet -e '.[dev,docs]'
+	touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/parse_corpus.py
@@ -47,4 +56,4 @@ pddlstream:
 	  '$(PDDLSTREAM_COMMIT)' '$(DOWNWARD_REPO)' '$(DOWNWARD_COMMIT)'
 
 clean:
-	rm -rf $(VENV) out
+	rm -rf $(VENV) out site
