@@ -148,3 +148,17 @@ def test_a_pallet_path_through_the_pushing_robot_is_invalid(tmp_path: Path) -> N
                                        "paths": [straight]}}))
     run = tampddl("validate", *files, str(plan), str(paths))
     assert run.returncode == 1 and "collides with r1" in run.stdout, run.stdout
+
+
+def test_an_obstacle_at_a_parameter_configuration_is_solved(tmp_path: Path) -> None:
+    """`:avoid (?r ?at)`: the obstacle's configuration is an action parameter, not a
+    fluent's value. Lint is clean, so solve must take it (it once stopped with an
+    AttributeError while grounding the motion)."""
+    folder = corridor(tmp_path)
+    (folder / "domain.pddl").write_text(DOMAIN.replace("(?r (pose ?r))", "(?r ?at)"))
+    files = [str(folder / "domain.pddl"), str(folder / "problem.pddl")]
+    assert tampddl("lint", *files).returncode == 0
+    run = tampddl("solve", *files, "--planner", "enhsp", "--timeout", "120")
+    steps = [line for line in run.stdout.splitlines() if line.startswith("(")]
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert steps == ["(move r1 mid far)", "(shift r1 p1 far home slot-b)"]

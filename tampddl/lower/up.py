@@ -568,7 +568,9 @@ class UpLowerer:
                 if moving == movable or movable.name == getattr(moving, "name", None):
                     continue  # a movable is never an obstacle to itself
                 conf = self.term(substitute(spec.configuration, binding), env)
-                result[self.out.objects[movable.name]] = conf
+                # UP promotes the movable, start and waypoints to expressions, not the
+                # obstacles' values: an action parameter must be promoted here
+                (result[self.out.objects[movable.name]],) = self.em.auto_promote(conf)
         return result
 
     def groundings(self, variables: tuple[t.Var, ...]):
