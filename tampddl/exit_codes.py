@@ -10,11 +10,13 @@ for users; `tampddl.solve.result.Outcome.exit_code` maps a solve's outcome to it
 from __future__ import annotations
 
 EXIT_SUCCESS = 0  # lint: no findings; solve: a plan found and validated; other commands: done
-EXIT_FINDINGS = 1  # lint: findings at or above the threshold; fmt --check: a file would change
+EXIT_FINDINGS = 1  # lint: findings at or above the threshold; fmt --check: a file would
+# change; validate: the plan or a path is shown wrong
 EXIT_INPUT_ERROR = 2  # unusable input: syntax, names, manifest, files, an unsupported problem
 EXIT_INTERNAL_ERROR = 3  # a bug in tampddl or a planner's failure, never the user's input
 EXIT_UNSOLVABLE = 11  # proven: no plan exists
-EXIT_UNSOLVED_INCOMPLETE = 12  # no plan found, and the search proves nothing
+EXIT_UNSOLVED_INCOMPLETE = 12  # no plan found, and the search proves nothing; validate: a
+# motion's path not found within its time limit (not shown valid, not shown wrong either)
 EXIT_OUT_OF_MEMORY = 22
 EXIT_OUT_OF_TIME = 23
 SIGNALLED = 128  # + the signal's number: stopped by SIGTERM, SIGINT or SIGHUP
@@ -22,11 +24,12 @@ SIGNALLED = 128  # + the signal's number: stopped by SIGTERM, SIGINT or SIGHUP
 MEANINGS: dict[int, str] = {
     EXIT_SUCCESS: "success (lint: no findings; solve: a plan found and validated)",
     EXIT_FINDINGS: "findings (lint: a finding at or above the threshold; fmt --check: a file "
-                   "would change)",
+                   "would change; validate: the plan or a path is wrong)",
     EXIT_INPUT_ERROR: "input error, or a problem the chosen planner does not support",
     EXIT_INTERNAL_ERROR: "internal error (a bug in tampddl, or a planner that failed)",
     EXIT_UNSOLVABLE: "unsolvable: proven that no plan exists",
-    EXIT_UNSOLVED_INCOMPLETE: "no plan found by a search that proves nothing (not a proof)",
+    EXIT_UNSOLVED_INCOMPLETE: "no plan found by a search that proves nothing (not a proof; "
+                              "validate: a motion's path not found in time, not shown valid)",
     EXIT_OUT_OF_MEMORY: "out of memory",
     EXIT_OUT_OF_TIME: "out of time (--timeout)",
 }

@@ -7,6 +7,11 @@ passes the waypoints in order and ends at the last one; consecutive states are c
 between them along the motion model's curves at a finer resolution than planning used, is
 collision-free against the map and the movable obstacles where they stand in that state
 (exact polygon tests in 2D).
+
+Without paths, each motion is planned here (the motion layer, as `solve` uses it) in the
+state where its step starts, and the path found is checked like a given one. A motion proven
+impossible (a disconnection proof) makes the plan invalid; one not found within the time
+limit leaves it *not shown valid*: a search that runs out of time proves nothing.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from tampddl.motion.planning import interpolate_path, validity_step
 from tampddl.motion.types import Obstacle, Pose
 from tampddl.abstraction.problem import Refinements, abstract_problem
 from tampddl.solve.motion_oracle import configuration, geometry
+from tampddl.solve.result import MotionOracle
 from tampddl.abstraction.simulate import GroundMotion, PlanInvalid, ground_motions
 from tampddl.lower.plans import plan_from_steps
 
@@ -31,18 +37,30 @@ FINER = 4  # validation resolution: this many times finer than the map's
 
 @dataclass
 class Validation:
-    problems: list[str] = field(default_factory=list)
-    motions_checked: int = 0
+    problems: list[str] = field(default_factory=list)  # shown wrong
+    unshown: list[str] = field(default_factory=list)  # neither shown right nor wrong
+    motions_checked: int = 0  # paths given (the paths file) and checked
+    motions_planned: int = 0  # paths planned here and checked
     states_checked: int = 0
 
     @property
     def valid(self) -> bool:
-        return not self.problems
+        return not self.problems and not self.unshown
+
+
+@dataclass
+class MotionPlanning:
+    """How `validate` plans the motions of a plan given without paths."""
+
+    oracle: MotionOracle
+    time_limit: float  # seconds per motion
 
 
 def validate(problem: upm.Problem, steps, paths: dict[int, list[list[Pose]]] | None,
-             workspace, to_up=None) -> Validation:
-    """`steps` over UP's actions, or over the task's with `to_up` (see `plan_from_steps`)."""
+             workspace, to_up=None, planning: MotionPlanning | None = None) -> Validation:
+    """`steps` over UP's actions, or over the task's with `to_up` (see `plan_from_steps`).
+    Without `paths`, the motions are planned with `planning`; without either, they are not
+    shown valid."""
     report = Validation()
     abstract = abstract_problem(problem, Refinements())
     try:
@@ -52,6 +70,8 @@ def validate(problem: upm.Problem, steps, paths: dict[int, list[list[Pose]]] | N
         report.problems.append(f"task plan: {error}")
         return report
     if paths is None:
+        for motion in motions:
+            plan_and_check(motion, planning, workspace, report)
         return report
     for motion in motions:
         step_paths = paths.get(motion.step, [])
@@ -59,13 +79,50 @@ def validate(problem: upm.Problem, steps, paths: dict[int, list[list[Pose]]] | N
             report.problems.append(f"step {motion.step + 1}: no path for motion "
                                    f"{motion.index + 1} of `{motion.action}`")
             continue
+        report.motions_checked += 1
         check_motion(motion, step_paths[motion.index], workspace, report)
     return report
 
 
+def plan_and_check(motion: GroundMotion, planning: MotionPlanning | None, workspace,
+                   report: Validation) -> None:
+    """Plan one motion, then check the path found as a given one is checked."""
+    where = describe(motion)
+    if planning is None:
+        report.unshown.append(f"{where}: no path given, none planned")
+        return
+    outcome = planning.oracle.check(motion, planning.time_limit)
+    if outcome.path is None:
+        if outcome.explanation is not None and outcome.explanation.proven:
+            report.problems.append(f"{where}: {impossible(motion, outcome.explanation)}")
+        else:
+            report.unshown.append(f"{where}: no path found within {planning.time_limit:g} s "
+                                  "(not a proof that none exists; raise --motion-timeout)")
+        return
+    report.motions_planned += 1
+    found = Validation()
+    check_motion(motion, outcome.path, workspace, found)
+    report.states_checked += found.states_checked
+    # a planned path that fails the check is the motion planner's fault, not the plan's
+    report.unshown.extend(f"the path planned for it fails the check: {line}"
+                          for line in found.problems)
+
+
+def impossible(motion: GroundMotion, explanation) -> str:
+    """A disconnection proof in words: which target, and the obstacles that separate it."""
+    target = motion.waypoints[len(explanation.reached)]
+    origin = (motion.start, *motion.waypoints)[len(explanation.reached)]
+    blocking = ", ".join(sorted(o.name for o, _ in explanation.omega)) or "the map"
+    return (f"no path from `{origin.name}` to `{target.name}` exists (proven: disconnected "
+            f"by {blocking})")
+
+
+def describe(motion: GroundMotion) -> str:
+    return f"step {motion.step + 1} ({motion.action} {motion.movable.name})"
+
+
 def check_motion(motion: GroundMotion, path: list[Pose], workspace, report: Validation) -> None:
-    where = f"step {motion.step + 1} ({motion.action} {motion.movable.name})"
-    report.motions_checked += 1
+    where = describe(motion)
     if len(path) < 2:
         report.problems.append(f"{where}: a path needs at least two states")
         return

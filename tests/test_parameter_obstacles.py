@@ -131,8 +131,10 @@ def test_the_pallet_is_pushed_around_the_robot_solved_and_validated(capsys,
     assert plan.read_text().splitlines()[:2] == steps
     assert '"action": "(shift r1 p1 far home slot-b)"' in paths.read_text()
     assert tampddl("validate", *files, str(plan), str(paths)).returncode == 0
-    plan.write_text("(shift r1 p1 mid home slot-b)\n")  # a task plan, as such applicable
-    assert main(["validate", *files, str(plan)]) == 0
+    plan.write_text("(shift r1 p1 mid home slot-b)\n")  # a task plan, as such applicable,
+    assert main(["validate", *files, str(plan)]) == 1  # but r1 at mid blocks the pallet
+    assert ("no path from `home` to `slot-b` exists (proven: disconnected by r1)"
+            in capsys.readouterr().out)
     plan.write_text("(shift p1 p1 mid home slot-b)\n")  # p1 is no robot
     assert main(["validate", *files, str(plan)]) == 1
     assert "invalid: task plan: step 1:" in capsys.readouterr().out

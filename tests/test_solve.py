@@ -71,9 +71,16 @@ def test_outputs_are_written_and_validate_independently(capsys, tmp_path: Path) 
     broken["1"]["paths"][0] = [broken["1"]["paths"][0][0], [26, 26, 1.5708]]
     files["paths.json"].write_text(json.dumps(broken))
     assert main(args + [str(files["paths.json"])]) == 1
-    # so is a plan that skips opening the door... as a task plan it is still fine
+    # and a plan that skips opening the door: fine as a task plan, but validate plans its
+    # motion itself and the door is proven to block it
+    capsys.readouterr()
     files["plan"].write_text("(move r1 s g)\n")
-    assert main(args) == 0
+    assert main(args) == 1
+    out = capsys.readouterr().out.splitlines()
+    assert out == ["invalid: step 1 (move r1): no path from `s` to `g` exists (proven: "
+                   "disconnected by d0)",
+                   "invalid: 1 steps, 0 motions planned by validate, 0 checked from the paths "
+                   "file, 0 states checked"]
     files["plan"].write_text("(open r1 d0)\n")
     assert main(args) == 1  # r1 is not at the button
 
