@@ -214,8 +214,8 @@ def test_timeout_on_an_unsolvable_instance_kills_everything(capsys, tmp_path: Pa
     reports = []
     original = command.run_in_child
     monkeypatch.setattr(command, "run_in_child",
-                        lambda work, timeout: reports.append(original(work, timeout)) or
-                        reports[-1])
+                        lambda work, timeout, *show: reports.append(
+                            original(work, timeout, *show)) or reports[-1])
     folder = walled_in_goal(tmp_path)
     started = time.monotonic()
     status, lines = solve(capsys, folder / "domain.pddl", folder / "doors-1.pddl",

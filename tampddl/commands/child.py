@@ -53,10 +53,12 @@ def ending(exitcode: int | None) -> str:
     return f"exit code {exitcode}"
 
 
-def run_in_child(work: Callable[[Watch], RunReport], timeout: float | None) -> RunReport:
+def run_in_child(work: Callable[[Watch], RunReport], timeout: float | None,
+                 show: Watch | None = None) -> RunReport:
     """`work(watch)` returns a RunReport; it runs in a forked child killed at `timeout`.
     Raises Interrupted (after killing the child's group) on SIGTERM, SIGHUP or SIGINT, with
-    the child's last statistics."""
+    the child's last statistics. `show`, when given, is called in this process with the
+    child's latest statistics at least every PROGRESS_PERIOD, and with the report's."""
     context = multiprocessing.get_context("fork")
     receiver, sender = context.Pipe(duplex=False)
     lifeline_read, lifeline_write = os.pipe()
@@ -69,7 +71,7 @@ def run_in_child(work: Callable[[Watch], RunReport], timeout: float | None) -> R
         child.start()
         sender.close()
         os.close(lifeline_read)
-        report = receive(receiver, timeout, progress)
+        report = receive(receiver, timeout, progress, show)
     except Interrupted as interrupted:
         interrupted.statistics = progress.statistics
         raise
@@ -88,21 +90,32 @@ def run_in_child(work: Callable[[Watch], RunReport], timeout: float | None) -> R
     return report
 
 
-def receive(receiver, timeout: float | None, progress: RunReport) -> RunReport:
+def receive(receiver, timeout: float | None, progress: RunReport,
+            show: Watch | None = None) -> RunReport:
     """The child's report; `progress`, holding its last statistics, when it does not report
     in time."""
     deadline = None if timeout is None else time.monotonic() + timeout + GRACE
     while True:
         left = None if deadline is None else max(0.0, deadline - time.monotonic())
+        # with a display, wake up every period: its clock moves while the figures do not
+        wait = left if show is None else min(PROGRESS_PERIOD, PROGRESS_PERIOD if left is None
+                                             else left)
         try:
-            if not receiver.poll(left):
-                return progress
+            if not receiver.poll(wait):
+                if show is None or (deadline is not None and time.monotonic() >= deadline):
+                    return progress
+                show(progress.statistics)
+                continue
             kind, payload = receiver.recv()
         except EOFError:
             return RunReport(Outcome.ERROR, statistics=progress.statistics, message=DIED)
         if kind == "report":
+            if show is not None:
+                show(payload.statistics)
             return payload
         progress.statistics = payload
+        if show is not None:
+            show(payload)
 
 
 def install_handlers(child) -> dict[int, object] | None:

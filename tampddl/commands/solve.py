@@ -9,6 +9,7 @@ import warnings
 from pathlib import Path
 
 from tampddl import outputs, plan_files
+from tampddl.commands import progress
 from tampddl.commands.child import Interrupted, run_in_child
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR, signalled
 from tampddl.solve.pddlstream_run import parse_planner
@@ -62,6 +63,7 @@ def add_parser(commands) -> None:
     solve.add_argument("--paths-file", type=Path, help="write the motion paths (JSON)")
     solve.add_argument("--stats-file", type=Path, help="write statistics (JSON)")
     solve.add_argument("--render", type=Path, help="write a picture of the problem (PNG)")
+    progress.add_options(solve)
     solve.set_defaults(run=run)
 
 
@@ -112,8 +114,9 @@ def run(args: argparse.Namespace) -> int:
         return finish(RunReport(Outcome.UNSUPPORTED), EXIT_INPUT_ERROR)
     workspace = task.manifest.workspace if task.manifest is not None else None
     try:
-        report = run_in_child(lambda watch: solve_in_child(lowered.problem, planner, workspace,
-                                                           args, watch), args.timeout)
+        with progress.shown(args) as show:
+            report = run_in_child(lambda watch: solve_in_child(
+                lowered.problem, planner, workspace, args, watch), args.timeout, show)
     except Interrupted as signal:
         code = signalled(signal.signum)
         print(f"tampddl: stopped by {signal}; the solver and its processes were killed "

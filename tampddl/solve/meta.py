@@ -30,6 +30,19 @@ def unsolvable_message(refinements: Refinements) -> str:
             f"{len(refinements.explanations)} motion refinement(s) proven from the map")
 
 
+CALL_OUTCOMES = {Status.UNSOLVABLE_PROVEN: "no plan (proven)",
+                 Status.UNSOLVABLE_INCOMPLETELY: "no plan (not a proof)",
+                 Status.TIMEOUT: "time-out", Status.MEMOUT: "out of memory",
+                 Status.INTERNAL_ERROR: "error", Status.UNSUPPORTED_PROBLEM: "unsupported"}
+
+
+def call_outcome(planned) -> str:
+    """One task-planner call's answer in words, for the statistics (and `solve -v`)."""
+    if planned.status in SOLVED and planned.plan is not None:
+        return f"plan of {len(planned.plan.actions)} steps"
+    return CALL_OUTCOMES.get(planned.status, planned.status.name.lower().replace("_", " "))
+
+
 def meta_solve(problem: upm.Problem, planner: TaskPlanner, motion: MotionOracle,
                timeout: float | None = None, motion_timeout: float = 1.0,
                statistics: Statistics | None = None) -> SolveResult:
@@ -61,6 +74,7 @@ class MetaSolver:
                 abstract, map_back = self.abstraction.for_planner(self.refinements)
             planned = self.planner.solve(abstract, self.budget.left())
             self.stats.task_planner_calls += 1
+            self.stats.last_call = call_outcome(planned)
             self.stats.task_planning_time += planned.time
             if planned.status in SOLVED:
                 plan = planned.plan.replace_action_instances(map_back) if map_back \

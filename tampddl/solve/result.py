@@ -64,6 +64,7 @@ class MotionOracle(Protocol):
 class Statistics:
     iterations: int = 0
     task_planner_calls: int = 0
+    last_call: str = ""  # how the last task-planner call (TAMPEST: check) ended, in words
     refinements_learned: int = 0
     motion_queries: int = 0
     cache_hits: int = 0

@@ -200,6 +200,8 @@ class Tampest:
         answer = steps.check(h, None if last else self.patience, self.budget.left())
         self.stats.solver_checks += 1
         self.stats.task_planner_calls += 1
+        self.stats.last_call = {True: f"plan at horizon {h}", False: f"no plan at horizon {h}",
+                                None: f"gave up on horizon {h}"}[answer]
         self.stats.task_planning_time += time.monotonic() - started
         if answer is None:
             if last or self.budget.expired:
