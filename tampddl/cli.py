@@ -1,33 +1,67 @@
 """The `tampddl` command line: one subcommand per user task (each a module of
-`tampddl.commands`), Fast Downward-style exit codes, never a traceback."""
+`tampddl.commands`), Fast Downward-style exit codes, never a traceback.
+
+Only the module of the command being run is imported: the others are listed by name and
+one-line help alone, so `tampddl --help` or `tampddl lint` never pays for the engines' imports
+(docs/performance.md#start-up)."""
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
+import time
 
 from tampddl import __version__
-from tampddl.commands import (
-    bench, convert, fmt, lint, lsp, planners, render, solve, validate,
-)
+from tampddl.commands.startup import defer_configspace
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR
+from tampddl.processes import process_start, start_command
 
-COMMANDS = (lint, convert, solve, planners, validate, render, fmt, lsp, bench)  # in --help's order
+COMMANDS = {  # in --help's order: name → the one line `tampddl --help` shows
+    "lint": "report every diagnostic, like a compiler",
+    "convert": "lower a problem to another formalism",
+    "solve": "find a plan whose every motion is realisable",
+    "planners": "list the task planners, or those that take a problem",
+    "validate": "check a plan and its paths independently",
+    "render": "draw the map, movables and configurations",
+    "fmt": "canonical layout of PDDL files, comments kept (prints the result; --write "
+           "replaces the files)",
+    "lsp": "language server for editors (LSP over stdio)",
+    "bench": "benchmark instances: the paper's four domains",
+}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def requested_command(argv: list[str]) -> str | None:
+    """The command named on the line: the first word that is no option (the top level's
+    options, -h and --version, take no value)."""
+    return next((word for word in argv if not word.startswith("-")), None)
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The whole parser for `command` (every command's when None), the others by name."""
     parser = argparse.ArgumentParser(
         prog="tampddl", description="Task-and-motion planning problems in PDDL with path "
-        "constraints: lint, convert, solve, planners, validate, render, fmt, lsp, bench.")
+        "constraints: " + ", ".join(COMMANDS) + ".")
     parser.add_argument("--version", action="version", version=f"tampddl {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for command in COMMANDS:
-        command.add_parser(commands)
+    for name, help_line in COMMANDS.items():
+        if command is None or name == command:
+            module = importlib.import_module(f"tampddl.commands.{name}")
+            module.add_parser(commands, help_line)
+        else:
+            commands.add_parser(name, help=help_line)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    """Run the command `argv` names (the process's own arguments when None)."""
+    start_command(process_start() if argv is None else time.monotonic())
+    argv = sys.argv[1:] if argv is None else argv
+    command = requested_command(argv)
+    if command not in COMMANDS:
+        command = ""  # a typo or none: argparse lists the commands, importing none of them
+    defer_configspace()
+    args = build_parser(command).parse_args(argv)
     try:
         return args.run(args)
     except KeyboardInterrupt:

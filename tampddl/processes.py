@@ -4,11 +4,44 @@ the engines that run a solver of their own (PDDLStream, `--planner-cmd`)."""
 
 from __future__ import annotations
 
+import functools
 import os
 import signal
 import time
 
 GRACE = 0.5  # seconds allowed past a time limit for a solver process to report
+IMPORTED = time.monotonic()  # the fallback start where /proc cannot say
+
+
+@functools.lru_cache(maxsize=None)  # read once: a forked child keeps its parent's start
+def process_start() -> float:
+    """When this process started, on `time.monotonic()`'s clock: the kernel's start time of
+    the process (/proc/self/stat, in clock ticks since boot, 10 ms on Linux) set against the
+    time since boot (/proc/uptime), so it counts the interpreter's own start and every
+    import. Where /proc cannot say, when this module was imported."""
+    try:
+        with open("/proc/self/stat") as stat, open("/proc/uptime") as uptime:
+            # the command's name, field 2, may hold spaces: count fields after its ")"
+            ticks = int(stat.read().rsplit(")", 1)[1].split()[19])
+            since_boot = float(uptime.read().split()[0])
+        age = since_boot - ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return IMPORTED
+    return time.monotonic() - max(0.0, age)
+
+
+COMMAND_START: list[float] = []  # when the command that runs in this process started
+
+
+def start_command(at: float) -> None:
+    """Say when the command started: `cli.main` does, with the process's start when it runs
+    the process's own arguments, else (called in-process, by tests or a script) the call's."""
+    COMMAND_START[:] = [at]
+
+
+def command_seconds() -> float:
+    """Seconds since the command started (the process's start if none was said)."""
+    return time.monotonic() - (COMMAND_START[0] if COMMAND_START else process_start())
 
 
 def kill_tree(root: int | None) -> None:

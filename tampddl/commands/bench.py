@@ -38,9 +38,9 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_SUCCESS
 
 
-def add_parser(commands) -> None:
+def add_parser(commands, help_line: str) -> None:
     """`tampddl bench generate` on the command line's subparsers."""
-    bench = commands.add_parser("bench", help="benchmark instances: the paper's four domains")
+    bench = commands.add_parser("bench", help=help_line)
     actions = bench.add_subparsers(dest="bench_command", required=True, metavar="ACTION")
     gen = actions.add_parser("generate", help="write a grid of instances to a folder")
     gen.add_argument("domain", choices=["doors", "maze", "delivery", "rovers"])

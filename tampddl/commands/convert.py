@@ -11,8 +11,8 @@ from tampddl.commands.common import folder_problem, output_problem, report_to_st
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS
 
 
-def add_parser(commands) -> None:
-    convert = commands.add_parser("convert", help="lower a problem to another formalism")
+def add_parser(commands, help_line: str) -> None:
+    convert = commands.add_parser("convert", help=help_line)
     convert.add_argument("domain", type=Path)
     convert.add_argument("problem", type=Path, nargs="?")
     convert.add_argument("--to", choices=["up", "pddl", "pddlstream"], required=True)

@@ -24,9 +24,8 @@ from tampddl.syntax.parser import read_source
 STDIN = Path("-")
 
 
-def add_parser(commands) -> None:
-    fmt = commands.add_parser("fmt", help="canonical layout of PDDL files, comments kept "
-                              "(prints the result; --write replaces the files)")
+def add_parser(commands, help_line: str) -> None:
+    fmt = commands.add_parser("fmt", help=help_line)
     fmt.add_argument("files", type=Path, nargs="+", metavar="FILE",
                      help="PDDL files; - reads standard input")
     action = fmt.add_mutually_exclusive_group()

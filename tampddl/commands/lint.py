@@ -12,8 +12,8 @@ from tampddl.diagnostics import Diagnostic
 from tampddl.report.formatters import FORMATTERS, MAX_PER_FILE, SourceCache, format_capped, summary
 
 
-def add_parser(commands) -> None:
-    lint = commands.add_parser("lint", help="report every diagnostic, like a compiler")
+def add_parser(commands, help_line: str) -> None:
+    lint = commands.add_parser("lint", help=help_line)
     lint.add_argument("domain", type=Path, help="domain file (may also hold problems)")
     lint.add_argument("problems", type=Path, nargs="*", help="problem files")
     lint.add_argument("--format", choices=sorted(FORMATTERS), default="text")

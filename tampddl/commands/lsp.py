@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 
 
-def add_parser(commands) -> None:
-    lsp = commands.add_parser("lsp", help="language server for editors (LSP over stdio)")
+def add_parser(commands, help_line: str) -> None:
+    lsp = commands.add_parser("lsp", help=help_line)
     lsp.set_defaults(run=run)
 
 

@@ -11,9 +11,8 @@ from pathlib import Path
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS
 
 
-def add_parser(commands) -> None:
-    planners = commands.add_parser("planners", help="list the task planners, or those that "
-                                   "take a problem")
+def add_parser(commands, help_line: str) -> None:
+    planners = commands.add_parser("planners", help=help_line)
     planners.add_argument("domain", type=Path, nargs="?",
                           help="with PROBLEM: say which planners take it, and why not")
     planners.add_argument("problem", type=Path, nargs="?")

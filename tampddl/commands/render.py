@@ -10,8 +10,8 @@ from tampddl.commands.common import report_to_stderr
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS
 
 
-def add_parser(commands) -> None:
-    render = commands.add_parser("render", help="draw the map, movables and configurations")
+def add_parser(commands, help_line: str) -> None:
+    render = commands.add_parser("render", help=help_line)
     render.add_argument("domain", type=Path)
     render.add_argument("problem", type=Path)
     render.add_argument("plan", type=Path, nargs="?", help="IPC plan file to show")

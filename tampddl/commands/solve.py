@@ -12,6 +12,7 @@ from tampddl import outputs, plan_files
 from tampddl.commands import progress
 from tampddl.commands.child import Interrupted, run_in_child
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR, signalled
+from tampddl.processes import GRACE, command_seconds
 from tampddl.solve.pddlstream_run import parse_planner
 from tampddl.solve.planners import (
     DEFAULT_PLANNER, FALLBACK_PLANNERS, PlannerKinds, fallback, make_planner, refusal,
@@ -22,8 +23,8 @@ TAMPEST_SOLVERS = ("auto", "sat", "z3")  # `Tampest.new_steps`; named here, not 
 # importing the solvers (z3, PySAT) would slow every command's start
 
 
-def add_parser(commands) -> None:
-    solve = commands.add_parser("solve", help="find a plan whose every motion is realisable")
+def add_parser(commands, help_line: str) -> None:
+    solve = commands.add_parser("solve", help=help_line)
     solve.add_argument("domain", type=Path)
     solve.add_argument("problem", type=Path)
     solve.add_argument("--planner", default=None,
@@ -113,10 +114,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"tampddl: {refused}", file=sys.stderr)
         return finish(RunReport(Outcome.UNSUPPORTED), EXIT_INPUT_ERROR)
     workspace = task.manifest.workspace if task.manifest is not None else None
+    budget = solver_budget(args)
+    if budget <= 0:
+        return finish(RunReport(Outcome.TIMEOUT), Outcome.TIMEOUT.exit_code,
+                      f"tampddl: the time limit of {args.timeout:g}s ran out while loading")
+    preload_shared_modules()
     try:
         with progress.shown(args) as show:
             report = run_in_child(lambda watch: solve_in_child(
-                lowered.problem, planner, workspace, args, watch), args.timeout, show)
+                lowered.problem, planner, workspace, args, budget, watch), budget, show)
     except Interrupted as signal:
         code = signalled(signal.signum)
         print(f"tampddl: stopped by {signal}; the solver and its processes were killed "
@@ -146,11 +152,28 @@ def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
-    report = pddlstream_run.run_pddlstream(converted, algorithm, args.timeout,
+    report = pddlstream_run.run_pddlstream(converted, algorithm,
+                                           max(0.0, solver_budget(args)),
                                            args.motion_timeout, args.seed,
                                            getattr(args, "motion_proofs", "on"))
     workspace = task.manifest.workspace if task.manifest is not None else None
     return report_and_write(args, task, lowered, workspace, report)
+
+
+def solver_budget(args) -> float:
+    """What is left of `--timeout` for the solver: the limit counts from the command's start
+    (the process's: loading and lowering are part of it), and the solver's report may come
+    `GRACE` late."""
+    return args.timeout - command_seconds() - GRACE
+
+
+def preload_shared_modules() -> None:
+    """Import before the fork what both the child (the engines, the motion layer) and the
+    parent afterwards (validation, on the motion layer too) need: the child inherits them,
+    and the parent does not import OMPL and scipy a second time after the child ran."""
+    import tampddl.solve.engines  # noqa: F401
+    import tampddl.solve.motion_oracle  # noqa: F401
+    import tampddl.validate  # noqa: F401
 
 
 OUTPUT_OPTIONS = ("plan_file", "paths_file", "stats_file", "render")
@@ -172,7 +195,7 @@ def outputs_problem(args) -> str | None:
     return None
 
 
-def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
+def solve_in_child(problem, planner, workspace, args, budget: float, watch) -> RunReport:
     from unified_planning.environment import get_environment
 
     from tampddl.solve.engines import run_engine
@@ -186,7 +209,7 @@ def solve_in_child(problem, planner, workspace, args, watch) -> RunReport:
                             given_workspace=workspace,
                             proofs=getattr(args, "motion_proofs", "on") == "on",
                             projection=getattr(args, "motion_projection", "on") == "on")
-    result = run_engine(problem, planner, oracle, args.timeout, args.motion_timeout, watch)
+    result = run_engine(problem, planner, oracle, budget, args.motion_timeout, watch)
     steps = [(a.action.name, tuple(str(p) for p in a.actual_parameters))
              for a in result.plan.actions] if result.plan is not None else []
     return RunReport(result.outcome, steps, result.paths, result.statistics, result.message)
@@ -220,6 +243,7 @@ def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
 
 def write_statistics(args, outcome: str, statistics) -> None:
     """`--stats-file`, also for a run stopped by a signal: where its time went so far."""
+    statistics.total_time = command_seconds()
     if args.stats_file is not None:
         outputs.write_json(args.stats_file, outputs.statistics_document(
             outcome, statistics, args.planner_cmd or args.planner, args.refinements,
@@ -242,6 +266,7 @@ def finish(report: RunReport, code: int, reason: str = "") -> int:
     if reason:
         print(reason, file=sys.stderr)
     stats = report.statistics
+    stats.total_time = command_seconds()  # the whole process's, from its start
     summary = outputs.SUMMARY.get(report.outcome, "")
     if report.outcome is Outcome.ERROR and code == EXIT_INPUT_ERROR:
         summary = "Input error."

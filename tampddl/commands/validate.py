@@ -15,8 +15,8 @@ DEFAULT_MOTION_TIMEOUT = 5.0  # seconds per motion: more than solve's first limi
 # query decides here where solve could retry with twice the time
 
 
-def add_parser(commands) -> None:
-    check = commands.add_parser("validate", help="check a plan and its paths independently")
+def add_parser(commands, help_line: str) -> None:
+    check = commands.add_parser("validate", help=help_line)
     check.add_argument("domain", type=Path)
     check.add_argument("problem", type=Path)
     check.add_argument("plan", type=Path, help="IPC plan file")

@@ -1,0 +1,57 @@
+"""What the command line does before a command runs, to start quickly.
+
+UP's engine base class imports ConfigSpace at its top only to name `ConfigurationSpace` as the
+type its `get_configuration_space` returns, and ConfigSpace imports scipy.stats: about 1.5 s
+of every command that lowers to UP, for a class no command uses. `defer_configspace` puts a
+stand-in in its place that imports the real package the first time anything of it is used
+(a `ConfigurationSpace` made, any other name read, a submodule imported)."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+import types
+from typing import Any
+
+PACKAGE = "ConfigSpace"
+
+
+def real_configspace() -> types.ModuleType:
+    """The real package, imported now if only the stand-in was there."""
+    if isinstance(sys.modules.get(PACKAGE), DeferredConfigSpace):
+        del sys.modules[PACKAGE]
+    return importlib.import_module(PACKAGE)
+
+
+class ConfigurationSpace:
+    """Named by UP's signatures; making one makes the real one."""
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> Any:
+        return real_configspace().ConfigurationSpace(*args, **kwargs)
+
+
+class DeferredConfigSpace(types.ModuleType):
+    """The stand-in module: `ConfigurationSpace` without importing, any other public name
+    from the real package. It has the real package's spec, `__file__` and `__path__`, and
+    no other dunder, because importing names from it (`__path__`) and `inspect` walking
+    `sys.modules` (`__file__`) read those: reading them must not import."""
+
+    ConfigurationSpace = ConfigurationSpace
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(real_configspace(), name)
+
+
+def defer_configspace() -> None:
+    """Install the stand-in, unless ConfigSpace is imported already or not installed."""
+    spec = None if PACKAGE in sys.modules else importlib.util.find_spec(PACKAGE)
+    if spec is None:
+        return
+    stand_in = DeferredConfigSpace(PACKAGE)
+    stand_in.__spec__ = spec
+    stand_in.__file__ = spec.origin
+    stand_in.__path__ = list(spec.submodule_search_locations or [])
+    sys.modules[PACKAGE] = stand_in
