@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import time
 
@@ -54,9 +55,23 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command `argv` names (the process's own arguments when None)."""
-    start_command(process_start() if argv is None else time.monotonic())
-    argv = sys.argv[1:] if argv is None else argv
+    """Run the command `argv` names. With None, the process's own arguments, and the process
+    ends when the command has: its output flushed, without the interpreter's teardown, which
+    takes a second after a large problem (freeing its objects one by one) and would push a
+    run past its --timeout."""
+    if argv is not None:
+        return run_command(argv, time.monotonic())
+    code = run_command(sys.argv[1:], process_start())
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except OSError:  # a closed pipe (`| head`): what was not read is not wanted
+            pass
+    os._exit(code)
+
+
+def run_command(argv: list[str], started: float) -> int:
+    start_command(started)
     command = requested_command(argv)
     if command not in COMMANDS:
         command = ""  # a typo or none: argparse lists the commands, importing none of them

@@ -325,3 +325,22 @@ def test_validate_reports_a_plan_with_wrong_names_or_types(capsys, tmp_path: Pat
     status = main(["validate", str(DOORS / "domain.pddl"), str(DOORS / "doors-1.pddl"), str(plan)])
     assert status == 1
     assert capsys.readouterr().out.startswith("invalid: task plan: step 1:")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("planner", ["enhsp", "tampest"])
+def test_timeout_bounds_the_whole_process(tmp_path: Path, planner: str) -> None:
+    """--timeout T counts from the process's start, loading and lowering included: the
+    process has exited T + 1 s after it started at the latest, and says how long it took."""
+    folder = walled_in_goal(tmp_path)
+    limit = 6.0
+    started = time.monotonic()
+    run = subprocess.run([sys.executable, "-m", "tampddl", "solve", str(folder / "domain.pddl"),
+                          str(folder / "doors-1.pddl"), "--planner", planner,
+                          "--timeout", str(limit), "--motion-proofs", "off"],
+                         capture_output=True, text=True, timeout=60)
+    wall = time.monotonic() - started
+    assert run.returncode == 23, run.stdout + run.stderr
+    assert wall <= limit + 1.0
+    (total,) = [line for line in run.stdout.splitlines() if line.startswith("Total time:")]
+    assert float(total.split()[-1].rstrip("s")) <= wall

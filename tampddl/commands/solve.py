@@ -160,11 +160,14 @@ def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
     return report_and_write(args, task, lowered, workspace, report)
 
 
+ENDING = 0.5  # seconds kept of --timeout for killing the solver's processes and exiting
+
+
 def solver_budget(args) -> float:
     """What is left of `--timeout` for the solver: the limit counts from the command's start
-    (the process's: loading and lowering are part of it), and the solver's report may come
-    `GRACE` late."""
-    return args.timeout - command_seconds() - GRACE
+    (the process's: loading and lowering are part of it), the solver's report may come
+    `GRACE` late, and killing its processes and exiting take `ENDING`."""
+    return args.timeout - command_seconds() - GRACE - ENDING
 
 
 def preload_shared_modules() -> None:
