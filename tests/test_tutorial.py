@@ -93,7 +93,6 @@ def test_tutorial_files_lint_clean(tmp_path: Path, capsys: pytest.CaptureFixture
     assert (status, capsys.readouterr().out.strip()) == (0, "no findings")
 
 
-@pytest.mark.slow
 def test_tutorial_runs_as_written(tmp_path: Path) -> None:
     environment = shims(tmp_path)
     for step in tutorial_steps():
