@@ -2,7 +2,7 @@
 
 A fenced block with `title="FILE"` is a file the reader writes (a later block with the same
 title replaces it). A ```console block holds commands (`$ ` lines), each followed by lines that
-must appear in its output (stdout and stderr together). `$ echo $?` checks the exit status of
+must appear in its output (stdout and stderr together); a `...` line marks lines left out. `$ echo $?` checks the exit status of
 the command before it, which must otherwise be 0.
 """
 
@@ -48,6 +48,9 @@ def tutorial_steps() -> list[File | Command]:
     return steps
 
 
+ELIDED = "..."  # output lines the tutorial leaves out
+
+
 def console_commands(body: str) -> list[Command]:
     commands: list[Command] = []
     lines = body.splitlines()
@@ -56,7 +59,7 @@ def console_commands(body: str) -> list[Command]:
             commands[-1].status = int(lines[index + 1])
         elif line.startswith("$ "):
             commands.append(Command(line[2:]))
-        elif commands and not (index > 0 and lines[index - 1] == "$ echo $?"):
+        elif commands and line != ELIDED and not (index > 0 and lines[index - 1] == "$ echo $?"):
             commands[-1].expected.append(line)
     return commands
 
