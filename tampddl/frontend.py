@@ -90,12 +90,12 @@ def lowering_diagnostics(result: FrontEndResult) -> list[Diagnostic]:
     accepted, so that `lint` reports it first; each finding once."""
     if result.has_errors:
         return []
-    from tampddl.lower.up import LoweringError, lower_to_up
+    from tampddl.lower.up import LoweringError, checking_environment, lower_to_up
 
     found: dict[tuple, Diagnostic] = {}
     for task in result.tasks or ([result.domain] if result.domain else []):
         try:
-            lower_to_up(task)
+            lower_to_up(task, checking_environment())
         except LoweringError as error:
             for d in error.sink.items:
                 found.setdefault((d.file, d.span, d.code, d.message), d)

@@ -9,7 +9,7 @@ from unified_planning.model import tamp
 
 from tampddl.check import task as t
 from tampddl.frontend import load
-from tampddl.lower.up import describe_motion, lower_to_up
+from tampddl.lower.up import CheckingEnvironment, checking_environment, describe_motion, lower_to_up
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 EXAMPLE_PAIRS = [
@@ -158,3 +158,24 @@ def test_lowering_into_a_private_environment(tmp_path: Path, metric: str) -> Non
     (quality,) = problem.quality_metrics
     assert problem.environment is private and quality.environment is private
     assert private is not get_environment()
+
+
+def test_checking_environment_holds_the_fields_of_ups_environment() -> None:
+    """It builds UP's fields itself (to build the factory later): a UP release that adds
+    one must show here."""
+    from unified_planning.engines import Factory
+    from unified_planning.environment import Environment
+
+    checking = CheckingEnvironment()
+    assert set(vars(checking)) - {"_lazy_factory"} == set(vars(Environment())) - {"_factory"}
+    assert isinstance(checking.factory, Factory) and checking.factory is checking.factory
+
+
+@pytest.mark.parametrize("domain,problem", EXAMPLE_PAIRS)
+def test_examples_lower_alike_into_the_checking_environment(domain: str,
+                                                            problem: str | None) -> None:
+    task = load_example(domain, problem).tasks[0]
+    checked = lower_to_up(task, checking_environment()).problem
+    assert checked.environment is checking_environment()
+    assert str(checked) == str(lower_to_up(task).problem)
+    assert checked.kind == lower_to_up(task).problem.kind

@@ -10,9 +10,11 @@ Waypoints whose obstacles are grounded over the problem's objects.
 from __future__ import annotations
 
 import itertools
+import sys
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from fractions import Fraction
+from functools import lru_cache
 
 import unified_planning.model as upm
 from unified_planning.environment import Environment, get_environment
@@ -112,6 +114,44 @@ def lower_to_up(task: t.Task, environment: Environment | None = None,
     a guard, so that planners can take it (`UpLowerer.add_guard`); without it the problem is
     the one UP's reader builds, with those values undefined."""
     return UpLowerer(task, get_environment(environment), define_costs).run()
+
+
+class CheckingEnvironment(Environment):
+    """A UP environment for lowerings that are only checked, never solved (`lint`, the
+    language server). UP's own environment builds its engine factory at once, and the
+    factory imports every installed planner (0.3-0.4 s of `lint`); this one builds it the
+    first time it is asked for. The fields are UP 1.3's `Environment.__init__`'s, the
+    factory aside (a test compares them with UP's)."""
+
+    def __init__(self) -> None:  # not super().__init__(): that builds the factory
+        from unified_planning.model import walkers
+        from unified_planning.model.type_manager import TypeManager
+
+        self._type_manager = TypeManager()
+        self._lazy_factory = None
+        self._tc = walkers.TypeChecker(self)
+        self._expression_manager = upm.ExpressionManager(self)
+        self._free_vars_oracle = upm.FreeVarsOracle()
+        self._simplifier = walkers.Simplifier(self)
+        self._substituter = walkers.Substituter(self)
+        self._free_vars_extractor = walkers.FreeVarsExtractor()
+        self._names_extractor = walkers.NamesExtractor()
+        self._credits_stream = sys.stdout
+        self._error_used_name = True
+
+    @property
+    def factory(self):  # type: ignore[override]
+        if self._lazy_factory is None:
+            from unified_planning.engines import Factory
+
+            self._lazy_factory = Factory(self)
+        return self._lazy_factory
+
+
+@lru_cache(maxsize=1)
+def checking_environment() -> CheckingEnvironment:
+    """One per process: names and types made in it are shared by every checked lowering."""
+    return CheckingEnvironment()
 
 
 class UpLowerer:
