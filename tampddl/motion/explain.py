@@ -39,8 +39,6 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
-from scipy.spatial.transform import Rotation
 
 from tampddl.manifest.meshes import load_mesh
 from tampddl.manifest.model import Geometry
@@ -163,6 +161,8 @@ class Hull:
     ) -> tuple[np.ndarray, np.ndarray | None, tuple[float, float] | None]:
         """(basis of the subspace, facet equations when rank >= 2, interval when rank 1).
         Qhull rejects nearly flat sets; such a set is treated as one dimension lower."""
+        from scipy.spatial import ConvexHull, QhullError
+
         while rank >= 2:
             basis = axes[:rank]
             try:
@@ -219,6 +219,8 @@ def placed(shape: np.ndarray, pose: Pose) -> np.ndarray:
     if shape.shape[1] == 2:
         c, s = math.cos(pose[2]), math.sin(pose[2])
         return shape @ np.array([[c, s], [-s, c]]) + np.array(pose[:2])
+    from scipy.spatial.transform import Rotation  # 3D only: scipy.spatial takes 0.1 s to import
+
     return Rotation.from_quat(pose[3:7]).apply(shape) + np.array(pose[:3])
 
 
@@ -229,6 +231,8 @@ def placed_many(shape: np.ndarray, poses: np.ndarray) -> np.ndarray:
         x = c[:, None] * shape[:, 0] - s[:, None] * shape[:, 1] + poses[:, 0:1]
         y = s[:, None] * shape[:, 0] + c[:, None] * shape[:, 1] + poses[:, 1:2]
         return np.stack([x, y], axis=-1).reshape(-1, 2)
+    from scipy.spatial.transform import Rotation
+
     turned = Rotation.from_quat(poses[:, 3:7]).as_matrix() @ shape.T  # (N, 3, k)
     return (turned + poses[:, :3, None]).transpose(0, 2, 1).reshape(-1, 3)
 
@@ -255,6 +259,8 @@ def _hull_vertices(points: np.ndarray) -> np.ndarray:
     build a full-dimensional hull (too few or flat points: then every point may matter)."""
     if len(points) <= points.shape[1] + 1:
         return points
+    from scipy.spatial import ConvexHull, QhullError
+
     try:
         return points[ConvexHull(points).vertices]
     except QhullError:
