@@ -55,3 +55,19 @@ def defer_configspace() -> None:
     stand_in.__file__ = spec.origin
     stand_in.__path__ = list(spec.submodule_search_locations or [])
     sys.modules[PACKAGE] = stand_in
+
+
+# Commands whose module imports `tampddl.solve`, whose import registers the engines with UP's
+# factory, building UP's environment there if it is not yet built.
+BUILD_ENGINES_FIRST = {"solve"}
+
+
+def build_engine_factory() -> None:
+    """Build UP's environment (and its engine factory) now, from a shallow stack. The factory
+    looks for its configuration file with `inspect.stack()`, which looks up the module of
+    every frame: built inside the nested imports of a command's module, that took 0.1-0.3 s
+    (each of the import machinery's frames walks `sys.modules`). The file found is the same:
+    the factory looks in the parents of the outermost frame's file and in the home directory."""
+    from unified_planning.environment import get_environment
+
+    get_environment()
