@@ -42,7 +42,7 @@ def doors(workspace):
 
 @pytest.fixture
 def broken(doors):
-    """doors-1 with one error: an unknown predicate `visitd` at 9:11 of doors-1.pddl."""
+    """doors-1 with one error: an unknown predicate `visitd` at 11:11 of doors-1.pddl."""
     return doors.edit("doors-1.pddl", GOAL, "(:goal (visitd g))")
 
 
@@ -71,8 +71,8 @@ def test_lint_text_shows_location_source_line_and_caret(capsys, broken):
     assert status == 1
     lines = out.splitlines()
     problem = broken.path("doors-1.pddl")
-    assert re.fullmatch(rf"{re.escape(str(problem))}:9:11: N001 error: .+", lines[0])
-    source = problem.read_text().splitlines()[8]
+    assert re.fullmatch(rf"{re.escape(str(problem))}:11:11: N001 error: .+", lines[0])
+    source = problem.read_text().splitlines()[10]
     assert lines[1] == "  " + source
     assert lines[2] == "  " + " " * 10 + "^" * len("visitd")
     assert source[10:16] == "visitd"
@@ -84,9 +84,9 @@ def test_lint_json(capsys, broken):
     assert status == 1
     findings = json.loads(out)
     assert [(f["code"], f["severity"], f["line"], f["column"]) for f in findings] == [
-        ("N001", "error", 9, 11)]
+        ("N001", "error", 11, 11)]
     assert Path(findings[0]["file"]) == broken.path("doors-1.pddl")
-    assert (findings[0]["end_line"], findings[0]["end_column"]) == (9, 17)
+    assert (findings[0]["end_line"], findings[0]["end_column"]) == (11, 17)
 
 
 def test_lint_json_clean_is_an_empty_list(capsys, doors):
@@ -109,8 +109,8 @@ def test_lint_sarif_has_the_2_1_0_shape(capsys, broken):
     assert result["message"]["text"]
     location = result["locations"][0]["physicalLocation"]
     assert Path(location["artifactLocation"]["uri"]) == broken.path("doors-1.pddl")
-    assert location["region"] == {"startLine": 9, "startColumn": 11,
-                                  "endLine": 9, "endColumn": 17}
+    assert location["region"] == {"startLine": 11, "startColumn": 11,
+                                  "endLine": 11, "endColumn": 17}
     (rule,) = driver["rules"]
     assert rule["id"] == "N001"
     assert rule["shortDescription"]["text"] == CODES["N001"].title
@@ -123,7 +123,7 @@ def test_lint_github_annotations(capsys, broken):
     assert status == 1
     (line,) = out.splitlines()
     assert line.startswith("::error file=")
-    assert f"file={broken.path('doors-1.pddl')},line=9,col=11," in line
+    assert f"file={broken.path('doors-1.pddl')},line=11,col=11," in line
     assert ",title=N001::" in line
 
 
@@ -237,7 +237,7 @@ def test_convert_to_pddlstream_needs_a_folder_and_writes_one(capsys, doors, tmp_
 def test_convert_broken_input_exits_2_with_diagnostics(capsys, broken):
     status, out, err = convert(capsys, broken, "--to", "up")
     assert (status, out) == (2, "")
-    assert ":9:11: N001 error" in err
+    assert ":11:11: N001 error" in err
 
 
 def test_convert_without_problem_exits_2(capsys, doors):

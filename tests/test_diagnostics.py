@@ -151,9 +151,9 @@ SYNTAX = {
     "extra-paren-at-end": Case(
         "S003", DOMAIN, 21, 53, edit(DOMAIN, "(open-pose ?d))))", "(open-pose ?d)))))")),
     "extra-paren-in-goal": Case(
-        "S003", PROBLEM, 9, 23, edit(PROBLEM, GOAL + ")", GOAL + "))")),
+        "S003", PROBLEM, 11, 23, edit(PROBLEM, GOAL + ")", GOAL + "))")),
     "extra-paren-mid-domain": Case(  # the `)` that closed (define before `(:functions`
-        "S003", DOMAIN, 8, 42,
+        "S003", DOMAIN, 7, 42,
         edit(DOMAIN, "(visited ?c - robot-conf))", "(visited ?c - robot-conf)))")),
     "unterminated-string": Case(
         "S007", PROBLEM, 4, 9, edit(PROBLEM, '(:map "doors-1.yaml")', '(:map "doors-1.yaml)')),
@@ -161,25 +161,25 @@ SYNTAX = {
 
 NAMES = {
     "unknown-predicate-in-goal": Case(
-        "N001", PROBLEM, 9, 11, edit(PROBLEM, GOAL, "(:goal (visitd g))")),
+        "N001", PROBLEM, 11, 11, edit(PROBLEM, GOAL, "(:goal (visitd g))")),
     "unknown-predicate-in-effect": Case(
         "N001", DOMAIN, 17, 42, edit(DOMAIN, "(visited ?to)))", "(visits ?to)))")),
     "wrong-arity-predicate": Case(
-        "A001", PROBLEM, 9, 10, edit(PROBLEM, GOAL, "(:goal (visited g s))")),
+        "A001", PROBLEM, 11, 10, edit(PROBLEM, GOAL, "(:goal (visited g s))")),
     "wrong-arity-function": Case(
         "A001", DOMAIN, 15, 27, edit(DOMAIN, "(= (pose ?r) ?from)", "(= (pose ?r ?to) ?from)")),
     "undeclared-type-in-domain": Case(
-        "N004", DOMAIN, 8, 30, edit(DOMAIN, "(visited ?c - robot-conf)", "(visited ?c - robot-cnf)")),
+        "N004", DOMAIN, 7, 30, edit(DOMAIN, "(visited ?c - robot-conf)", "(visited ?c - robot-cnf)")),
     "undeclared-type-in-problem": Case(  # once, not once per object of the list
-        "N004", PROBLEM, 6, 22, edit(PROBLEM, "s g b0 - robot-conf", "s g b0 - robot-cnf")),
+        "N004", PROBLEM, 5, 43, edit(PROBLEM, "s g b0 - robot-conf", "s g b0 - robot-cnf")),
     "undefined-object-in-goal": Case(
-        "N003", PROBLEM, 9, 19, edit(PROBLEM, GOAL, "(:goal (visited zz))")),
+        "N003", PROBLEM, 11, 19, edit(PROBLEM, GOAL, "(:goal (visited zz))")),
     "undefined-object-in-init": Case(
-        "N003", PROBLEM, 7, 23, edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) s9)")),
+        "N003", PROBLEM, 7, 18, edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) s9)")),
     "type-mismatch-argument": Case(
-        "T001", PROBLEM, 9, 19, edit(PROBLEM, GOAL, "(:goal (visited d0))")),
+        "T001", PROBLEM, 11, 19, edit(PROBLEM, GOAL, "(:goal (visited d0))")),
     "type-mismatch-init-value": Case(
-        "T001", PROBLEM, 7, 23, edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) c0)")),
+        "T001", PROBLEM, 7, 18, edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) c0)")),
     "type-mismatch-assign": Case(
         "T001", DOMAIN, 17, 36, edit(DOMAIN, "(assign (pose ?r) ?to)", "(assign (pose ?r) ?r)")),
 }
@@ -188,9 +188,9 @@ REQUIREMENTS_AND_PATHS = {
     "motion-constraints-not-declared": Case(
         "R001", DOMAIN, 16, 24, edit(DOMAIN, " :motion-constraints)", ")")),
     "path-in-goal": Case(
-        "P001", PROBLEM, 9, 27, edit(PROBLEM, GOAL, "(:goal (and (visited g) (path r1 s g)))")),
+        "P001", PROBLEM, 11, 27, edit(PROBLEM, GOAL, "(:goal (and (visited g) (path r1 s g)))")),
     "path-with-avoid-in-goal": Case(
-        "P001", PROBLEM, 9, 27,
+        "P001", PROBLEM, 11, 27,
         edit(PROBLEM, GOAL, "(:goal (and (visited g) (path r1 s g :avoid)))")),
     "path-under-or": Case(
         "P001", DOMAIN, 16, 42, edit(DOMAIN, PATH_FORM, f"(or (visited ?to) {PATH_FORM})")),
@@ -202,7 +202,7 @@ REQUIREMENTS_AND_PATHS = {
         "P001", DOMAIN, 16, 50,
         edit(DOMAIN, PATH_FORM, f"(exists (?x - robot-conf) {PATH_FORM})")),
     "path-in-init": Case(
-        "P001", PROBLEM, 7, 26, edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) s) (path r1 s g)")),
+        "P001", PROBLEM, 7, 21, edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) s) (path r1 s g)")),
     "path-as-effect": Case(
         "P001", DOMAIN, 17, 55, edit(DOMAIN, "(visited ?to)))", "(visited ?to) (path ?r ?from ?to)))")),
     "path-with-avoid-as-effect": Case(
@@ -219,7 +219,7 @@ REQUIREMENTS_AND_PATHS = {
 
 MANIFEST_CASES = {
     "configuration-without-coordinates": Case(
-        "M007", PROBLEM, 6, 15, edit(MANIFEST, "  g:  [26, 26, 1.5708]\n", "")),
+        "M007", PROBLEM, 5, 36, edit(MANIFEST, "  g:  [26, 26, 1.5708]\n", "")),
     "se3-pose-on-2d-map": Case(
         "M008", MANIFEST, 13, 7,
         edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [26, 26, 0, 0, 0, 0, 1]")),
@@ -240,21 +240,21 @@ MANIFEST_CASES = {
 
 DUPLICATES = {
     "predicate": Case(
-        "N005", DOMAIN, 8, 43,
+        "N005", DOMAIN, 7, 43,
         edit(DOMAIN, "(visited ?c - robot-conf)", "(visited ?c - robot-conf) (visited ?d - door)")),
     "action": Case(
         "N005", DOMAIN, 18, 12,
         edit(DOMAIN, "  (:action open", "  (:action move :parameters () :effect ())\n  (:action open")),
     "object": Case(
-        "N005", PROBLEM, 6, 20, edit(PROBLEM, "s g b0 - robot-conf", "s g b0 g - robot-conf")),
+        "N005", PROBLEM, 5, 41, edit(PROBLEM, "s g b0 - robot-conf", "s g b0 g - robot-conf")),
     "object-shadowing-constant": Case(
         "N005", PROBLEM, 5, 13,
         edit(DOMAIN, "  (:types robot", "  (:constants r1 - robot)\n  (:types robot")),
     "type": Case(  # below two unrelated parents; below `object` and another is fine
-        "N005", DOMAIN, 7, 32, edit(DOMAIN, "door-conf - configuration",
+        "N005", DOMAIN, 6, 53, edit(DOMAIN, "door-conf - configuration",
                                     "door-conf robot - configuration")),
     "function": Case(
-        "N005", DOMAIN, 12, 35,
+        "N005", DOMAIN, 12, 25,
         edit(DOMAIN, "(button ?d - door) - robot-conf)", "(button ?d - door) (pose ?x) - robot-conf)")),
 }
 
@@ -342,9 +342,9 @@ BY_CODE: dict[str, Case] = {
     "N006": Case("N006", DOMAIN, 15, 33, edit(DOMAIN, "(= (pose ?r) ?from)", "(= (pose ?x) ?from)")),
     "N007": Case("N007", DESIGN, 21, 12, edit(DESIGN, "(:domain doors)", "(:domain doorz)"),
                  example="design"),
-    "N008": Case("N008", DOMAIN, 7, 48, edit(DOMAIN, "- configuration)", "- configuration movable)")),
+    "N008": Case("N008", DOMAIN, 6, 69, edit(DOMAIN, "- configuration)", "- configuration movable)")),
     "N009": Case("N009", PROBLEM, 2, 18, edit(PROBLEM, GOAL, "")),
-    "N010": Case("N010", MAZE_PROBLEM, 12, 26,
+    "N010": Case("N010", MAZE_PROBLEM, 13, 21,
                  edit(MAZE_PROBLEM, "(= (pose r1) s)", "(= (pose r1) s) (= (pose r1) s)"),
                  example="maze"),
     # arity and types
@@ -367,7 +367,7 @@ BY_CODE: dict[str, Case] = {
                  edit(DOMAIN, ":precondition (= (pose ?r) (button ?d))",
                       ":precondition (and (= (pose ?r) (button ?d)) "
                       "(path ?r (pose ?r) (door-pose ?d)))")),
-    "P005": Case("P005", DOMAIN, 29, 71,
+    "P005": Case("P005", DOMAIN, 29, 51,
                  edit(DOMAIN, "(forall (?o - door) (?o (door-pose ?o)))",
                       "(forall (?o - door) ((door-pose ?o) ?o))"),
                  example="maze"),
@@ -386,11 +386,11 @@ BY_CODE: dict[str, Case] = {
     "D005": Case("D005", DOMAIN, 18, 90, durative(":effect (at end (visited ?c))",
                                                    duration="(= ?duration #t)")),
     # unsupported PDDL 2.1 / 2.2 / 3 features
-    "U001": Case("U001", PROBLEM, 9, 27,
+    "U001": Case("U001", PROBLEM, 11, 27,
                  edit(PROBLEM, GOAL, "(:goal (and (visited g) (preference p1 (visited s))))")),
-    "U002": Case("U002", PROBLEM, 10, 3,
+    "U002": Case("U002", PROBLEM, 12, 3,
                  edit(PROBLEM, GOAL, GOAL + "\n  (:constraints (always (visited g)))")),
-    "U003": Case("U003", PROBLEM, 7, 33,
+    "U003": Case("U003", PROBLEM, 7, 28,
                  edit(PROBLEM, "(= (pose r1) s)", "(= (pose r1) s) (at 10 (= (pose r1) g))")),
     "U004": Case("U004", DOMAIN, 19, 26,
                  durative(":condition (at start (path ?r ?c ?c)) :effect (at end (visited ?c))")),
@@ -418,7 +418,7 @@ BY_CODE: dict[str, Case] = {
     "G001": Case("G001", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [16.3, 26, 0]")),
     "G002": Case("G002", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [-5, 26, 0]")),
     # lowering
-    "L001": Case("L001", PROBLEM, 6, 53, EITHER_OBJECT, stage="lower"),
+    "L001": Case("L001", PROBLEM, 5, 73, EITHER_OBJECT, stage="lower"),
     "L002": Case("L002", DOMAIN, 13, 16, BATTERY, stage="pddlstream"),
     # tool
     "X001": Case("X001", "missing.pddl", None, None, files=("missing.pddl", PROBLEM)),
@@ -471,12 +471,12 @@ def test_warnings_are_warnings(workspace, monkeypatch):
 SECTIONS = {
     "no-goal": BY_CODE["N009"],
     "no-domain-section": Case("N009", PROBLEM, 2, 18, edit(PROBLEM, "  (:domain doors)\n", "")),
-    "two-goals": Case("N009", PROBLEM, 10, 4, edit(PROBLEM, GOAL, GOAL + "\n  (:goal (visited s))")),
+    "two-goals": Case("N009", PROBLEM, 12, 4, edit(PROBLEM, GOAL, GOAL + "\n  (:goal (visited s))")),
     "two-maps": Case("N009", PROBLEM, 5, 4,
                      edit(PROBLEM, '(:map "doors-1.yaml")', '(:map "doors-1.yaml")\n  (:map "x.yaml")')),
     "two-domain-sections": Case("N009", PROBLEM, 4, 4,
                                 edit(PROBLEM, "(:domain doors)", "(:domain doors)\n  (:domain doors)")),
-    "two-metrics": Case("N009", PROBLEM, 11, 4,
+    "two-metrics": Case("N009", PROBLEM, 13, 4,
                         edit(PROBLEM, GOAL, GOAL + "\n  (:metric minimize 0)\n  (:metric minimize 0)")),
     "action-with-two-effects": Case(
         "N009", DOMAIN, 17, 56,

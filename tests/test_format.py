@@ -21,7 +21,7 @@ from tampddl.lower.up import lower_to_up
 from up_equivalence import compare_problems
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-EXAMPLE_FILES = sorted(EXAMPLES.glob("*/*.pddl"))
+EXAMPLE_FILES = sorted(EXAMPLES.rglob("*.pddl"))
 UNFORMATTED = """; header
 (define (problem p) (:domain d)   ; which domain
   (:objects a b
@@ -96,6 +96,12 @@ def test_examples_keep_tokens_and_are_idempotent(path: Path) -> None:
     once = format_text(text)
     assert tokens(once) == tokens(text)
     assert format_text(once) == once
+
+
+def test_every_shipped_example_passes_check(capsys) -> None:
+    """A new user's first `tampddl fmt --check examples/...` finds nothing to change."""
+    status, out, err = run(capsys, "fmt", "--check", *EXAMPLE_FILES)
+    assert (status, out, err) == (0, "", "")
 
 
 def lowered(domain: Path, problem: Path):

@@ -213,7 +213,7 @@ def test_references_across_domain_problems_and_manifest(client, workspace) -> No
         return locations(client.at("textDocument/references", document, text, marked,
                                    context={"includeDeclaration": declaration}), ws)
 
-    s_declared = ("doors-1.pddl", range_of(problem, "\n            «s» g"))
+    s_declared = ("doors-1.pddl", range_of(problem, " «s» g b0"))
     s_used = [("doors-1.pddl", range_of(problem, "(pose r1) «s»)")),
               ("doors-1.yaml", range_of(manifest, "\n  «s»:"))]
     assert references(problem, "(pose r1) «s»)", True) == [s_declared, *s_used]
@@ -229,7 +229,7 @@ def test_references_across_domain_problems_and_manifest(client, workspace) -> No
         "(forall (?d - «door»)", "(?r - robot ?d - «door»)")]
     for name in ("doors-1", "doors-2", "doors-4"):
         text, yaml = ws.read(f"{name}.pddl"), ws.read(f"{name}.yaml")
-        uses += [(f"{name}.pddl", range_of(text, "- robot  d0" + " d1" * (name != "doors-1")
+        uses += [(f"{name}.pddl", range_of(text, " d0" + " d1" * (name != "doors-1")
                                            + " d2 d3" * (name == "doors-4") + " - «door»")),
                  (f"{name}.yaml", range_of(yaml, "\n  «door»:"))]
     assert door == sorted(uses, key=lambda u: (u[0], u[1]["start"]["line"]))
@@ -325,7 +325,7 @@ def test_rename_refuses_keywords_bad_names_and_clashes(client, workspace) -> Non
         assert error["code"] == -32803
         return error["message"]
 
-    assert "`=` is a built-in" in refused(uri, problem, "(:init («=» (pose r1)")
+    assert "`=` is a built-in" in refused(uri, problem, "(«=» (pose r1) s)")
     assert "`:typing` is a keyword" in refused(domain_uri, domain, "(:requirements «:typing»")
     assert "`path` is tampddl's motion constraint" in \
         refused(domain_uri, domain, "(«path» ?r")
@@ -366,7 +366,7 @@ def test_from_the_manifest_back_to_the_pddl(client, workspace) -> None:
         return client.at("textDocument/hover", uri, manifest, marked)["contents"]["value"]
 
     assert definition("\n  «s»:") == [("doors-1.pddl",
-                                       range_of(problem, "\n            «s» g"))]
+                                       range_of(problem, " «s» g b0"))]
     assert "(:objects s - robot-conf)" in hover("\n  «s»:")
     assert "coordinates: [3, 26, -1.5708]" in hover("\n  «s»:")
     assert definition("\n  «r1»:") == [("doors-1.pddl", range_of(problem, "(:objects «r1»"))]

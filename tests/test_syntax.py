@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from tampddl.diagnostics import DiagnosticSink
+from tampddl.format.layout import format_text
 from tampddl.syntax import ast
 from tampddl.syntax.parser import parse_text, pddl_parser
 
@@ -36,10 +37,12 @@ def test_design_lisp_blocks_parse_as_written() -> None:
         assert [type(d) for d in definitions] == [ast.Domain, ast.Problem]
 
 
-def test_shipped_design_example_is_verbatim() -> None:
+def test_shipped_design_example_is_designs_in_the_canonical_layout() -> None:
+    """The shipped file is the design's text with only whitespace changed (by `tampddl fmt`),
+    so that every shipped example passes `fmt --check`; the manifest is verbatim."""
     lisp, = design_blocks("lisp")
     yaml_block, = design_blocks("yaml")
-    assert DESIGN_EXAMPLE.read_text() == lisp
+    assert DESIGN_EXAMPLE.read_text() == format_text(lisp)
     assert (DESIGN_EXAMPLE.parent / "doors-2.yaml").read_text() == yaml_block
 
 

@@ -1,12 +1,12 @@
 (define (domain doors)
   (:requirements :typing :object-fluents :motion-constraints)
-  (:types robot door - movable
-          robot-conf door-conf - configuration)
+  (:types robot door - movable robot-conf door-conf - configuration)
   (:predicates (visited ?c - robot-conf))
-  (:functions (pose ?r - robot) - robot-conf
-              (door-pose ?d - door) - door-conf
-              (open-pose ?d - door) - door-conf
-              (button ?d - door) - robot-conf)
+  (:functions
+    (pose ?r - robot) - robot-conf
+    (door-pose ?d - door) - door-conf
+    (open-pose ?d - door) - door-conf
+    (button ?d - door) - robot-conf)
   (:action move
     :parameters (?r - robot ?from ?to - robot-conf)
     :precondition (and (= (pose ?r) ?from)
@@ -20,9 +20,13 @@
 (define (problem doors-2)
   (:domain doors)
   (:map "doors-2.yaml")
-  (:objects r1 - robot  d0 d1 - door
-            s g b0 b1 - robot-conf  c0 o0 c1 o1 - door-conf)
-  (:init (= (pose r1) s)
-         (= (door-pose d0) c0) (= (open-pose d0) o0) (= (button d0) b0)
-         (= (door-pose d1) c1) (= (open-pose d1) o1) (= (button d1) b1))
+  (:objects r1 - robot d0 d1 - door s g b0 b1 - robot-conf c0 o0 c1 o1 - door-conf)
+  (:init
+    (= (pose r1) s)
+    (= (door-pose d0) c0)
+    (= (open-pose d0) o0)
+    (= (button d0) b0)
+    (= (door-pose d1) c1)
+    (= (open-pose d1) o1)
+    (= (button d1) b1))
   (:goal (visited g)))

@@ -3,13 +3,13 @@
 ; collision-free path that avoids each door where it currently is.
 (define (domain doors)
   (:requirements :typing :object-fluents :motion-constraints)
-  (:types robot door - movable
-          robot-conf door-conf - configuration)
+  (:types robot door - movable robot-conf door-conf - configuration)
   (:predicates (visited ?c - robot-conf))
-  (:functions (pose ?r - robot) - robot-conf
-              (door-pose ?d - door) - door-conf
-              (open-pose ?d - door) - door-conf
-              (button ?d - door) - robot-conf)
+  (:functions
+    (pose ?r - robot) - robot-conf
+    (door-pose ?d - door) - door-conf
+    (open-pose ?d - door) - door-conf
+    (button ?d - door) - robot-conf)
   (:action move
     :parameters (?r - robot ?from ?to - robot-conf)
     :precondition (and (= (pose ?r) ?from)

@@ -5,12 +5,12 @@
 ; another door. Any door can be opened at any time; only some are worth opening.
 (define (domain maze)
   (:requirements :typing :object-fluents :motion-constraints)
-  (:types robot door - movable
-          robot-conf door-conf - configuration)
+  (:types robot door - movable robot-conf door-conf - configuration)
   (:predicates (visited ?c - robot-conf))
-  (:functions (pose ?r - robot) - robot-conf
-              (door-pose ?d - door) - door-conf
-              (open-pose ?d - door) - door-conf)
+  (:functions
+    (pose ?r - robot) - robot-conf
+    (door-pose ?d - door) - door-conf
+    (open-pose ?d - door) - door-conf)
 
   ; Drive from one configuration to another around the doors, wherever they are.
   (:action move
@@ -26,5 +26,5 @@
     :precondition (and (= (door-pose ?d) ?from)
                        (= (open-pose ?d) ?to)
                        (path ?d ?from ?to :avoid (forall (?r - robot) (?r (pose ?r)))
-                                                 (forall (?o - door) (?o (door-pose ?o)))))
+                             (forall (?o - door) (?o (door-pose ?o)))))
     :effect (assign (door-pose ?d) ?to)))

@@ -9,8 +9,12 @@
             d0 d1 d2 - door
             s c0 c1 c2 c3 - robot-conf
             d0-closed d0-open d1-closed d1-open d2-closed d2-open - door-conf)
-  (:init (= (pose r1) s)
-         (= (door-pose d0) d0-closed) (= (open-pose d0) d0-open)
-         (= (door-pose d1) d1-closed) (= (open-pose d1) d1-open)
-         (= (door-pose d2) d2-closed) (= (open-pose d2) d2-open))
+  (:init
+    (= (pose r1) s)
+    (= (door-pose d0) d0-closed)
+    (= (open-pose d0) d0-open)
+    (= (door-pose d1) d1-closed)
+    (= (open-pose d1) d1-open)
+    (= (door-pose d2) d2-closed)
+    (= (open-pose d2) d2-open))
   (:goal (and (visited c1) (visited c3))))
