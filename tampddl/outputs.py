@@ -18,14 +18,16 @@ SUMMARY = {Outcome.SOLVED: "Solution found.",
            Outcome.ERROR: "Planner error."}
 
 
-def unwritable(path: Path) -> str | None:
-    """Why `path` cannot be created as a new file, or None; an existing file is never
-    replaced."""
+def unwritable(path: Path, replace: bool = False) -> str | None:
+    """Why `path` cannot be written, or None; an existing file is replaced only when
+    `replace` (solve's --force), a folder never."""
     folder = path.parent
     if path.is_dir():
         return "is a folder"
-    if path.exists():
-        return "exists; solve never replaces a file (remove it first)"
+    if path.exists() and not replace:
+        return "exists; pass --force to replace it"
+    if path.exists() and not os.access(path, os.W_OK):
+        return "exists and is not writable"
     if not folder.exists():
         return f"the folder `{folder}` does not exist"
     if not folder.is_dir():

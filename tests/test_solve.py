@@ -85,12 +85,37 @@ def test_outputs_are_written_and_validate_independently(capsys, tmp_path: Path) 
     assert main(args) == 1  # r1 is not at the button
 
 
-def test_solve_never_replaces_a_file(capsys, tmp_path: Path) -> None:
+def test_solve_never_replaces_a_file_without_force(capsys, tmp_path: Path) -> None:
     plan = tmp_path / "plan"
     plan.write_text("mine\n")
-    status, _ = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl",
-                      "--plan-file", str(plan))
+    status = main(["solve", str(DOORS / "domain.pddl"), str(DOORS / "doors-1.pddl"),
+                   "--plan-file", str(plan)])
     assert status == 2 and plan.read_text() == "mine\n"
+    assert f"--plan-file {plan}: exists; pass --force to replace it" in capsys.readouterr().err
+
+
+def test_force_replaces_every_output(capsys, tmp_path: Path) -> None:
+    files = [tmp_path / name for name in ("plan", "paths.json", "stats.json", "plan.gif")]
+    for file in files:
+        file.write_text("mine\n")
+    options = [item for option, file in zip(("--plan-file", "--paths-file", "--stats-file",
+                                             "--render"), files) for item in (option, str(file))]
+    status, lines = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl",
+                          "--planner", "fast-downward", "--force", *options)
+    assert status == 0, lines
+    assert files[0].read_text().startswith("(move r1 s b0)")
+    assert json.loads(files[2].read_text())["outcome"] == "solved"
+    assert files[3].read_bytes()[:6] == b"GIF89a"
+
+
+@pytest.mark.parametrize("target", [".", "no-such-dir/plan.txt"])
+def test_force_still_refuses_a_folder_or_a_missing_folder(capsys, tmp_path: Path, monkeypatch,
+                                                         target: str) -> None:
+    monkeypatch.chdir(tmp_path)
+    status = main(["solve", str(DOORS / "domain.pddl"), str(DOORS / "doors-1.pddl"),
+                   "--force", "--plan-file", target])
+    assert status == 2 and f"--plan-file {target}:" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("option,target", [

@@ -65,6 +65,8 @@ def add_parser(commands, help_line: str) -> None:
     solve.add_argument("--stats-file", type=Path, help="write statistics (JSON)")
     solve.add_argument("--render", type=Path, help="write a picture of the problem (PNG)")
     progress.add_options(solve)
+    solve.add_argument("--force", action="store_true",
+                       help="replace output files that already exist")
     solve.set_defaults(run=run)
 
 
@@ -189,7 +191,7 @@ def outputs_problem(args) -> str | None:
         path, flag = getattr(args, option), "--" + option.replace("_", "-")
         if path is None:
             continue
-        problem = outputs.unwritable(path)
+        problem = outputs.unwritable(path, getattr(args, "force", False))
         if problem is None and path.resolve() in seen:
             problem = f"also given to {seen[path.resolve()]}"
         if problem:
