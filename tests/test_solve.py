@@ -118,6 +118,24 @@ def test_force_still_refuses_a_folder_or_a_missing_folder(capsys, tmp_path: Path
     assert list(tmp_path.iterdir()) == []
 
 
+def test_an_input_error_prints_no_statistics(capsys, workspace) -> None:
+    """After the diagnostics, only what Downward Lab reads: `Input error.` and the exit line;
+    no block of zero counts."""
+    ws = workspace.copy("doors").edit("doors-1.pddl", "(:goal (visited g))", "(:goal (visitd g))")
+    status = main(["solve", str(ws.path("domain.pddl")), str(ws.path("doors-1.pddl"))])
+    captured = capsys.readouterr()
+    assert status == 2 and "N001" in captured.err
+    assert captured.out.splitlines() == ["Input error.", "tampddl: error (exit code 2)"]
+
+
+def test_a_run_prints_its_statistics(capsys) -> None:
+    status, lines = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl",
+                          "--planner", "fast-downward")
+    assert status == 0
+    assert any(line.startswith("Task planner calls: ") for line in lines)
+    assert any(line.startswith("Total time: ") for line in lines)
+
+
 @pytest.mark.parametrize("option,target", [
     ("--plan-file", "no-such-dir/plan.txt"), ("--paths-file", "a-file/paths.json"),
     ("--stats-file", "."), ("--render", "a-file"), ("--stats-file", "plan.txt")])

@@ -17,7 +17,7 @@ from tampddl.solve.pddlstream_run import parse_planner
 from tampddl.solve.planners import (
     DEFAULT_PLANNER, FALLBACK_PLANNERS, PlannerKinds, fallback, make_planner, refusal,
 )
-from tampddl.solve.result import Outcome, RunReport
+from tampddl.solve.result import Outcome, RunReport, Statistics
 
 TAMPEST_SOLVERS = ("auto", "sat", "z3")  # `Tampest.new_steps`; named here, not imported:
 # importing the solvers (z3, PySAT) would slow every command's start
@@ -271,6 +271,7 @@ def finish(report: RunReport, code: int, reason: str = "") -> int:
     if reason:
         print(reason, file=sys.stderr)
     stats = report.statistics
+    solved_nothing = code == EXIT_INPUT_ERROR and stats == Statistics()
     stats.total_time = command_seconds()  # the whole process's, from its start
     summary = outputs.SUMMARY.get(report.outcome, "")
     if report.outcome is Outcome.ERROR and code == EXIT_INPUT_ERROR:
@@ -279,10 +280,13 @@ def finish(report: RunReport, code: int, reason: str = "") -> int:
     if report.outcome is Outcome.SOLVED:
         print(f"Plan length: {len(report.steps)} step(s).")
         print(f"Plan cost: {len(report.steps) if report.metric is None else report.metric}")
-    print(f"Task planner calls: {stats.task_planner_calls}")
-    print(f"Refinements learned: {stats.refinements_learned}")
-    print(f"Motion queries: {stats.motion_queries} ({stats.motion_proofs} proven impossible, "
-          f"{stats.motion_failed_searches} failed searches, {stats.cache_hits} from the cache)")
-    print(f"Total time: {stats.total_time:.2f}s")
+    if not solved_nothing:  # an input refused before any solving has no figures: zero
+        # counts would only hide the diagnostics above them
+        print(f"Task planner calls: {stats.task_planner_calls}")
+        print(f"Refinements learned: {stats.refinements_learned}")
+        print(f"Motion queries: {stats.motion_queries} ({stats.motion_proofs} proven "
+              f"impossible, {stats.motion_failed_searches} failed searches, "
+              f"{stats.cache_hits} from the cache)")
+        print(f"Total time: {stats.total_time:.2f}s")
     print(f"tampddl: {report.outcome.value} (exit code {code})")
     return code
