@@ -1,5 +1,6 @@
 """Pictures of a problem: the map, every movable where it stands, every configuration with
-its name, and a plan's paths; PNG, or an animated GIF with one frame per state of the plan.
+its name, a plan's paths and a legend; PNG, or an animated GIF with one frame per state of the
+plan and, with the paths, frames of each movable moving along its path.
 World coordinates go in; the flip to image rows happens only here."""
 
 from __future__ import annotations
@@ -21,6 +22,14 @@ from tampddl.poses import initial_poses
 TARGET_WIDTH = 900  # pixels: enough to read names on the paper's maps
 MOVABLE_COLOURS = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189),
                    (255, 127, 14), (23, 190, 207)]
+WALL = (60, 60, 60)
+HEADING = (0, 0, 0)  # black and short, with a head: never mistaken for a path's coloured line
+HEADING_LENGTH = 0.6  # metres
+PATH_WIDTH = 3
+FRAMES_PER_PATH = 12  # a GIF's in-between frames per path: smooth enough, files stay small
+MOTION_FRAME_MS, STATE_FRAME_MS = 120, 900
+FONT = ImageFont.load_default()
+LEGEND_ROW = 18  # pixels
 
 
 class RenderError(Exception):
@@ -41,19 +50,63 @@ class Frame:
 
 def render_problem(task: t.Task, output: Path, steps=None, paths=None) -> Path:
     """A PNG of the problem, or with a plan (`steps` as names) a PNG of where it ends, with
-    the paths (step → list of paths of poses) when given, or a GIF with one frame per state."""
+    the paths (step → list of paths of poses) when given; or a GIF with one frame per state
+    and, with the paths, frames along each step's paths."""
     states = plan_states(task, steps) if steps is not None else [initial_poses(task)]
     output.parent.mkdir(parents=True, exist_ok=True)
     if output.suffix.lower() == ".gif":
-        frames = [draw_frame(task, state, visible_paths(paths, k), caption(steps, k))
-                  for k, state in enumerate(states)]
-        frames[0].save(output, save_all=True, append_images=frames[1:], duration=900, loop=0)
+        frames, durations = [], []
+        for image, duration in animation(task, states, steps, paths or {}):
+            frames.append(image)
+            durations.append(duration)
+        frames[0].save(output, save_all=True, append_images=frames[1:], duration=durations,
+                       loop=0)
     else:
-        draw_frame(task, states[-1], paths, caption(steps, len(states) - 1)).save(output)
+        placed = configuration_poses(task, states[-1])
+        draw_frame(task, placed, paths, caption(steps, len(states) - 1)).save(output)
     return output
 
 
-def draw_frame(task: t.Task, poses: dict[str, str], paths, text: str) -> Image.Image:
+def animation(task: t.Task, states: list[dict[str, str]], steps, paths):
+    """(image, milliseconds) of each frame: every state held, and between two states the
+    moving movables at poses along the step's paths."""
+    for k, state in enumerate(states):
+        if k > 0:
+            before = configuration_poses(task, states[k - 1])
+            for moved in poses_along(before, paths.get(k - 1, [])):
+                yield draw_frame(task, moved, visible_paths(paths, k), caption(steps, k)), \
+                    MOTION_FRAME_MS
+        placed = configuration_poses(task, state)
+        yield draw_frame(task, placed, visible_paths(paths, k), caption(steps, k)), STATE_FRAME_MS
+
+
+def poses_along(before: dict[str, tuple], step_paths) -> list[dict[str, tuple]]:
+    """The movables' poses at up to FRAMES_PER_PATH points along each path of a step, each
+    path moving the movable that stood nearest its first pose."""
+    frames = []
+    for path in step_paths:
+        if len(path) < 2 or not before:
+            continue
+        mover = min(before, key=lambda name: distance(before[name], path[0]))
+        count = min(FRAMES_PER_PATH, len(path) - 1)
+        for i in range(1, count):
+            frames.append({**before, mover: tuple(path[round(i * (len(path) - 1) / count)])})
+        before = {**before, mover: tuple(path[-1])}
+    return frames
+
+
+def distance(a, b) -> float:
+    return math.hypot(a[0] - b[0], a[1] - b[1])
+
+
+def configuration_poses(task: t.Task, state: dict[str, str]) -> dict[str, tuple]:
+    """Each movable's pose coordinates in a state that names configurations."""
+    configurations = task.manifest.configurations
+    return {movable: tuple(configurations[conf]) for movable, conf in state.items()
+            if conf in configurations}
+
+
+def draw_frame(task: t.Task, placed: dict[str, tuple], paths, text: str) -> Image.Image:
     workspace = getattr(task.manifest, "workspace", None)
     if isinstance(workspace, MeshWorkspace):
         frame, image = mesh_background(workspace)
@@ -66,16 +119,17 @@ def draw_frame(task: t.Task, poses: dict[str, str], paths, text: str) -> Image.I
     else:
         raise RenderError("only problems with a loaded 2D map or 3D mesh workspace can be drawn")
     draw = ImageDraw.Draw(image, "RGBA")
-    draw_movables(draw, frame, task, poses)
-    draw_configurations(draw, frame, task)
+    labels = Labels(draw)
+    colours = movable_colours(placed)
+    draw_movables(draw, frame, task, placed, colours, labels)
     if paths:
         draw_paths(draw, frame, paths)
+    draw_configurations(draw, frame, task, labels)
     if text:
-        font = ImageFont.load_default()
-        left, top, right, bottom = draw.textbbox((12, 12), text, font=font)
+        left, top, right, bottom = draw.textbbox((12, 12), text, font=FONT)
         draw.rectangle([left - 4, top - 3, right + 4, bottom + 3], fill=(255, 255, 255, 230))
-        draw.text((12, 12), text, fill=(200, 0, 0, 255), font=font)
-    return image
+        draw.text((12, 12), text, fill=(200, 0, 0, 255), font=FONT)
+    return with_legend(image, colours, bool(paths))
 
 
 def visible_paths(paths, state: int):
@@ -136,7 +190,7 @@ def mesh_background(workspace: MeshWorkspace) -> tuple[Frame, Image.Image]:
     mesh = workspace_mesh(workspace)
     draw = ImageDraw.Draw(image)
     for triangle in np.asarray(mesh.triangles):
-        draw.polygon([frame.point(x, y) for x, y, _ in triangle], fill=(60,) * 3)
+        draw.polygon([frame.point(x, y) for x, y, _ in triangle], fill=WALL)
     return frame, image
 
 
@@ -161,21 +215,24 @@ def planar(pose) -> tuple[float, float, float]:
 
 def map_image(occupied: np.ndarray, pixels_per_cell: float) -> Image.Image:
     """Occupied cells dark grey, free white; rows flipped so that north is up."""
-    pixels = np.where(occupied[::-1], 60, 255).astype(np.uint8)
+    pixels = np.where(occupied[::-1], WALL[0], 255).astype(np.uint8)
     image = Image.fromarray(pixels, mode="L").convert("RGB")
     size = (round(occupied.shape[1] * pixels_per_cell), round(occupied.shape[0] * pixels_per_cell))
     return image.resize(size, Image.NEAREST)
 
 
+def movable_colours(placed: dict[str, tuple]) -> dict[str, tuple[int, int, int]]:
+    return {name: MOVABLE_COLOURS[i % len(MOVABLE_COLOURS)] for i, name in enumerate(sorted(placed))}
+
+
 def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
-                  poses: dict[str, str]) -> None:
+                  placed: dict[str, tuple], colours, labels: "Labels") -> None:
     hierarchy = TypeHierarchy(task.types)
     manifest = task.manifest
-    for index, (movable, conf) in enumerate(sorted(poses.items())):
+    for movable, pose in sorted(placed.items()):
         decl = task.all_objects[movable]
         geometry = manifest.geometry_for(movable, hierarchy.most_specific_first(decl.type[0]))
-        pose = manifest.configurations.get(conf)
-        if geometry is None or pose is None:
+        if geometry is None:
             continue
         if len(pose) == 7 and geometry.mesh is not None:
             outline = top_view(geometry.mesh, pose)
@@ -183,36 +240,126 @@ def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
             outline = place(geometry.footprint, pose)
         else:
             continue
-        colour = MOVABLE_COLOURS[index % len(MOVABLE_COLOURS)]
+        colour = colours[movable]
         polygon = [frame.point(x, y) for x, y in outline]
         draw.polygon(polygon, fill=colour + (150,), outline=colour + (255,))
         pose = planar(pose)
-        heading_mark(draw, frame, pose, colour)
-        cx, cy = frame.point(pose[0], pose[1])
-        draw.text((cx + 4, cy - 14), movable, fill=colour + (255,), font=ImageFont.load_default())
+        heading_mark(draw, frame, pose)
+        labels.put(frame.point(pose[0], pose[1]), movable, colour)
 
 
-def heading_mark(draw: ImageDraw.ImageDraw, frame: Frame, pose, colour) -> None:
+def heading_mark(draw: ImageDraw.ImageDraw, frame: Frame, pose) -> None:
+    """A short black arrow from the pose along its yaw."""
     x, y, yaw = pose[:3]
-    start, end = frame.point(x, y), frame.point(x + math.cos(yaw), y + math.sin(yaw))
-    draw.line([start, end], fill=colour + (255,), width=2)
+    start = frame.point(x, y)
+    end = frame.point(x + HEADING_LENGTH * math.cos(yaw), y + HEADING_LENGTH * math.sin(yaw))
+    draw.line([start, end], fill=HEADING + (255,), width=1)
+    arrow_head(draw, start, end, HEADING + (255,))
 
 
-def draw_configurations(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task) -> None:
-    font = ImageFont.load_default()
+def arrow_head(draw: ImageDraw.ImageDraw, start, end, fill, size: float = 5.0) -> None:
+    angle = math.atan2(end[1] - start[1], end[0] - start[0])
+    corners = [(end[0] - size * math.cos(angle + turn), end[1] - size * math.sin(angle + turn))
+               for turn in (0.5, -0.5)]
+    draw.polygon([end, *corners], fill=fill)
+
+
+def draw_configurations(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
+                        labels: "Labels") -> None:
     for name, pose in sorted(task.manifest.configurations.items()):
         if len(pose) not in (3, 7) or name not in task.all_objects:
             continue
         cx, cy = frame.point(pose[0], pose[1])
         draw.ellipse([cx - 3, cy - 3, cx + 3, cy + 3], fill=(0, 0, 0, 255))
-        draw.text((cx + 4, cy + 2), name, fill=(0, 0, 0, 255), font=font)
+        labels.put((cx, cy), name, (0, 0, 0))
 
 
 def draw_paths(draw: ImageDraw.ImageDraw, frame: Frame, paths) -> None:
-    """Each step's motion as a line, coloured by step so the order can be followed."""
+    """Each step's motion as a thick line, coloured by step so the order can be followed,
+    with a ring where it ends."""
     for step, step_paths in sorted(paths.items()):
         colour = MOVABLE_COLOURS[step % len(MOVABLE_COLOURS)]
         for path in step_paths:
             points = [frame.point(p[0], p[1]) for p in path]
             if len(points) > 1:
-                draw.line(points, fill=colour + (230,), width=2)
+                draw.line(points, fill=colour + (230,), width=PATH_WIDTH, joint="curve")
+                ex, ey = points[-1]
+                draw.ellipse([ex - 5, ey - 5, ex + 5, ey + 5], outline=colour + (255,), width=2)
+
+
+class Labels:
+    """Names written beside points, each moved to the first of a few places around its point
+    where it overlaps no name written before (the first place if every one does)."""
+
+    OFFSETS = ((4, 2), (4, -14), (-6, 2), (-6, -14), (4, 14), (4, -26))  # (dx, dy); dx < 0:
+    # to the left of the point by the label's width
+
+    def __init__(self, draw: ImageDraw.ImageDraw) -> None:
+        self.draw = draw
+        self.boxes: list[tuple[float, float, float, float]] = []
+
+    def put(self, point: tuple[float, float], text: str, colour) -> None:
+        width, height = self.size(text)
+        candidates = [self.box(point, offset, width, height) for offset in self.OFFSETS]
+        box = next((b for b in candidates if not any(overlap(b, o) for o in self.boxes)),
+                   candidates[0])
+        self.boxes.append(box)
+        self.draw.text(box[:2], text, fill=tuple(colour) + (255,), font=FONT)
+
+    def size(self, text: str) -> tuple[float, float]:
+        left, top, right, bottom = self.draw.textbbox((0, 0), text, font=FONT)
+        return right - left, bottom - top
+
+    @staticmethod
+    def box(point, offset, width, height) -> tuple[float, float, float, float]:
+        dx, dy = offset
+        x = point[0] + dx if dx >= 0 else point[0] + dx - width
+        y = point[1] + dy
+        return (x, y, x + width, y + height)
+
+
+def overlap(a, b) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def with_legend(image: Image.Image, colours: dict[str, tuple], paths: bool) -> Image.Image:
+    """The picture with a strip below it that says what each mark means."""
+    entries = [("wall", "wall")] + [("movable", name) for name in colours] + \
+        [("heading", "heading"), ("configuration", "configuration")]
+    if paths:
+        entries.append(("path", "path (coloured by step)"))
+    scratch = ImageDraw.Draw(image)
+    widths = [28 + scratch.textlength(text, font=FONT) + 16 for _, text in entries]
+    rows, row, used = [], [], 8.0
+    for entry, width in zip(entries, widths):
+        if row and used + width > image.width:
+            rows.append(row)
+            row, used = [], 8.0
+        row.append((entry, used))
+        used += width
+    rows.append(row)
+    strip = LEGEND_ROW * len(rows) + 6
+    out = Image.new("RGB", (image.width, image.height + strip), (255, 255, 255))
+    out.paste(image, (0, 0))
+    draw = ImageDraw.Draw(out, "RGBA")
+    draw.line([(0, image.height), (image.width, image.height)], fill=(0, 0, 0), width=1)
+    for r, row in enumerate(rows):
+        y = image.height + 6 + r * LEGEND_ROW + LEGEND_ROW / 2
+        for (kind, text), x in row:
+            legend_mark(draw, kind, x, y, colours.get(text))
+            draw.text((x + 26, y - 6), text, fill=(0, 0, 0), font=FONT)
+    return out
+
+
+def legend_mark(draw: ImageDraw.ImageDraw, kind: str, x: float, y: float, colour) -> None:
+    if kind == "wall":
+        draw.rectangle([x, y - 6, x + 18, y + 6], fill=WALL)
+    elif kind == "movable":
+        draw.rectangle([x, y - 6, x + 18, y + 6], fill=colour + (150,), outline=colour)
+    elif kind == "heading":
+        draw.line([(x, y), (x + 16, y)], fill=HEADING, width=1)
+        arrow_head(draw, (x, y), (x + 18, y), HEADING + (255,))
+    elif kind == "configuration":
+        draw.ellipse([x + 6, y - 3, x + 12, y + 3], fill=(0, 0, 0))
+    else:
+        draw.line([(x, y), (x + 18, y)], fill=MOVABLE_COLOURS[0], width=PATH_WIDTH)

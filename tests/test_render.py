@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from PIL import Image
@@ -9,7 +10,7 @@ from PIL import Image
 from tampddl.cli import main
 from tampddl.frontend import load
 from tampddl.poses import initial_poses
-from tampddl.render import TARGET_WIDTH, render_problem
+from tampddl.render import TARGET_WIDTH, Labels, overlap, render_problem
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -29,7 +30,8 @@ def test_initial_poses_come_from_pose_fluents_only() -> None:
 def test_picture_has_the_map_shape_and_the_movables(tmp_path: Path) -> None:
     output = render_problem(doors_task(), tmp_path / "doors.png")
     image = Image.open(output).convert("RGB")
-    assert image.width == TARGET_WIDTH and image.height == round(TARGET_WIDTH * 30 / 40)
+    map_height = round(TARGET_WIDTH * 30 / 40)
+    assert image.width == TARGET_WIDTH and map_height < image.height < map_height + 60  # legend
     scale = TARGET_WIDTH / 40  # the doors-2 map is 40 x 30 m
     def pixel(x: float, y: float):
         return image.getpixel((int(x * scale), int((30 - y) * scale)))
@@ -71,3 +73,48 @@ def test_render_rejects_what_it_cannot_draw(tmp_path: Path) -> None:
     bad = tmp_path / "plan"
     bad.write_text("(open r1 d0)\n")  # r1 is not at the button
     assert main(["render", str(domain), str(problem), str(bad), "-o", str(tmp_path / "p.png")]) == 2
+
+
+def test_a_gif_with_paths_moves_along_them_and_a_png_draws_them(tmp_path: Path) -> None:
+    domain, problem = EXAMPLES / "doors" / "domain.pddl", EXAMPLES / "doors" / "doors-1.pddl"
+    plan, paths = tmp_path / "plan", tmp_path / "paths.json"
+    plan.write_text("(move r1 s b0)\n(open r1 d0)\n(move r1 b0 g)\n")
+    # two motions: r1 from s (3, 26) down to b0 and from b0 up to g (26, 26)
+    line = lambda a, b: [[a[0] + (b[0] - a[0]) * i / 20, a[1] + (b[1] - a[1]) * i / 20, 0.0]
+                         for i in range(21)]
+    paths.write_text(json.dumps({
+        "1": {"action": "(move r1 s b0)", "paths": [line((3, 26), (7, 10))]},
+        "3": {"action": "(move r1 b0 g)", "paths": [line((7, 10), (26, 26))]}}))
+    gif = tmp_path / "a.gif"
+    assert main(["render", str(domain), str(problem), str(plan), "--paths", str(paths),
+                 "-o", str(gif)]) == 0
+    assert Image.open(gif).n_frames > 4 + 2 * 5  # the states and frames along both paths
+    png = tmp_path / "a.png"
+    assert main(["render", str(domain), str(problem), str(plan), "--paths", str(paths),
+                 "-o", str(png)]) == 0
+    end = Image.open(png).convert("RGB")
+    scale = TARGET_WIDTH / 30
+    middle = end.getpixel((int(16.5 * scale), int((30 - 18) * scale)))  # on the second path
+    assert middle not in ((255, 255, 255), (60, 60, 60), (0, 0, 0))
+
+
+def test_paths_without_a_plan_or_past_its_end_are_refused(tmp_path: Path, capsys) -> None:
+    domain, problem = EXAMPLES / "doors" / "domain.pddl", EXAMPLES / "doors" / "doors-1.pddl"
+    plan, paths = tmp_path / "plan", tmp_path / "paths.json"
+    plan.write_text("(move r1 s b0)\n")
+    paths.write_text(json.dumps({"2": {"action": "(open r1 d0)", "paths": [[[0, 0, 0]]]}}))
+    out = str(tmp_path / "p.png")
+    assert main(["render", str(domain), str(problem), "--paths", str(paths), "-o", out]) == 2
+    assert main(["render", str(domain), str(problem), str(plan), "--paths", str(paths),
+                 "-o", out]) == 2
+    assert "past the plan's end" in capsys.readouterr().err
+
+
+def test_labels_of_nearby_points_do_not_overlap() -> None:
+    from PIL import ImageDraw
+
+    labels = Labels(ImageDraw.Draw(Image.new("RGB", (200, 200))))
+    for point in [(100, 100), (101, 101), (103, 99), (100, 104)]:
+        labels.put(point, "conf", (0, 0, 0))
+    boxes = labels.boxes
+    assert not any(overlap(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:])

@@ -1,4 +1,5 @@
-"""`tampddl render DOMAIN PROBLEM [PLAN] -o FILE.png|FILE.gif`: a picture of the problem."""
+"""`tampddl render DOMAIN PROBLEM [PLAN] [--paths PATHS.json] -o FILE.png|FILE.gif`: a picture
+of the problem, or of a plan with its motions."""
 
 from __future__ import annotations
 
@@ -15,6 +16,9 @@ def add_parser(commands, help_line: str) -> None:
     render.add_argument("domain", type=Path)
     render.add_argument("problem", type=Path)
     render.add_argument("plan", type=Path, nargs="?", help="IPC plan file to show")
+    render.add_argument("--paths", type=Path,
+                        help="the plan's motion paths (JSON, as `solve --paths-file` writes "
+                        "them): drawn, and in a GIF followed frame by frame")
     render.add_argument("-o", "--output", type=Path, required=True,
                         help="FILE.png (where the plan ends) or FILE.gif (one frame per step)")
     render.add_argument("--force", action="store_true", help="replace FILE if it exists")
@@ -35,13 +39,17 @@ def run(args: argparse.Namespace) -> int:
     report_to_stderr(result.diagnostics)
     if result.has_errors or not result.tasks:
         return EXIT_INPUT_ERROR
+    if args.paths is not None and args.plan is None:
+        print("tampddl: --paths needs the plan they belong to", file=sys.stderr)
+        return EXIT_INPUT_ERROR
     try:
-        steps = None
-        if args.plan is not None:
-            from tampddl.plan_files import read_plan
+        from tampddl.plan_files import read_paths, read_plan
 
-            steps = read_plan(args.plan)
-        print(f"wrote {render_problem(result.tasks[0], args.output, steps)}")
+        steps = read_plan(args.plan) if args.plan is not None else None
+        paths = read_paths(args.paths) if args.paths is not None else None
+        if paths and max(paths) >= len(steps):
+            raise ValueError(f"{args.paths}: step {max(paths) + 1} is past the plan's end")
+        print(f"wrote {render_problem(result.tasks[0], args.output, steps, paths)}")
     except (RenderError, OSError, ValueError, KeyError) as error:
         print(f"tampddl: {error}", file=sys.stderr)
         return EXIT_INPUT_ERROR
