@@ -304,3 +304,20 @@ def test_convert_never_replaces_its_own_output_without_force(capsys, doors, tmp_
     assert convert(capsys, doors, "--to", "up", "-o", out_dir, "--force")[0] == 0
     assert written.read_text() != "edited by hand\n"
     assert list(out_dir.iterdir()) == [written]
+
+
+def test_every_option_of_every_command_has_help() -> None:
+    """`tampddl COMMAND --help` explains each argument, not only names it."""
+    import argparse
+
+    from tampddl.cli import build_parser
+
+    def undocumented(parser: argparse.ArgumentParser, name: str):
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for command, sub in action.choices.items():
+                    yield from undocumented(sub, f"{name} {command}")
+            elif not action.help:
+                yield f"{name} {'/'.join(action.option_strings) or action.dest}"
+
+    assert list(undocumented(build_parser(), "tampddl")) == []

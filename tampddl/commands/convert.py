@@ -13,9 +13,12 @@ from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS
 
 def add_parser(commands, help_line: str) -> None:
     convert = commands.add_parser("convert", help=help_line)
-    convert.add_argument("domain", type=Path)
-    convert.add_argument("problem", type=Path, nargs="?")
-    convert.add_argument("--to", choices=["up", "pddl", "pddlstream"], required=True)
+    convert.add_argument("domain", type=Path, help="domain file (may also hold the problem)")
+    convert.add_argument("problem", type=Path, nargs="?",
+                         help="problem file (default: the one in the domain file)")
+    convert.add_argument("--to", choices=["up", "pddl", "pddlstream"], required=True,
+                         help="up: the UP problem with its motion constraints; pddl: plain "
+                         "PDDL for any IPC planner; pddlstream: a PDDLStream problem folder")
     convert.add_argument("-o", "--output", type=Path,
                          help="output folder (default: print to standard output)")
     convert.add_argument("--force", action="store_true",

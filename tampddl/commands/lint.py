@@ -16,7 +16,8 @@ def add_parser(commands, help_line: str) -> None:
     lint = commands.add_parser("lint", help=help_line)
     lint.add_argument("domain", type=Path, help="domain file (may also hold problems)")
     lint.add_argument("problems", type=Path, nargs="*", help="problem files")
-    lint.add_argument("--format", choices=sorted(FORMATTERS), default="text")
+    lint.add_argument("--format", choices=sorted(FORMATTERS), default="text",
+                      help="how findings are printed (default: text)")
     lint.add_argument("--fail-on", choices=["error", "warning"], default="warning",
                       help="lowest severity that makes the exit status 1 (default: warning)")
     lint.add_argument("--max-findings", type=int, default=MAX_PER_FILE, metavar="N",

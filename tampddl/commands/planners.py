@@ -15,7 +15,7 @@ def add_parser(commands, help_line: str) -> None:
     planners = commands.add_parser("planners", help=help_line)
     planners.add_argument("domain", type=Path, nargs="?",
                           help="with PROBLEM: say which planners take it, and why not")
-    planners.add_argument("problem", type=Path, nargs="?")
+    planners.add_argument("problem", type=Path, nargs="?", help="problem file, with DOMAIN")
     planners.set_defaults(run=run)
 
 

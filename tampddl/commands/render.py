@@ -13,8 +13,8 @@ from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS
 
 def add_parser(commands, help_line: str) -> None:
     render = commands.add_parser("render", help=help_line)
-    render.add_argument("domain", type=Path)
-    render.add_argument("problem", type=Path)
+    render.add_argument("domain", type=Path, help="domain file")
+    render.add_argument("problem", type=Path, help="problem file")
     render.add_argument("plan", type=Path, nargs="?", help="IPC plan file to show")
     render.add_argument("--paths", type=Path,
                         help="the plan's motion paths (JSON, as `solve --paths-file` writes "

@@ -25,8 +25,8 @@ TAMPEST_SOLVERS = ("auto", "sat", "z3")  # `Tampest.new_steps`; named here, not 
 
 def add_parser(commands, help_line: str) -> None:
     solve = commands.add_parser("solve", help=help_line)
-    solve.add_argument("domain", type=Path)
-    solve.add_argument("problem", type=Path)
+    solve.add_argument("domain", type=Path, help="domain file")
+    solve.add_argument("problem", type=Path, help="problem file")
     solve.add_argument("--planner", default=None,
                        help="task planner: tamer, enhsp, fast-downward, any tamp[ENGINE], or "
                        "tampest (the incremental SMT planner), or pddlstream[:ALGORITHM] "
@@ -40,7 +40,10 @@ def add_parser(commands, help_line: str) -> None:
                        help="OMPL planner, e.g. rrtconnect, rrt, rrtstar, prm, kpiece1 "
                        "(default: auto, RRTConnect or RRT for Dubins cars)")
     solve.add_argument("--refinements", choices=["all", "reachable", "obstacles", "none"],
-                       default="all")
+                       default="all",
+                       help="what a failed motion teaches the task planner: all (the region "
+                       "reached and the obstacles hit), reachable (every obstacle), obstacles "
+                       "(the target only), none (default: all; docs/solving.md)")
     solve.add_argument("--motion-proofs", choices=["on", "off"], default="on",
                        help="prove impossible 2D motions from the map before any search, and "
                        "reuse paths across obstacle placements (default: on; off: the "
@@ -53,7 +56,9 @@ def add_parser(commands, help_line: str) -> None:
                        help="wall-clock limit of the whole run in seconds (default: 300)")
     solve.add_argument("--motion-timeout", type=float, default=1.0,
                        help="first time limit of one motion query in seconds (default: 1)")
-    solve.add_argument("--seed", type=int, default=0)
+    solve.add_argument("--seed", type=int, default=0,
+                       help="seeds OMPL before every motion query: the same seed, the same "
+                       "plan and paths (default: 0)")
     solve.add_argument("--horizon", type=int, default=None,
                        help="--planner tampest: the largest number of steps (default: 100)")
     solve.add_argument("--tampest-solver", choices=TAMPEST_SOLVERS, default="auto",
@@ -63,7 +68,9 @@ def add_parser(commands, help_line: str) -> None:
     solve.add_argument("--plan-file", type=Path, help="write the plan (IPC format)")
     solve.add_argument("--paths-file", type=Path, help="write the motion paths (JSON)")
     solve.add_argument("--stats-file", type=Path, help="write statistics (JSON)")
-    solve.add_argument("--render", type=Path, help="write a picture of the problem (PNG)")
+    solve.add_argument("--render", type=Path,
+                       help="write a picture of the plan with its paths: FILE.png (where it "
+                       "ends) or FILE.gif (step by step, along the paths)")
     progress.add_options(solve)
     solve.add_argument("--force", action="store_true",
                        help="replace output files that already exist")

@@ -17,8 +17,8 @@ DEFAULT_MOTION_TIMEOUT = 5.0  # seconds per motion: more than solve's first limi
 
 def add_parser(commands, help_line: str) -> None:
     check = commands.add_parser("validate", help=help_line)
-    check.add_argument("domain", type=Path)
-    check.add_argument("problem", type=Path)
+    check.add_argument("domain", type=Path, help="domain file")
+    check.add_argument("problem", type=Path, help="problem file")
     check.add_argument("plan", type=Path, help="IPC plan file")
     check.add_argument("paths", type=Path, nargs="?", help="paths JSON written by solve "
                        "(without it, each motion is planned and its path checked)")
