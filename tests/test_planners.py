@@ -257,14 +257,26 @@ def test_the_table_lists_every_planner_and_marks_the_default(capsys) -> None:
 def test_doors_fits_every_installed_planner_that_takes_its_features(capsys) -> None:
     table, out = fits(capsys, [str(DOORS / "domain.pddl"), str(DOORS / "doors-2.pddl")])
     assert out.startswith("problem doors-2 of domain doors")
-    for name in ("tamer", "enhsp", "fast-downward", "tampest"):
+    # object fluents compiled away become conditional effects, which LM-cut lacks: for it
+    # they are compiled away in turn
+    for name in ("tamer", "enhsp", "fast-downward", "fast-downward-opt", "tampest"):
         assert table[name][0] == "yes", name
-    # object fluents compiled away become conditional effects, which LM-cut lacks
-    assert table["fast-downward-opt"][:2] == ["no", "does"]
-    assert "CONDITIONAL_EFFECTS" in " ".join(table["fast-downward-opt"])
     assert table["pddlstream"][0] == ("no" if missing_pddlstream() else "yes")
     assert table["external"][0] == "?"
     assert "`solve` without --planner runs tamer" in out
+
+
+def test_too_many_conditional_effects_to_compile_away_are_refused_saying_where_from(
+        capsys) -> None:
+    """Doors with 4 doors: compiling object fluents away makes 2^12 + 2^16 subsets of
+    conditional effects, too many for UP's remover; the refusal says where they come from."""
+    table, _ = fits(capsys, [str(DOORS / "domain.pddl"), str(DOORS / "doors-4.pddl")])
+    assert table["fast-downward-opt"][:2] == ["no", "does"]
+    assert "CONDITIONAL_EFFECTS" in " ".join(table["fast-downward-opt"])
+    status = main(["solve", str(DOORS / "domain.pddl"), str(DOORS / "doors-4.pddl"),
+                   "--planner", "fast-downward-opt"])
+    err = capsys.readouterr().err
+    assert status == 2 and "CONDITIONAL_EFFECTS (made by compiling its object fluents away" in err
 
 
 def test_maze_names_what_solve_would_run(capsys) -> None:

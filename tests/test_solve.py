@@ -43,6 +43,16 @@ def test_doors_1_is_solved_with_each_task_planner(capsys, planner: str) -> None:
     assert "Solution found." in lines and lines[-1] == "tampddl: solved (exit code 0)"
 
 
+def test_fast_downward_opt_solves_doors_2_without_conditional_effects(capsys) -> None:
+    """Object fluents compiled away make conditional effects that LM-cut lacks; they are
+    compiled away in turn, and the plan mapped back through both compilations."""
+    status, lines = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-2.pddl",
+                          "--planner", "fast-downward-opt", "--timeout", "120")
+    assert status == 0, lines
+    assert plan_steps(lines)[:2] == ["(move r1 s b0)", "(open r1 d0)"]
+    assert plan_steps(lines)[-1].endswith(" g)") and len(plan_steps(lines)) == 5
+
+
 def test_planner_command_around_fast_downward(capsys) -> None:
     status, lines = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl",
                           "--planner-cmd", FD_COMMAND, "--timeout", "120")

@@ -206,9 +206,11 @@ def refusal(planner, kinds: PlannerKinds) -> str | None:
     if not missing:
         return None
     able = [name for name in sorted(installed_short_names()) if not kinds.missing(name)]
+    made = " (made by compiling its object fluents away, too many to compile away in turn)" \
+        if "CONDITIONAL_EFFECTS" in missing and kinds.conditional_effects_made() else ""
     return (f"{planner.name} cannot take this problem: it does not support "
-            f"{', '.join(missing)}; " + (f"planners that can: {', '.join(able)}" if able
-                                         else "no installed planner can"))
+            f"{', '.join(missing)}{made}; " + (f"planners that can: {', '.join(able)}" if able
+                                               else "no installed planner can"))
 
 
 def fallback(kinds: PlannerKinds):
@@ -327,6 +329,7 @@ class PlannerKinds:
         self.problem = problem
         self._abstract = None
         self._compiled = None
+        self._without_conditional = None
 
     @property
     def abstract(self):
@@ -338,26 +341,47 @@ class PlannerKinds:
 
     def compiled(self):
         if self._compiled is None:
-            from unified_planning.exceptions import UPException
-
-            from tampddl.solve.task_planner import TaskPlanner
-
-            try:
-                self._compiled = TaskPlanner("").compile(self.abstract)[0].kind
-            except UPException:
-                self._compiled = self.abstract.kind
+            self._compiled = self.compiled_kind(conditional_effects=True)
         return self._compiled
+
+    def compiled_without_conditional_effects(self):
+        """The kind once conditional effects are compiled away too (as TaskPlanner does for
+        planners without them, where few enough)."""
+        if self._without_conditional is None:
+            self._without_conditional = self.compiled_kind(conditional_effects=False)
+        return self._without_conditional
+
+    def compiled_kind(self, conditional_effects: bool):
+        from unified_planning.exceptions import UPException
+
+        from tampddl.solve.task_planner import TaskPlanner
+
+        try:
+            return TaskPlanner("").compile(self.abstract, conditional_effects)[0].kind
+        except UPException:
+            return self.abstract.kind
 
     def missing(self, name: str) -> list[str]:
         """What the UP engine `name` lacks for the problem, as given or with object fluents
-        compiled away (metric features aside); [] when it takes it."""
+        (and, for an engine without them, conditional effects) compiled away, metric
+        features aside; [] when it takes it."""
         from unified_planning.environment import get_environment
 
         engine = get_environment().factory.engine(name)
         if engine.supports(self.abstract.kind) or engine.supports(self.compiled()):
             return []
-        return sorted(self.compiled().features - engine.supported_kind().features
-                      - metric_features())
+        kind = self.compiled()
+        if kind.has_conditional_effects() and not engine.supported_kind().has_conditional_effects():
+            kind = self.compiled_without_conditional_effects()
+            if engine.supports(kind):
+                return []
+        return sorted(kind.features - engine.supported_kind().features - metric_features())
+
+    def conditional_effects_made(self) -> bool:
+        """Whether compiling object fluents away made conditional effects the problem as
+        written does not have (and there were too many of them to compile away)."""
+        return self.compiled().has_conditional_effects() \
+            and not self.abstract.kind.has_conditional_effects()
 
     def missing_as_given(self, name: str) -> list[str]:
         """What the UP engine `name` lacks for the abstract problem as it is (TAMPEST

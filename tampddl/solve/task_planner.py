@@ -1,7 +1,9 @@
 """Calling an off-the-shelf UP oneshot planner on the abstract problem.
 
 Object fluents are compiled away (UP's UsertypeFluentsRemover) for planners that lack them,
-and the plan is mapped back; fluents and actions over a type with no objects are left out
+then, for planners without conditional effects, the conditional effects (which that
+compilation makes) by UP's ConditionalEffectsRemover where few enough, and the plan is mapped
+back; fluents and actions over a type with no objects are left out
 (they have no groundings, and up_tamer's conversion fails on them with a KeyError); the planner's status is kept as it is, so a time-out stays a
 time-out and only a proof makes a problem unsolvable.
 """
@@ -68,20 +70,50 @@ class TaskPlanner:
         """One engine both decides whether it takes the problem as it is and plans it."""
         target, map_back = without_empty_types(problem), None
         if not planner.supports(target.kind):
-            target, map_back = self.compile(target)
+            target, map_back = self.compile(
+                target, planner.supported_kind().has_conditional_effects())
         enhsp = self.name.startswith("enhsp")
         log = io.StringIO() if enhsp else None
         with temporal_words_renamed(enhsp):
             result = planner.solve(target, timeout=timeout, output_stream=log)
         return result, map_back, rejected_input(log)
 
-    def compile(self, problem: upm.Problem):
-        """Object fluents compiled away, and the map back for the plans."""
-        kind = CompilationKind.USERTYPE_FLUENTS_REMOVING
-        with Compiler(problem_kind=problem.kind, compilation_kind=kind) as compiler:
-            compiled = compiler.compile(problem, kind)
+    def compile(self, problem: upm.Problem, conditional_effects: bool = True):
+        """Object fluents compiled away, and without `conditional_effects` the conditional
+        effects too when there are few enough; and the map back for the plans."""
+        compiled, map_back = compiled_with(problem, CompilationKind.USERTYPE_FLUENTS_REMOVING)
+        if not conditional_effects and compiled.kind.has_conditional_effects() \
+                and conditional_copies(compiled) <= CONDITIONAL_COPIES_LIMIT:
+            compiled, inner = compiled_with(compiled, CompilationKind.CONDITIONAL_EFFECTS_REMOVING)
+            map_back = chained(inner, map_back)
         self.compiled = True
-        return compiled.problem, compiled.map_back_action_instance
+        return compiled, map_back
+
+
+# UP's ConditionalEffectsRemover tries every subset of an action's conditional effects: Doors
+# with 2 doors (2 actions with 8 each, 512 subsets) takes 0.3 s, with 4 doors (2^12 + 2^16)
+# more than 5 minutes
+CONDITIONAL_COPIES_LIMIT = 4096
+
+
+def conditional_copies(problem: upm.Problem) -> int:
+    """How many subsets of conditional effects removing them would try."""
+    return sum(2 ** sum(1 for effect in action.effects if effect.is_conditional())
+               for action in problem.actions)
+
+
+def compiled_with(problem: upm.Problem, kind: CompilationKind):
+    with Compiler(problem_kind=problem.kind, compilation_kind=kind) as compiler:
+        result = compiler.compile(problem, kind)
+    return result.problem, result.map_back_action_instance
+
+
+def chained(inner, outer):
+    """The map back of two compilations in a row: `inner`'s (the last one) first."""
+    def map_back(instance):
+        instance = inner(instance)
+        return outer(instance) if instance is not None else None
+    return map_back
 
 
 # ENHSP's parser complaining; it then goes on and reports the problem unsolvable
