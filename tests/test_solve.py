@@ -34,7 +34,8 @@ def plan_steps(lines: list[str]) -> list[str]:
     return [line for line in lines if line.startswith("(")]
 
 
-@pytest.mark.parametrize("planner", ["fast-downward", "enhsp", "tamer", "tamp[enhsp]"])
+@pytest.mark.parametrize("planner", ["fast-downward", "enhsp", "tamer", "tamp[enhsp]",
+                                     "tamp[enhsp-any]"])
 def test_doors_1_is_solved_with_each_task_planner(capsys, planner: str) -> None:
     status, lines = solve(capsys, DOORS / "domain.pddl", DOORS / "doors-1.pddl",
                           "--planner", planner, "--timeout", "120")
