@@ -85,7 +85,7 @@ CODES: dict[str, CodeInfo] = {
     "M002": CodeInfo(E, "manifest does not match its schema"),
     "M003": CodeInfo(E, "file not found"),
     "M004": CodeInfo(E, "image cannot be read"),
-    "M005": CodeInfo(E, "manifest names an unknown object or type"),
+    "M005": CodeInfo(W, "manifest names an unknown object or type"),
     "M006": CodeInfo(E, "movable without geometry"),
     "M007": CodeInfo(E, "configuration without coordinates"),
     "M008": CodeInfo(E, "coordinates of the wrong length"),

@@ -458,7 +458,7 @@ def test_the_code_table_covers_the_registry():
 
 def test_warnings_are_warnings(workspace, monkeypatch):
     warnings = {code for code, info in CODES.items() if info.severity is Severity.WARNING}
-    assert warnings == {"N007", "N008", "N010", "R003", "M011", "G001", "G002"}
+    assert warnings == {"N007", "N008", "N010", "R003", "M005", "M011", "G001", "G002"}
     for code in sorted(warnings):
         found = [d for d in diagnostics_of(BY_CODE[code], workspace, monkeypatch)
                  if d.code == code]

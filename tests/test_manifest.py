@@ -709,3 +709,58 @@ def test_schema_is_valid_and_documents_every_property() -> None:
         return missing
 
     assert walk(schema) == []
+
+
+# -- one manifest for several problems, and movables moved by a path -------------------------
+
+
+def test_a_manifest_naming_objects_a_problem_does_not_use_is_a_warning(workspace, capsys) -> None:
+    """One map manifest serves several problems: an entry for an object this problem does
+    not declare is M005, a warning that lint still reports; solve goes ahead."""
+    from tampddl.cli import main
+
+    ws = workspace.copy("doors").edit(
+        "doors-1.yaml", "configurations:                     # (x, y, yaw)\n",
+        "configurations:                     # (x, y, yaw)\n  b9: [5, 5, 0]\n")
+    result = ws.load("domain.pddl", "doors-1.pddl")
+    found = [(d.code, d.severity) for d in result.diagnostics]
+    assert found == [("M005", Severity.WARNING)] and not result.has_errors
+    assert main(["lint", str(ws.path("domain.pddl")), str(ws.path("doors-1.pddl"))]) == 1
+    assert "M005 warning" in capsys.readouterr().out
+    assert main(["solve", str(ws.path("domain.pddl")), str(ws.path("doors-1.pddl")),
+                 "--planner", "fast-downward"]) == 0
+
+
+CARRY = """  (:action carry
+    :parameters (?r - robot ?b - box ?from ?to - robot-conf)
+    :precondition (and (= (pose ?r) ?from) (= (box-pose ?b) ?from) (path ?b ?from ?to))
+    :effect (and (assign (pose ?r) ?to) (assign (box-pose ?b) ?to)))
+"""
+
+
+def box_workspace(workspace):
+    """Doors with a box that the robot carries between its own configurations: `carry`'s
+    path moves the box (its first argument) from one robot configuration to another."""
+    ws = workspace.copy("doors")
+    ws.edit("domain.pddl", "(:types robot door - movable", "(:types robot door box - movable")
+    ws.edit("domain.pddl", "(:functions\n", "(:functions\n    (box-pose ?b - box) - robot-conf\n")
+    ws.edit("domain.pddl", "  (:action move", CARRY + "  (:action move")
+    ws.edit("doors-1.pddl", "d0 - door", "d0 - door x1 - box")
+    ws.edit("doors-1.pddl", "(= (pose r1) s)", "(= (pose r1) s)\n    (= (box-pose x1) s)")
+    ws.edit("doors-1.yaml", "objects:\n", "objects:\n  x1: {footprint: [[-0.5, -0.5], "
+            "[0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]}\n")
+    return ws
+
+
+def test_a_box_moved_by_a_path_without_motion_model_says_what_to_write(workspace) -> None:
+    result = box_workspace(workspace).load("domain.pddl", "doors-1.pddl")
+    (finding,) = [d for d in result.diagnostics if d.code == "M006"]
+    assert "`carry`" in finding.message and "motion: {model: se2}" in finding.message
+    assert "objects: x1:" in finding.message and "types: box:" in finding.message
+
+
+def test_a_box_with_its_motion_model_binds_clean(workspace) -> None:
+    ws = box_workspace(workspace)
+    ws.edit("doors-1.yaml", "[0.5, 0.5], [-0.5, 0.5]]}", "[0.5, 0.5], [-0.5, 0.5]], "
+            "motion: {model: se2}}")
+    assert ws.load("domain.pddl", "doors-1.pddl").diagnostics == []

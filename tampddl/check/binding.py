@@ -81,23 +81,26 @@ class Binder:
 
     # ------------------------------------------------------------ movables
 
-    def moving_types(self) -> list[t.TypeExpr]:
-        """Types of the first argument of every path: their objects need a motion model."""
-        types = []
-        for action in self.task.actions.values():
-            for constraint in action.motion:
-                types.append(term_type(constraint.movable))
-        return types
+    def moving_types(self) -> list[tuple[t.TypeExpr, str]]:
+        """(type of the first argument, action) of every path: the objects of those types
+        are moved by the motion planner, so they need a motion model."""
+        return [(term_type(constraint.movable), action.name)
+                for action in self.task.actions.values() for constraint in action.motion]
 
-    def movable(self, decl: t.ObjectDecl, moving: list[t.TypeExpr]) -> None:
+    def movable(self, decl: t.ObjectDecl, moving: list[tuple[t.TypeExpr, str]]) -> None:
         geometry = self.manifest.geometry_for(decl.name, self.type_chain(decl))
         if geometry is None or not geometry.has_shape:
             self.at_object(decl, "M006", f"movable `{decl.name}` has no footprint or mesh in "
                            "the map manifest (under `objects` or `types`)")
             return
-        if geometry.motion is None and any(self.hierarchy.fits(decl.type, m) for m in moving):
-            self.at_object(decl, "M006", f"movable `{decl.name}` moves along paths but has "
-                           "no `motion` model in the map manifest")
+        actions = sorted({name for kind, name in moving if self.hierarchy.fits(decl.type, kind)})
+        if geometry.motion is None and actions:
+            where = f"`types: {decl.type[0]}:`" if len(decl.type) == 1 else "its type"
+            self.at_object(decl, "M006", f"movable `{decl.name}` is moved by the `path` of "
+                           f"{', '.join(f'`{a}`' for a in actions)} (its first argument), so "
+                           "the motion planner needs its `motion` model: add e.g. `motion: "
+                           "{model: se2}` (or reeds-shepp/dubins with `turning_radius`) under "
+                           f"`objects: {decl.name}:` or {where} in the map manifest")
 
     def type_chain(self, decl: t.ObjectDecl) -> list[str]:
         return self.hierarchy.most_specific_first(decl.type[0])
