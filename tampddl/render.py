@@ -73,9 +73,9 @@ def animation(task: t.Task, states: list[dict[str, str]], steps, paths):
     for k, state in enumerate(states):
         if k > 0:
             before = configuration_poses(task, states[k - 1])
+            moving = caption(steps, k).replace("after step", "step", 1)
             for moved in poses_along(before, paths.get(k - 1, [])):
-                yield draw_frame(task, moved, visible_paths(paths, k), caption(steps, k)), \
-                    MOTION_FRAME_MS
+                yield draw_frame(task, moved, visible_paths(paths, k), moving), MOTION_FRAME_MS
         placed = configuration_poses(task, state)
         yield draw_frame(task, placed, visible_paths(paths, k), caption(steps, k)), STATE_FRAME_MS
 
