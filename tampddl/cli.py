@@ -65,8 +65,8 @@ def main(argv: list[str] | None = None) -> int:
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
-        except OSError:  # a closed pipe (`| head`): what was not read is not wanted
-            pass
+        except (OSError, ValueError):  # a closed pipe (`| head`), or a stream the command
+            pass  # closed itself (the language server's, at exit): nothing is left to write
     os._exit(code)
 
 
