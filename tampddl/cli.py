@@ -10,12 +10,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
 import time
 
 from tampddl import __version__
 from tampddl.commands.startup import BUILD_ENGINES_FIRST, build_engine_factory, defer_configspace
-from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR
+from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR, signalled
 from tampddl.processes import process_start, start_command
 
 COMMANDS = {  # in --help's order: name → the one line `tampddl --help` shows
@@ -65,8 +66,10 @@ def main(argv: list[str] | None = None) -> int:
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
-        except (OSError, ValueError):  # a closed pipe (`| head`), or a stream the command
-            pass  # closed itself (the language server's, at exit): nothing is left to write
+        except BrokenPipeError:  # the reader is gone (`| head`): what it did not read is lost
+            code = signalled(signal.SIGPIPE)
+        except ValueError:  # a stream the command closed itself (the language server's)
+            pass
     os._exit(code)
 
 
@@ -82,7 +85,9 @@ def run_command(argv: list[str], started: float) -> int:
     try:
         return args.run(args)
     except KeyboardInterrupt:
-        return 130
+        return signalled(signal.SIGINT)
+    except BrokenPipeError:  # the reader of the output is gone (`| head`): as a shell's tools
+        return signalled(signal.SIGPIPE)
     except MemoryError:  # past what X003 estimates before reading the input
         print("tampddl: out of memory; the input is too large for the memory available",
               file=sys.stderr)

@@ -7,6 +7,7 @@ Runs `tampddl.cli.main` in-process (capsys captures what it prints), and once th
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -321,3 +322,18 @@ def test_every_option_of_every_command_has_help() -> None:
                 yield f"{name} {'/'.join(action.option_strings) or action.dest}"
 
     assert list(undocumented(build_parser(), "tampddl")) == []
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly():
+    """`tampddl planners | head -1`: the pipe closes under the command, which ends as a
+    shell's tools do (128 + SIGPIPE), not as an internal error."""
+    read, write = os.pipe()
+    os.close(read)  # the reader is gone before the command writes anything
+    try:
+        run = subprocess.run([sys.executable, "-m", "tampddl", "planners"], stdout=write,
+                             stderr=subprocess.PIPE, timeout=60)
+    finally:
+        os.close(write)
+    error = run.stderr.decode()
+    assert run.returncode == 128 + 13, error
+    assert "internal error" not in error
