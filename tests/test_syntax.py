@@ -11,7 +11,8 @@ import pytest
 from tampddl.diagnostics import DiagnosticSink
 from tampddl.format.layout import format_text
 from tampddl.syntax import ast
-from tampddl.syntax.parser import parse_text, pddl_parser
+from tampddl.syntax.lark_tree import pddl_parser
+from tampddl.syntax.parser import parse_text
 
 PROJECT = Path(__file__).resolve().parents[1]
 DESIGN = PROJECT / "docs" / "design.md"
