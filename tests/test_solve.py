@@ -398,3 +398,15 @@ def test_timeout_bounds_the_whole_process(tmp_path: Path, planner: str) -> None:
     assert wall <= limit + 1.0
     (total,) = [line for line in run.stdout.splitlines() if line.startswith("Total time:")]
     assert float(total.split()[-1].rstrip("s")) <= wall
+
+
+def test_a_timeout_spent_while_loading_is_a_time_out_with_its_statistics(capsys,
+                                                                        tmp_path: Path):
+    """`--timeout` counts from the command's start: when loading alone spends it, no solver
+    starts, the exit code is a time-out's and the statistics file is still written."""
+    stats = tmp_path / "stats.json"
+    status, lines = solve(capsys, EXAMPLES / "doors" / "domain.pddl",
+                          EXAMPLES / "doors" / "doors-1.pddl", "--timeout", "0.01",
+                          "--stats-file", str(stats))
+    assert status == 23, lines
+    assert json.loads(stats.read_text())["outcome"] == "time-out"

@@ -17,6 +17,8 @@ import time
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Callable, Iterator, TextIO
 
+from tampddl.processes import command_seconds
+
 if TYPE_CHECKING:  # only read, never built here
     from tampddl.solve.result import Statistics
 
@@ -91,10 +93,12 @@ class Display:
     """The live line and the `-v` lines on one stream; `show` is given the statistics."""
 
     def __init__(self, stream: TextIO, engine: str, timeout: float | None, live: bool,
-                 verbose: bool):
+                 verbose: bool, started: float | None = None):
+        """`started`: the `time.monotonic()` the clock counts from (now if None); `solve`
+        gives the command's start, from which `--timeout` counts too."""
         self.stream, self.engine, self.timeout = stream, engine, timeout
         self.live, self.verbose = live, verbose
-        self.started = time.monotonic()
+        self.started = time.monotonic() if started is None else started
         self.calls_shown = 0
         self.drawn = ""  # the live line on the screen now, "" when none
 
@@ -161,7 +165,7 @@ def shown(args: argparse.Namespace) -> Iterator[Callable[[Statistics], None] | N
         yield None
         return
     display = Display(stream, engine_label(args.planner, args.planner_cmd), args.timeout,
-                      live, verbose)
+                      live, verbose, started=time.monotonic() - command_seconds())
     try:
         yield display.show
     finally:

@@ -125,8 +125,7 @@ def run(args: argparse.Namespace) -> int:
     workspace = task.manifest.workspace if task.manifest is not None else None
     budget = solver_budget(args)
     if budget <= 0:
-        return finish(RunReport(Outcome.TIMEOUT), Outcome.TIMEOUT.exit_code,
-                      f"tampddl: the time limit of {args.timeout:g}s ran out while loading")
+        return ran_out_while_loading(args)
     preload_shared_modules()
     try:
         with progress.shown(args) as show:
@@ -161,8 +160,9 @@ def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
-    report = pddlstream_run.run_pddlstream(converted, algorithm,
-                                           max(0.0, solver_budget(args)),
+    if solver_budget(args) <= 0:
+        return ran_out_while_loading(args)
+    report = pddlstream_run.run_pddlstream(converted, algorithm, solver_budget(args),
                                            args.motion_timeout, args.seed,
                                            getattr(args, "motion_proofs", "on"))
     workspace = task.manifest.workspace if task.manifest is not None else None
@@ -177,6 +177,13 @@ def solver_budget(args) -> float:
     (the process's: loading and lowering are part of it), the solver's report may come
     `GRACE` late, and killing its processes and exiting take `ENDING`."""
     return args.timeout - command_seconds() - GRACE - ENDING
+
+
+def ran_out_while_loading(args) -> int:
+    """`--timeout` spent before a solver could start: a time-out, with its statistics file."""
+    write_statistics(args, Outcome.TIMEOUT.value, Statistics())
+    return finish(RunReport(Outcome.TIMEOUT), Outcome.TIMEOUT.exit_code,
+                  f"tampddl: the time limit of {args.timeout:g}s ran out while loading")
 
 
 def preload_shared_modules() -> None:

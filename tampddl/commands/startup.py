@@ -3,8 +3,12 @@
 UP's engine base class imports ConfigSpace at its top only to name `ConfigurationSpace` as the
 type its `get_configuration_space` returns, and ConfigSpace imports scipy.stats: about 1.5 s
 of every command that lowers to UP, for a class no command uses. `defer_configspace` puts a
-stand-in in its place that imports the real package the first time anything of it is used
-(a `ConfigurationSpace` made, any other name read, a submodule imported)."""
+stand-in in its place that imports the real package the first time a `ConfigurationSpace`
+is made or any other name of it is read. Two limits, harmless while no command uses
+ConfigSpace: a submodule imported through the stand-in (`import ConfigSpace.hyperparameters`)
+loads without the package's `__init__`, and UP's modules keep the stand-in's
+`ConfigurationSpace`, so `isinstance` against it fails for the real class's objects. Only the
+command line installs it; a program that imports tampddl or UP itself gets the real package."""
 
 from __future__ import annotations
 
