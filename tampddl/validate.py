@@ -126,6 +126,12 @@ def check_motion(motion: GroundMotion, path: list[Pose], workspace, report: Vali
     if len(path) < 2:
         report.problems.append(f"{where}: a path needs at least two states")
         return
+    size = len(configuration(motion.start))
+    wrong = next((i for i, pose in enumerate(path, 1) if len(pose) != size), None)
+    if wrong is not None:
+        report.problems.append(f"{where}: state {wrong} has {len(path[wrong - 1])} values, "
+                               f"not {size} as `{motion.start.name}` has")
+        return
     targets = [configuration(w) for w in motion.waypoints]
     if not close(path[0], configuration(motion.start)):
         report.problems.append(f"{where}: the path does not start at `{motion.start.name}`")

@@ -66,3 +66,17 @@ def test_motions_neither_given_nor_planned_are_not_shown_valid() -> None:
     assert not report.valid and not report.problems
     assert report.unshown == ["step 1 (move r1): no path given, none planned",
                               "step 3 (move r1): no path given, none planned"]
+
+
+def test_a_path_with_poses_of_the_wrong_size_is_invalid(capsys, tmp_path: Path) -> None:
+    """A paths file whose poses have two values for a robot in SE(2): an invalid path, said
+    in one line, not an internal error."""
+    (tmp_path / "plan").write_text(REAL_PLAN)
+    paths = tmp_path / "paths.json"
+    paths.write_text('{"1": {"action": "(move r1 s b0)", "paths": [[[3, 26], [12.2, 15]]]},'
+                     ' "3": {"action": "(move r1 b0 g)", "paths": [[[12.2, 15], [36, 26]]]}}')
+    status = main(["validate", str(DOORS / "domain.pddl"), str(DOORS / "doors-1.pddl"),
+                   str(tmp_path / "plan"), str(paths)])
+    out = capsys.readouterr().out
+    assert status == EXIT_FINDINGS, out
+    assert "state 1 has 2 values, not 3" in out
