@@ -22,6 +22,7 @@ from unified_planning.shortcuts import (
 from tampddl.cli import main
 from tampddl.solve import planners
 from tampddl.solve.pddlstream_run import missing_pddlstream
+from test_unseen_inputs import HIERARCHY, HIERARCHY_PROBLEM  # Tamer has no type hierarchies
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 DOORS = EXAMPLES / "doors"
@@ -34,15 +35,6 @@ COUNTER = """(define (domain counter)
 """
 COUNT_TO_2 = """(define (problem count-2) (:domain counter)
   (:init (= (count) 0)) (:goal (>= (count) 2)))
-"""
-HIERARCHY = """(define (domain hierarchy)
-  (:requirements :strips :typing)
-  (:types thing - object box - thing)
-  (:predicates (done ?t - thing))
-  (:action finish :parameters (?t - thing) :effect (done ?t)))
-"""
-HIERARCHY_PROBLEM = """(define (problem hierarchy-1) (:domain hierarchy)
-  (:objects a - box) (:init) (:goal (done a)))
 """
 SHOP = """(define (domain shop)
   (:requirements :strips :durative-actions)
