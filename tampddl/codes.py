@@ -96,6 +96,7 @@ CODES: dict[str, CodeInfo] = {
     # geometry
     "G001": CodeInfo(W, "configuration overlaps fixed obstacles"),
     "G002": CodeInfo(W, "configuration leaves the map"),
+    "G003": CodeInfo(W, "goal unreachable: the fixed map walls it off"),
     # lowering
     "L001": CodeInfo(E, "construct cannot be expressed in the target"),
     "L002": CodeInfo(E, "construct PDDLStream cannot express"),

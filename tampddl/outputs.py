@@ -42,7 +42,11 @@ def write_json(path: Path, document) -> None:
 
 
 def statistics_document(outcome: str, statistics: Statistics, planner: str,
-                        refinements: str, seed: int) -> dict:
-    """`outcome`: an Outcome's value, or "interrupted" for a run stopped by a signal."""
-    return {"outcome": outcome, "planner": planner, "refinement_mode": refinements,
-            "seed": seed, **asdict(statistics)}
+                        refinements: str, seed: int, proof=None) -> dict:
+    """`outcome`: an Outcome's value, or "interrupted" for a run stopped by a signal;
+    `proof`: the NoPlanProof of an unsolvable run, when there is one."""
+    document = {"outcome": outcome, "planner": planner, "refinement_mode": refinements,
+                "seed": seed, **asdict(statistics)}
+    if proof is not None:
+        document["proof"] = proof.document()
+    return document

@@ -282,21 +282,22 @@ def test_timeout_on_an_unsolvable_instance_kills_everything(capsys, tmp_path: Pa
     assert processes_in_group(report.solver_pid) == []  # ENHSP's Java went with the solver
 
 
-@pytest.mark.parametrize("planner, code", [("enhsp", 11), ("fast-downward", 11), ("tamer", 12),
-                                           ("tampest", 12)])
-def test_a_walled_in_goal_is_proven_unsolvable(capsys, tmp_path: Path, planner: str,
-                                              code: int) -> None:
-    """The motion to the goal is proven impossible from the map; planners that prove
-    unsolvability end the run as unsolvable (11), the others as unsolved (12), at once."""
+@pytest.mark.parametrize("planner", ["enhsp", "fast-downward", "tamer", "tampest"])
+def test_a_walled_in_goal_is_proven_unsolvable(capsys, tmp_path: Path, planner: str) -> None:
+    """The map walls the goal off: every planner ends the run as unsolvable (11) before its
+    first call, from the proof that no plan exists (`solve/no_plan.py`), and says why."""
     folder = walled_in_goal(tmp_path)
     stats = tmp_path / "stats.json"
-    status, lines = solve(capsys, folder / "domain.pddl", folder / "doors-1.pddl",
-                          "--planner", planner, "--timeout", "60", "--stats-file", str(stats))
-    assert status == code, lines
+    status = main(["solve", str(folder / "domain.pddl"), str(folder / "doors-1.pddl"),
+                   "--planner", planner, "--timeout", "60", "--stats-file", str(stats)])
+    printed = capsys.readouterr()
+    assert status == 11, printed
     document = json.loads(stats.read_text())
-    assert document["motion_proofs"] >= 1 and document["motion_failed_searches"] == 0
-    assert document["motion_time_limit_doublings"] == 0
-    assert any("proven impossible" in line for line in lines)
+    assert document["task_planner_calls"] == 0 and document["motion_queries"] == 0
+    assert document["no_plan_checks"] == 1
+    assert document["proof"]["goals"][0]["goal"] == "visited(g)"
+    assert "the fixed map walls g off from every configuration r1 can reach (b0, s)" \
+        in printed.err
 
 
 def solver_group(parent: int) -> int | None:

@@ -43,6 +43,16 @@ class GroundExplanation:
     def proven(self) -> bool:
         return self.starts is not None
 
+    def words(self) -> str:
+        """The explanation in one line, for reports."""
+        passed = "".join(f" via {o.name}" for o in self.reached)
+        targets = ", ".join(sorted(o.name for o in self.sigma))
+        blocking = " while " + ", ".join(f"{o.name} stands at {c.name}" for o, c in
+                                         sorted(self.omega, key=str)) if self.omega else ""
+        how = "proven from the map" if self.proven else "a search that failed"
+        return (f"{self.movable.name} cannot go from {self.start.name}{passed} to "
+                f"{targets}{blocking} ({how})")
+
 
 def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | None":
     """The precondition that rules out `constraint`'s groundings that the explanation

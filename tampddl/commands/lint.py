@@ -28,13 +28,29 @@ def add_parser(commands, help_line: str) -> None:
     lint.set_defaults(run=run)
 
 
+def unreachable_goals(result) -> list[Diagnostic]:
+    """G003 for the goals of each problem with a map that the fixed map walls off."""
+    found: list[Diagnostic] = []
+    for task in result.tasks:
+        if task.manifest is None or task.goal is None:
+            continue
+        from tampddl.lower.up import checking_environment, lower_to_up
+        from tampddl.solve.no_plan import goal_findings
+
+        found += goal_findings(task, lower_to_up(task, checking_environment()).problem)
+    return found
+
+
 def run(args: argparse.Namespace) -> int:
     from tampddl.frontend import load, lowering_diagnostics
 
     result = load(args.domain, args.problems, bind_maps=not args.no_maps)
     diagnostics = result.diagnostics
     if not args.no_maps:  # lowering needs the geometry the manifest gives
-        diagnostics = sorted(diagnostics + lowering_diagnostics(result), key=Diagnostic.sort_key)
+        lowered = lowering_diagnostics(result)
+        if not lowered and not result.has_errors:
+            lowered = unreachable_goals(result)
+        diagnostics = sorted(diagnostics + lowered, key=Diagnostic.sort_key)
     sys.stdout.write(format_capped(diagnostics, args.format, max(0, args.max_findings),
                                    SourceCache()))
     if args.format == "text":

@@ -231,7 +231,8 @@ def solve_in_child(problem, planner, workspace, args, budget: float, watch) -> R
     result = run_engine(problem, planner, oracle, budget, args.motion_timeout, watch)
     steps = [(a.action.name, tuple(str(p) for p in a.actual_parameters))
              for a in result.plan.actions] if result.plan is not None else []
-    return RunReport(result.outcome, steps, result.paths, result.statistics, result.message)
+    return RunReport(result.outcome, steps, result.paths, result.statistics, result.message,
+                     proof=result.proof)
 
 
 def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
@@ -254,19 +255,23 @@ def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
         for line in plan_files.plan_lines(report.steps, report.metric):
             print(line)
         write_files(args, task, report)
+    elif report.proof is not None:
+        for line in report.proof.lines():
+            print(f"tampddl: {line}", file=sys.stderr)
     elif report.message:
         print(f"tampddl: {report.message}", file=sys.stderr)
-    write_statistics(args, report.outcome.value, report.statistics)
+    write_statistics(args, report.outcome.value, report.statistics, report.proof)
     return finish(report, code)
 
 
-def write_statistics(args, outcome: str, statistics) -> None:
-    """`--stats-file`, also for a run stopped by a signal: where its time went so far."""
+def write_statistics(args, outcome: str, statistics, proof=None) -> None:
+    """`--stats-file`, also for a run stopped by a signal: where its time went so far, and
+    why no plan exists when that was proven."""
     statistics.total_time = command_seconds()
     if args.stats_file is not None:
         outputs.write_json(args.stats_file, outputs.statistics_document(
             outcome, statistics, args.planner_cmd or args.planner, args.refinements,
-            args.seed))
+            args.seed, proof))
 
 
 def write_files(args, task, report: RunReport) -> None:

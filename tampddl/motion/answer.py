@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from tampddl.manifest.model import MapWorkspace, MeshWorkspace
+from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace
 from tampddl.motion.cache import MotionCache
 from tampddl.motion.checkers import make_checker
 from tampddl.motion.collision2d import footprint_of
@@ -88,6 +88,8 @@ class MotionAnswerer:
     projection: bool = True  # 3D: proofs and routes on the 2D projection (projection.py)
     pivots: bool = True  # 2D: routes that turn on the spot where a leg is not direct
     _projections: dict[Any, Projection | None] = field(default_factory=dict, repr=False)
+    _parts: dict[Any, int | None] = field(default_factory=dict, repr=False)
+    _fixed_checkers: dict[Any, CollisionChecker] = field(default_factory=dict, repr=False)
 
     def answer(self, query: MotionQuery, time_limit: float) -> Answer:
         known = self.cache.lookup(query, time_limit)
@@ -131,6 +133,31 @@ class MotionAnswerer:
             return None
         return MotionResult(None, 0.0, status=PROVEN, failed_segment=separation.segment,
                             proof=separation)
+
+    def fixed_map_part(self, geometry: Geometry, pose: Pose) -> int | None:
+        """Which part of the fixed map's free space the body is in at `pose`, every movable
+        obstacle removed: 0 when it collides with the fixed map there (no motion starts or
+        ends at such a pose), else the proofs' component of its position (no motion joins
+        poses in different components, whatever the obstacles); None where there is no
+        proof for this body (no prover, or the position is cut only by the proofs' cells)."""
+        key = (geometry, tuple(pose))
+        if key not in self._parts:
+            self._parts[key] = self._fixed_map_part(geometry, pose)
+        return self._parts[key]
+
+    def _fixed_map_part(self, geometry: Geometry, pose: Pose) -> int | None:
+        if geometry not in self._fixed_checkers:
+            self._fixed_checkers[geometry] = make_checker(self.workspace, geometry)
+        checker = self._fixed_checkers[geometry]
+        exact = getattr(checker, "check_exact", checker.check)  # as the validator checks
+        if exact(pose).fixed:
+            return 0
+        prover, _ = self._prover(MotionQuery("", geometry, pose, (), ()))
+        if prover is None:
+            return None
+        regions = prover.regions(())
+        component = int(regions.components(())[regions.region_at(pose)])
+        return component or None  # free for the body, yet cut for the disc: not a proof
 
     def _prover(self, query: MotionQuery) -> tuple[DiscProver | None, tuple[Obstacle, ...]]:
         """The prover of the query's footprint on a 2D map, or on a 3D world's projection

@@ -18,6 +18,7 @@ from unified_planning.plans import SequentialPlan
 
 from tampddl.abstraction.problem import Abstraction, Refinements
 from tampddl.solve.motion_check import MotionChecker
+from tampddl.solve.no_plan import NoPlanProver
 from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, Outcome, SolveResult,
                                   Statistics, timed)
 from tampddl.solve.task_planner import SOLVED, TaskPlanner
@@ -62,12 +63,18 @@ class MetaSolver:
         self.problem, self.planner, self.budget, self.stats = problem, planner, budget, stats
         self.motions = MotionChecker(problem, motion, budget, stats, motion_timeout)
         self.refinements = Refinements()
+        self.started = time.monotonic()
         began = time.monotonic()
         self.abstraction = Abstraction(problem, getattr(planner, "grounded", False))
         self.grounding_time = time.monotonic() - began
+        # the proofs of "no plan" share a grounded abstraction; a lifted one grounds its own
+        self.no_plan = NoPlanProver(problem, motion, self.abstraction)
 
     def run(self) -> SolveResult:
         self.stats.grounding_time = self.grounding_time
+        proven = self.prove_no_plan()
+        if proven is not None:
+            return proven
         while not self.budget.expired:
             self.stats.iterations += 1
             with timed(self.stats, "abstraction_time"):
@@ -87,6 +94,9 @@ class MetaSolver:
                     self.refinements))
             elif planned.status == Status.UNSOLVABLE_INCOMPLETELY and self.refinements.all_proven:
                 # more motion time would change nothing, but this planner proves nothing
+                proven = self.prove_no_plan()
+                if proven is not None:
+                    return proven
                 return SolveResult(Outcome.UNSOLVED, message=f"{self.planner.name} found no "
                                    "plan under the motion refinements proven from the map, "
                                    "and it does not prove that none exists")
@@ -113,4 +123,12 @@ class MetaSolver:
         checked = self.motions.check(abstract, plan, self.refinements)
         if checked.result is None and not checked.new:
             self.restart()  # nothing new to tell the task planner: give motions more time
+        if checked.result is None and any(e.proven for e in checked.new):
+            return self.prove_no_plan()  # the new facts may close the last way
         return checked.result
+
+    def prove_no_plan(self) -> SolveResult | None:
+        """Unsolvable when the map and the proven refinements leave the goal unreachable
+        whatever the planner (`no_plan.py`)."""
+        return self.no_plan.check(self.stats, self.refinements,
+                                  time.monotonic() - self.started)

@@ -23,8 +23,8 @@ from tampddl.abstraction.problem import Refinements
 from tampddl.abstraction.refinements import GroundExplanation
 from tampddl.abstraction.simulate import ground_motions
 from tampddl.motion.types import Pose
-from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, Outcome, SolveResult,
-                                  Statistics, timed)
+from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, MotionOutcome, Outcome,
+                                  SolveResult, Statistics, timed)
 
 
 @dataclass
@@ -52,6 +52,9 @@ class MotionChecker:
         failed, new = False, []
         with timed(self.stats, "simulation_time"):
             motions = ground_motions(self.problem, abstract, plan)
+        self.stats.last_plan = [f"({a.action.name}{''.join(f' {p}' for p in a.actual_parameters)})"
+                                for a in plan.actions]
+        self.stats.last_failure = ""
         for motion in motions:
             if self.budget.expired:
                 return PlanCheck(SolveResult(Outcome.TIMEOUT, message=TIME_RAN_OUT))
@@ -60,10 +63,13 @@ class MotionChecker:
             if outcome.path is not None:
                 paths.setdefault(motion.step, []).append(outcome.path)
                 continue
+            if not failed:
+                self.stats.last_failure = failure_words(motion, outcome)
             failed = True
             if outcome.explanation is not None and refinements.add(outcome.explanation):
                 new.append(outcome.explanation)
                 self.stats.refinements_learned += 1
+                self.stats.learned.append(outcome.explanation.words())
         if failed:
             return PlanCheck(None, new)
         return PlanCheck(SolveResult(Outcome.SOLVED, plan, paths))
@@ -77,3 +83,12 @@ class MotionChecker:
         """No plan under the refinements: perhaps a motion needed more time (Algorithm 1)."""
         self.time_limit *= 2
         self.stats.motion_time_limit_doublings += 1
+
+
+def failure_words(motion, outcome: MotionOutcome) -> str:
+    """The motion that broke a plan, in one line."""
+    via = "".join(f" to {w.name}" for w in motion.waypoints)
+    how = {"proof": "proven impossible", "failed": "no path found in time"}.get(
+        outcome.how, "no path" + (" (from the cache)" if outcome.cached else ""))
+    return f"step {motion.step + 1} ({motion.action}): {motion.movable.name} from " \
+           f"{motion.start.name}{via}: {how}"

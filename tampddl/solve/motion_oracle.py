@@ -56,6 +56,18 @@ class UpMotionOracle:
         return MotionOutcome(None, self.explanation(motion, query, result), answer.seconds,
                              cached, answer.how)
 
+    def fixed_map_part(self, movable: upm.Object, configuration_object: upm.Object) -> int | None:
+        """The part of the fixed map's free space `movable` is in at the configuration: 0
+        when it collides there, a component otherwise; None when nothing is proven (or the
+        proofs are off). See `MotionAnswerer.fixed_map_part`."""
+        if not self.proofs:
+            return None
+        try:
+            return self.answerer(configuration_object).fixed_map_part(
+                geometry(movable), configuration(configuration_object))
+        except (WorkspaceError, ValueError):
+            return None  # no usable geometry: the motion checks say so themselves
+
     def answerer(self, configuration_object: upm.Object) -> MotionAnswerer:
         """One answerer per workspace, all sharing the run's motion cache."""
         workspace = self.workspace(configuration_object)

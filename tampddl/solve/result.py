@@ -2,7 +2,7 @@
 `unified_planning/engines/results.py` plays for UP): how a run ended (`Outcome`, with its exit
 code), where its time went (`Statistics`, `timed`), its wall-clock `Budget`, the motion
 oracle's protocol and answers (`MotionOracle`, `MotionOutcome`), an engine's `SolveResult`,
-and the `RunReport` that crosses a process boundary in names only (no UP objects): the
+why no plan exists when that is proven (`NoPlanProof`), and the `RunReport` that crosses a process boundary in names only (no UP objects): the
 meta-engine and TAMPEST in a forked child, PDDLStream in a process of its own."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import enum
 import time
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Iterator, Protocol
 
 from tampddl.exit_codes import (EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR, EXIT_OUT_OF_TIME,
@@ -59,6 +59,10 @@ class MotionOracle(Protocol):
 
     def check(self, motion: GroundMotion, time_limit: float) -> MotionOutcome: ...
 
+    # Optional (`no_plan.py` looks for it): the component of the fixed map's free space a
+    # movable is in at a configuration, 0 in collision, None when nothing is proven.
+    # def fixed_map_part(self, movable, configuration) -> int | None: ...
+
 
 @dataclass
 class Statistics:
@@ -89,9 +93,18 @@ class Statistics:
     grounding_time: float = 0.0
     abstraction_time: float = 0.0
     simulation_time: float = 0.0
+    # proofs that no plan exists, whatever the planner (`no_plan.py`): before the search
+    # and when new proven refinements arrive
+    no_plan_checks: int = 0
+    no_plan_check_time: float = 0.0
     total_time: float = 0.0
     # every query answered by the motion layer (not the cache), in order: [how, seconds]
     motion_answers: list[list] = field(default_factory=list)
+    # what the run learned, in words (for `--explain`): the refinements in the order
+    # learned, the last abstract plan checked, and the first of its motions without a path
+    learned: list[str] = field(default_factory=list)
+    last_plan: list[str] = field(default_factory=list)
+    last_failure: str = ""
 
     def record(self, outcome: MotionOutcome) -> None:
         """One motion query's answer."""
@@ -132,8 +145,97 @@ class SolveResult:
     paths: dict[int, list[list[Pose]]] = field(default_factory=dict)  # step → paths
     statistics: Statistics = field(default_factory=Statistics)
     message: str = ""
+    proof: NoPlanProof | None = None  # why no plan exists, when that is proven
 
 
+# -- why no plan exists (`no_plan.py`), in names only ------------------------------------
+
+SHOWN = 5  # actions or configurations named per line of a report
+
+
+@dataclass
+class CutMotion:
+    """A motion of a ground action that the fixed map rules out, and why."""
+
+    action: str
+    movable: str
+    start: str
+    target: str
+    why: str  # "collides at start", "collides at target", "walled off"
+
+
+@dataclass
+class UnreachableGoal:
+    goal: str
+    achievers: int  # ground actions with an effect on the goal's fluent
+    cut: list[CutMotion] = field(default_factory=list)  # of them, ruled out by the map
+    blocked: list[str] = field(default_factory=list)  # the others: a precondition never true
+
+
+@dataclass
+class NoPlanProof:
+    """Why no plan exists: names only (it crosses process boundaries and goes into JSON)."""
+
+    goals: list[UnreachableGoal]
+    reachable: dict[str, list[str]]  # movable → the configurations its motions can use
+    colliding: dict[str, list[str]]  # movable → configurations where it hits the fixed map
+    parts: dict[str, dict[str, int]]  # movable → configuration → component (0: collides)
+    poses: dict[str, list[float]]  # configuration → its coordinates
+    refinements: int  # proven refinements in force
+    seconds: float = 0.0
+
+    def message(self) -> str:
+        goals = ", ".join(g.goal for g in self.goals[:SHOWN])
+        source = "the map" if self.parts else "the task"
+        return (f"unsolvable (proven from {source}, whatever the task planner): "
+                f"no plan makes {goals} true")
+
+    def lines(self) -> list[str]:
+        """The report in words, a line per fact."""
+        lines = [self.message()]
+        for movable, names in self.colliding.items():
+            for name in names[:SHOWN]:
+                lines.append(f"  {movable} collides with the fixed map at {name} "
+                             f"{self.pose_text(name)}: no motion of it starts or ends there")
+        for goal in self.goals:
+            lines += self.goal_lines(goal)
+        if self.refinements:
+            lines.append(f"  with the {self.refinements} motion refinement(s) proven so far")
+        return lines
+
+    def goal_lines(self, goal: UnreachableGoal) -> list[str]:
+        if goal.achievers == 0:
+            return [f"  goal {goal.goal}: no action makes it true, and it is false at the start"]
+        lines = [f"  goal {goal.goal}: none of the {goal.achievers} action(s) that make it "
+                 "true can ever apply"]
+        walled = [c for c in goal.cut if c.why == "walled off"]
+        for movable in sorted({c.movable for c in walled}):
+            reached = self.reachable.get(movable, [])
+            far = sorted({end for c in walled if c.movable == movable
+                          for end in (c.start, c.target) if end not in reached})
+            lines.append(f"    the fixed map walls {names_text(far)} off from every "
+                         f"configuration {movable} can reach ({names_text(reached) or 'none'}):"
+                         " no path joins them, wherever the movable obstacles stand")
+        for cut in goal.cut:
+            if cut.why != "walled off":
+                where = cut.start if cut.why == "collides at start" else cut.target
+                lines.append(f"    {cut.action}: {cut.movable} collides with the fixed map at "
+                             f"{where}")
+        for text in goal.blocked[:SHOWN]:
+            lines.append(f"    {text}")
+        return lines
+
+    def pose_text(self, name: str) -> str:
+        pose = self.poses.get(name)
+        return "(" + ", ".join(f"{v:g}" for v in pose) + ")" if pose else ""
+
+    def document(self) -> dict:
+        return asdict(self)
+
+
+def names_text(names: list[str]) -> str:
+    shown = ", ".join(names[:SHOWN])
+    return shown + (f" and {len(names) - SHOWN} more" if len(names) > SHOWN else "")
 
 
 class Budget:
@@ -162,3 +264,4 @@ class RunReport:
     message: str = ""
     solver_pid: int | None = None  # the child, whose process group was killed at the end
     metric: float | None = None  # the plan's value of the problem's metric, if it has one
+    proof: NoPlanProof | None = None  # why no plan exists, when that is proven

@@ -30,6 +30,7 @@ from tampddl.abstraction.problem import Abstraction, Refinements
 from tampddl.abstraction.refinements import GroundExplanation
 from tampddl.abstraction.simulate import PlanInvalid
 from tampddl.solve.motion_check import MotionChecker
+from tampddl.solve.no_plan import NoPlanProver
 from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, Outcome, SolveResult,
                                   Statistics, timed)
 from tampddl.solve.tampest import DEFAULT_HORIZON
@@ -119,10 +120,15 @@ class Tampest:
         self.lemmas: dict[GroundExplanation, object] = {}  # at step 1 of this round's steps
         self.proven = Refinements()  # facts at every motion time limit: kept across rounds
         self.grounding_time = time.monotonic() - began
+        self.started = began
+        self.no_plan = NoPlanProver(problem, oracle, self.abstraction)
 
     # ------------------------------------------------------------------ Algorithm 3
     def run(self) -> SolveResult:
         self.stats.grounding_time = self.grounding_time
+        proven = self.prove_no_plan()
+        if proven is not None:
+            return proven
         while not self.budget.expired:
             result = self.round()
             if result is not None:
@@ -171,6 +177,10 @@ class Tampest:
                         self.proven.add(explanation)
                     for step in range(1, h + 1):
                         self.add_lemmas(steps, explanation, step)
+                if any(e.proven for e in motions.new):
+                    proven = self.prove_no_plan()  # the new facts may close the last way
+                    if proven is not None:
+                        return proven
             if self.stats.horizons_skipped > skipped:
                 # each check given up costs its whole patience, and a plan at a larger
                 # horizon is as good: after each, leave more horizons unchecked, and give
@@ -184,10 +194,18 @@ class Tampest:
             return SolveResult(Outcome.UNSOLVED, message=f"no plan of at most {self.h_max} "
                                "steps exists, even ignoring motion (raise --horizon)")
         if learned.all_proven:  # more motion time would change nothing: not a proof either
+            proven = self.prove_no_plan()
+            if proven is not None:
+                return proven
             return SolveResult(Outcome.UNSOLVED, message=f"no plan of at most {self.h_max} "
                                "steps exists under the motion refinements proven from the "
                                "map (raise --horizon)")
         return None
+
+    def prove_no_plan(self) -> SolveResult | None:
+        """Unsolvable when the map and the proven refinements leave the goal unreachable
+        whatever the horizon (`no_plan.py`)."""
+        return self.no_plan.check(self.stats, self.proven, time.monotonic() - self.started)
 
     def check(self, steps: Steps, h: int, last: bool) -> bool:
         """Whether the goal is reachable at this horizon. Below the largest horizon, a
