@@ -162,11 +162,30 @@ def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
         return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
     if solver_budget(args) <= 0:
         return ran_out_while_loading(args)
+    workspace = task.manifest.workspace if task.manifest is not None else None
+    proven = prove_no_plan(lowered.problem, workspace, args)
+    if proven is not None:  # PDDLStream's own answer would be "no relaxed solution"
+        return report_and_write(args, task, lowered, workspace, proven)
     report = pddlstream_run.run_pddlstream(converted, algorithm, solver_budget(args),
                                            args.motion_timeout, args.seed,
                                            getattr(args, "motion_proofs", "on"))
-    workspace = task.manifest.workspace if task.manifest is not None else None
     return report_and_write(args, task, lowered, workspace, report)
+
+
+def prove_no_plan(problem, workspace, args) -> RunReport | None:
+    """For a planner in a process of its own: the proof that no plan exists, before it
+    starts (`solve/no_plan.py`; the meta-engine and TAMPEST check it themselves)."""
+    from tampddl.solve.motion_oracle import UpMotionOracle
+    from tampddl.solve.no_plan import NoPlanProver
+
+    oracle = UpMotionOracle(problem, given_workspace=workspace,
+                            proofs=getattr(args, "motion_proofs", "on") == "on")
+    statistics = Statistics()
+    result = NoPlanProver(problem, oracle).check(statistics)
+    if result is None:
+        return None
+    return RunReport(result.outcome, statistics=statistics, message=result.message,
+                     proof=result.proof)
 
 
 ENDING = 0.5  # seconds kept of --timeout for killing the solver's processes and exiting

@@ -134,30 +134,38 @@ class MotionAnswerer:
         return MotionResult(None, 0.0, status=PROVEN, failed_segment=separation.segment,
                             proof=separation)
 
-    def fixed_map_part(self, geometry: Geometry, pose: Pose) -> int | None:
+    def fixed_map_part(self, geometry: Geometry, pose: Pose, exact: bool = True) -> int | None:
         """Which part of the fixed map's free space the body is in at `pose`, every movable
         obstacle removed: 0 when it collides with the fixed map there (no motion starts or
         ends at such a pose), else the proofs' component of its position (no motion joins
         poses in different components, whatever the obstacles); None where there is no
-        proof for this body (no prover, or the position is cut only by the proofs' cells)."""
-        key = (geometry, tuple(pose))
+        proof for this body (no prover, or the position is cut only by the proofs' cells).
+        Without `exact`, collisions are only those the proofs' disc shows (the body deep in
+        a wall), and the collision checker's tables (seconds on a large map) are not built."""
+        key = (geometry, tuple(pose), exact)
         if key not in self._parts:
-            self._parts[key] = self._fixed_map_part(geometry, pose)
+            self._parts[key] = self._fixed_map_part(geometry, pose, exact)
         return self._parts[key]
 
-    def _fixed_map_part(self, geometry: Geometry, pose: Pose) -> int | None:
+    def _fixed_map_part(self, geometry: Geometry, pose: Pose, exact: bool) -> int | None:
+        if not exact:
+            return self._disc_part(geometry, pose)
         if geometry not in self._fixed_checkers:
             self._fixed_checkers[geometry] = make_checker(self.workspace, geometry)
         checker = self._fixed_checkers[geometry]
         exact = getattr(checker, "check_exact", checker.check)  # as the validator checks
         if exact(pose).fixed:
             return 0
+        return self._disc_part(geometry, pose) or None  # free, yet cut for the disc: no proof
+
+    def _disc_part(self, geometry: Geometry, pose: Pose) -> int | None:
+        """The proofs' component at the pose's position; 0 where the disc, which the body
+        always holds, meets the fixed map."""
         prover, _ = self._prover(MotionQuery("", geometry, pose, (), ()))
         if prover is None:
             return None
         regions = prover.regions(())
-        component = int(regions.components(())[regions.region_at(pose)])
-        return component or None  # free for the body, yet cut for the disc: not a proof
+        return int(regions.components(())[regions.region_at(pose)])
 
     def _prover(self, query: MotionQuery) -> tuple[DiscProver | None, tuple[Obstacle, ...]]:
         """The prover of the query's footprint on a 2D map, or on a 3D world's projection

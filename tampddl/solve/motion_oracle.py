@@ -42,6 +42,9 @@ class UpMotionOracle:
     proofs: bool = True  # disconnection proofs and path reuse (motion/answer.py)
     projection: bool = True  # 3D: proofs and routes on the 2D projection (with proofs)
     answerers: dict[int, MotionAnswerer] = field(default_factory=dict)
+    # fixed-map collisions for the proofs of "no plan" checked exactly (builds the collision
+    # tables the searches use anyway) or by the proofs' disc only (lint: no tables)
+    exact_collisions: bool = True
 
     def check(self, motion: GroundMotion, time_limit: float) -> MotionOutcome:
         obstacles = tuple(Obstacle(o.name, geometry(o), configuration(c))
@@ -64,7 +67,7 @@ class UpMotionOracle:
             return None
         try:
             return self.answerer(configuration_object).fixed_map_part(
-                geometry(movable), configuration(configuration_object))
+                geometry(movable), configuration(configuration_object), self.exact_collisions)
         except (WorkspaceError, ValueError):
             return None  # no usable geometry: the motion checks say so themselves
 

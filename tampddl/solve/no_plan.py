@@ -105,8 +105,8 @@ class NoPlanProver:
         if not constraint.movable.is_object_exp() or \
                 not all(p.is_object_exp() for p in points):
             return None  # which movable or configuration is only known when planning
-        movable = constraint.movable.object()
-        objects = [p.object() for p in points]
+        movable = self.own(constraint.movable.object())
+        objects = [self.own(p.object()) for p in points]
         parts = [self.part(movable, q) for q in objects]
         if parts[0] == 0:
             return CutMotion(action, movable.name, objects[0].name, objects[-1].name,
@@ -119,6 +119,12 @@ class NoPlanProver:
                 return CutMotion(action, movable.name, objects[k - 1].name, objects[k].name,
                                  "walled off")
         return None
+
+    def own(self, obj: upm.Object) -> upm.Object:
+        """The problem's own object of that name: UP shares one expression per object name
+        and type in an environment, so an expression may hold the object of an earlier
+        problem with other coordinates (several problems are checked in one process)."""
+        return self.problem.object(obj.name)
 
     def part(self, movable: upm.Object, configuration: upm.Object) -> int | None:
         key = (movable, configuration)
@@ -203,7 +209,8 @@ def goal_findings(task, problem: upm.Problem) -> list:
     from tampddl.solve.motion_oracle import UpMotionOracle
 
     workspace = task.manifest.workspace if task.manifest is not None else None
-    proof = NoPlanProver(problem, UpMotionOracle(problem, given_workspace=workspace)).prove()
+    oracle = UpMotionOracle(problem, given_workspace=workspace, exact_collisions=False)
+    proof = NoPlanProver(problem, oracle).prove()
     if proof is None or not proof.parts:
         return []  # nothing the map decides (a task-level dead end is the planner's to say)
     written = flat_conjuncts(task.goal, t.AndF)

@@ -12,7 +12,8 @@ from typing import IO, Callable, Optional, Type
 
 import unified_planning as up
 from unified_planning.engines import (
-    Engine, OptimalityGuarantee, PlanGenerationResult, PlanGenerationResultStatus as Status,
+    Engine, LogLevel, LogMessage, OptimalityGuarantee, PlanGenerationResult,
+    PlanGenerationResultStatus as Status,
 )
 from unified_planning.engines.meta_engine import MetaEngine
 from unified_planning.engines.mixins.oneshot_planner import OneshotPlannerMixin
@@ -90,7 +91,8 @@ class TampMetaEngine(MetaEngine, OneshotPlannerMixin):
         self.last_result = result
         plan = with_motion_paths(problem, result) if result.plan is not None else None
         return PlanGenerationResult(STATUS[result.outcome], plan, self.name,
-                                    metrics=statistics_metrics(result))
+                                    metrics=statistics_metrics(result),
+                                    log_messages=log_messages(result))
 
 
 def with_motion_paths(problem, result: SolveResult) -> SequentialPlan:
@@ -114,6 +116,14 @@ def as_up_path(poses) -> tamp.Path:
 
 def statistics_metrics(result: SolveResult) -> dict[str, str]:
     return {name: str(value) for name, value in vars(result.statistics).items()}
+
+
+def log_messages(result: SolveResult) -> list[LogMessage]:
+    """Why the run ended as it did: the proof that no plan exists, line by line (the whole
+    `NoPlanProof` is the engine's `last_result.proof`), or the run's message."""
+    lines = result.proof.lines() if result.proof is not None else \
+        [result.message] if result.message else []
+    return [LogMessage(LogLevel.INFO, line) for line in lines]
 
 
 class TampestEngine(Engine, OneshotPlannerMixin):
@@ -177,4 +187,5 @@ class TampestEngine(Engine, OneshotPlannerMixin):
         self.last_result = result
         plan = with_motion_paths(problem, result) if result.plan is not None else None
         return PlanGenerationResult(STATUS[result.outcome], plan, self.name,
-                                    metrics=statistics_metrics(result))
+                                    metrics=statistics_metrics(result),
+                                    log_messages=log_messages(result))
