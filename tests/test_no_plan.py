@@ -110,6 +110,39 @@ def test_a_robot_that_starts_inside_a_wall_can_never_move(capsys, tmp_path: Path
     assert "Task planner calls: 0" in printed.out
 
 
+def walled_in_button(tmp_path: Path) -> Path:
+    """doors-1 with the button b0 inside a box of walls: the door never opens, and only the
+    motion s → g, proven impossible with the door closed, tells the planners so."""
+    from PIL import Image, ImageDraw
+
+    for name in ("domain.pddl", "doors-1.pddl", "doors-1.yaml", "doors-1.map.yaml"):
+        (tmp_path / name).write_bytes((DOORS / name).read_bytes())
+    image = Image.open(DOORS / "doors-1.png").convert("L")
+    bx, by = 122, 300 - 150  # b0 at (12.2, 15) m, 0.1 m per pixel, rows from the top
+    ImageDraw.Draw(image).rectangle([bx - 20, by - 20, bx + 20, by + 20], outline=0, width=3)
+    image.save(tmp_path / "doors-1.png")
+    return tmp_path
+
+
+@pytest.mark.parametrize("planner", ["tamer", "tampest"])
+def test_a_proof_found_between_planner_calls(capsys, tmp_path: Path, planner: str) -> None:
+    """Before the first call the goal looks reachable (through the door); the first plan's
+    motion s → g is proven impossible with the door closed, and with that refinement the
+    relaxation finds the door never opens: unsolvable, after one call, whatever the planner."""
+    import json
+
+    folder = walled_in_button(tmp_path)
+    stats = tmp_path / "stats.json"
+    status = main(["solve", str(folder / "domain.pddl"), str(folder / "doors-1.pddl"),
+                   "--planner", planner, "--timeout", "60", "--stats-file", str(stats)])
+    printed = capsys.readouterr()
+    assert status == 11, printed
+    document = json.loads(stats.read_text())
+    assert document["no_plan_checks"] == 2 and document["task_planner_calls"] <= 1
+    assert "the fixed map walls b0 off from every configuration r1 can reach (s)" in printed.err
+    assert "with the 1 motion refinement(s) proven so far" in printed.err
+
+
 def test_lint_warns_at_a_walled_off_goal(capsys, tmp_path: Path) -> None:
     folder = walled_in_goal(tmp_path)
     status = main(["lint", str(folder / "domain.pddl"), str(folder / "doors-1.pddl")])

@@ -211,8 +211,11 @@ class NoPlanProof:
         walled = [c for c in goal.cut if c.why == "walled off"]
         for movable in sorted({c.movable for c in walled}):
             reached = self.reachable.get(movable, [])
+            parts = self.parts.get(movable, {})
+            reached_parts = {parts.get(name) for name in reached}
             far = sorted({end for c in walled if c.movable == movable
-                          for end in (c.start, c.target) if end not in reached})
+                          for end in (c.start, c.target)
+                          if end not in reached and parts.get(end) not in reached_parts})
             lines.append(f"    the fixed map walls {names_text(far)} off from every "
                          f"configuration {movable} can reach ({names_text(reached) or 'none'}):"
                          " no path joins them, wherever the movable obstacles stand")
