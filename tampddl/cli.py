@@ -15,7 +15,12 @@ import sys
 import time
 
 from tampddl import __version__
-from tampddl.commands.startup import BUILD_ENGINES_FIRST, build_engine_factory, defer_configspace
+from tampddl.commands.startup import (
+    BUILD_ENGINES_FIRST,
+    build_engine_factory,
+    defer_configspace,
+    defer_networkx,
+)
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR, signalled
 from tampddl.processes import process_start, start_command
 
@@ -79,6 +84,7 @@ def run_command(argv: list[str], started: float) -> int:
     if command not in COMMANDS:
         command = ""  # a typo or none: argparse lists the commands, importing none of them
     defer_configspace()
+    defer_networkx()
     if command in BUILD_ENGINES_FIRST:
         build_engine_factory()
     args = build_parser(command).parse_args(argv)
