@@ -15,8 +15,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Iterator
 
-from jsonschema import Draft202012Validator, ValidationError
-
 from tampddl.diagnostics import DiagnosticSink, Note, Span, clip
 from tampddl.manifest.meshes import read_mesh
 from tampddl.manifest.model import (
@@ -36,6 +34,7 @@ from tampddl.manifest.rosmap import (
     load_occupancy_grid,
     parse_map_metadata,
 )
+from tampddl.manifest.schema_validator import SchemaValidator, ValidationError
 from tampddl.manifest.yaml_nodes import (
     NodePath,
     YamlDocument,
@@ -58,8 +57,8 @@ def manifest_schema() -> dict[str, Any]:
 
 
 @lru_cache(maxsize=1)
-def _validator() -> Draft202012Validator:
-    return Draft202012Validator(manifest_schema())
+def _validator() -> SchemaValidator:
+    return SchemaValidator(manifest_schema())
 
 
 def check_schema(document: YamlDocument, sink: DiagnosticSink) -> None:
