@@ -17,7 +17,6 @@ modules import a stand-in (see its docstring)."""
 from __future__ import annotations
 
 import importlib
-import importlib.abc
 import importlib.machinery
 import importlib.util
 import sys
@@ -163,11 +162,13 @@ def networkx_stand_in(module: types.ModuleType) -> Iterator[None]:
             del sys.modules[NETWORKX]
 
 
-class StandInLoader(importlib.abc.Loader):
+class StandInLoader:
     """Executes a module of `NETWORKX_IMPORTERS` with its own loader, inside the stand-in's
-    window; anything else of the loader (`get_source` for tracebacks) is the loader's."""
+    window; anything else of the loader (`get_source` for tracebacks) is the loader's. Not an
+    `importlib.abc.Loader`: importing that module imports importlib.resources and pathlib
+    (15 ms of `--help`); the import system needs only the two methods."""
 
-    def __init__(self, loader: importlib.abc.Loader) -> None:
+    def __init__(self, loader: Any) -> None:
         self.loader = loader
 
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> types.ModuleType | None:
@@ -181,7 +182,7 @@ class StandInLoader(importlib.abc.Loader):
         return getattr(self.loader, name)
 
 
-class StandInFinder(importlib.abc.MetaPathFinder):
+class StandInFinder:
     """Finds the modules of `NETWORKX_IMPORTERS` as the path finder does, with `StandInLoader`."""
 
     def find_spec(self, name: str, path: Any, target: Any = None) -> Any:
