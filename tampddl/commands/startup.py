@@ -73,7 +73,8 @@ def defer_configspace() -> None:
 NETWORKX = "networkx"
 # UP's modules that import networkx, each using it at import time only in annotations (the
 # graphs are built inside functions): `generate_causal_graph`'s return type, the type of
-# `PartialOrderPlan`'s `_graph` argument. unified_planning.plot imports matplotlib: not here.
+# `PartialOrderPlan`'s `_graph` argument; the ANML reader sorts its types with a graph.
+# unified_planning.plot imports matplotlib anyway: not here.
 NETWORKX_IMPORTERS = frozenset({
     "unified_planning.io.anml_reader",
     "unified_planning.model.problem",
@@ -117,12 +118,14 @@ class DeferredNetworkxName:
 class DeferredNetworkx(types.ModuleType):
     """The stand-in module. While a module of `NETWORKX_IMPORTERS` imports, a name read from
     it is a `DeferredNetworkxName`; afterwards it is the real package's, imported then. It has
-    the real package's spec, `__file__` and `__path__`, as `DeferredConfigSpace`."""
+    the real package's spec, `__file__` and `__path__`, as `DeferredConfigSpace`; other
+    dunders are missing while it is in `sys.modules` (the import system and `inspect` probe
+    them), the real package's afterwards (`nx.__version__`)."""
 
     def __getattr__(self, name: str) -> Any:
-        if name.startswith("__"):
-            raise AttributeError(name)
         if sys.modules.get(NETWORKX) is self:  # a module of NETWORKX_IMPORTERS is importing
+            if name.startswith("__"):
+                raise AttributeError(name)
             return DeferredNetworkxName(name)
         return getattr(real_networkx(), name)
 
@@ -203,8 +206,11 @@ def defer_networkx() -> None:
     (annotations) is a `DeferredNetworkxName`, one they read later (graphs built in
     functions) the real package's, which replaces the stand-in in their globals. Limits, none
     reached by UP 1.3: such an annotation stays a `DeferredNetworkxName` (it is not equal
-    to `networkx.DiGraph`, `typing.get_type_hints` shows it; `isinstance` against it works); a
-    networkx submodule imported during their import loads without the package's `__init__`."""
+    to `networkx.DiGraph`, `typing.get_type_hints` shows it; `isinstance` against it works);
+    a module they import that imports networkx gets the stand-in too, and keeps it (each use
+    goes to the real package); a networkx submodule imported during their import loads
+    without the package's `__init__`. A program that imports tampddl or UP itself gets the
+    real package: only the command line calls this."""
     global _stand_in
     if (NETWORKX in sys.modules or _stand_in is not None
             or any(name in sys.modules for name in NETWORKX_IMPORTERS)):
