@@ -23,7 +23,7 @@ import sys
 import types
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import Any, TypeVar
 
 PACKAGE = "ConfigSpace"
 
@@ -61,11 +61,18 @@ def defer_configspace() -> None:
     spec = None if PACKAGE in sys.modules else importlib.util.find_spec(PACKAGE)
     if spec is None:
         return
-    stand_in = DeferredConfigSpace(PACKAGE)
+    sys.modules[PACKAGE] = with_spec(DeferredConfigSpace(PACKAGE), spec)
+
+
+StandIn = TypeVar("StandIn", bound=types.ModuleType)
+
+
+def with_spec(stand_in: StandIn, spec: importlib.machinery.ModuleSpec) -> StandIn:
+    """`stand_in` with the real package's spec, `__file__` and `__path__` (see the classes)."""
     stand_in.__spec__ = spec
     stand_in.__file__ = spec.origin
     stand_in.__path__ = list(spec.submodule_search_locations or [])
-    sys.modules[PACKAGE] = stand_in
+    return stand_in
 
 
 # -- networkx ------------------------------------------------------------------------------
@@ -218,10 +225,7 @@ def defer_networkx() -> None:
     spec = importlib.util.find_spec(NETWORKX)
     if spec is None:
         return
-    _stand_in = DeferredNetworkx(NETWORKX)
-    _stand_in.__spec__ = spec
-    _stand_in.__file__ = spec.origin
-    _stand_in.__path__ = list(spec.submodule_search_locations or [])
+    _stand_in = with_spec(DeferredNetworkx(NETWORKX), spec)
     sys.meta_path.insert(0, StandInFinder())
 
 

@@ -219,11 +219,15 @@ def check_items(validator: SchemaValidator, items: Schema, instance: Any,
             yield from validator.descend(item, items, path=index)
 
 
+def too_short(instance: Any, least: int) -> ValidationError:
+    return ValidationError(
+        f"{instance!r} {'should be non-empty' if least == 1 else 'is too short'}")
+
+
 def check_min_items(validator: SchemaValidator, least: int, instance: Any,
                     schema: Schema) -> Errors:
     if is_type(instance, "array") and len(instance) < least:
-        yield ValidationError(
-            f"{instance!r} {'should be non-empty' if least == 1 else 'is too short'}")
+        yield too_short(instance, least)
 
 
 def check_max_items(validator: SchemaValidator, most: int, instance: Any,
@@ -236,8 +240,7 @@ def check_max_items(validator: SchemaValidator, most: int, instance: Any,
 def check_min_length(validator: SchemaValidator, least: int, instance: Any,
                      schema: Schema) -> Errors:
     if is_type(instance, "string") and len(instance) < least:
-        yield ValidationError(
-            f"{instance!r} {'should be non-empty' if least == 1 else 'is too short'}")
+        yield too_short(instance, least)
 
 
 def check_exclusive_minimum(validator: SchemaValidator, minimum: Any, instance: Any,
