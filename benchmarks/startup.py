@@ -1,5 +1,7 @@
 """How long a command takes as a whole process, start-up included: each command run N times,
-min/median/max wall time and peak memory against its target, and the ratio to two baselines
+min/median/max wall time, median CPU time (user + system, the process and
+its children: it moves less with the machine's load than the wall time) and peak memory against
+its target, and the ratio to two baselines
 measured in the same run (`python -c pass`, `python -c "import unified_planning"`).
 Prints a Markdown table and the load average (the machine is shared: read the times with it).
 
@@ -32,8 +34,9 @@ COMMANDS = [  # (what, argv, target in seconds)
 ]
 
 
-def run_once(argv: list[str]) -> tuple[float, int]:
-    """Wall seconds and peak resident memory (KB) of one run of `argv` and its children."""
+def run_once(argv: list[str]) -> tuple[float, float, int]:
+    """Wall seconds, CPU seconds and peak resident memory (KB) of one run of `argv` and its
+    children."""
     started = time.monotonic()
     pid = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                            cwd=ROOT).pid
@@ -41,16 +44,18 @@ def run_once(argv: list[str]) -> tuple[float, int]:
     wall = time.monotonic() - started
     if os.waitstatus_to_exitcode(status) != 0:
         sys.exit(f"{' '.join(argv)} failed (exit status {os.waitstatus_to_exitcode(status)})")
-    return wall, usage.ru_maxrss  # the largest of the process and its waited-for children
+    # wait4's usage counts the process and the children it waited for (solve's child)
+    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss
 
 
-def measure(argv: list[str], runs: int) -> tuple[list[float], int]:
-    walls, peak = [], 0
+def measure(argv: list[str], runs: int) -> tuple[list[float], list[float], int]:
+    walls, cpus, peak = [], [], 0
     for _ in range(runs):
-        wall, memory = run_once(argv)
+        wall, cpu, memory = run_once(argv)
         walls.append(wall)
+        cpus.append(cpu)
         peak = max(peak, memory)
-    return walls, peak
+    return walls, cpus, peak
 
 
 def main() -> None:
@@ -61,9 +66,9 @@ def main() -> None:
           f"{runs} runs each\n")
     baselines = {name: statistics.median(measure(argv, runs)[0]) for name, argv in BASELINES}
     names = list(baselines)
-    print("| command | min s | median s | max s | peak MB | target s | within | "
+    print("| command | min s | median s | max s | CPU s | peak MB | target s | within | "
           + " | ".join(f"x {name}" for name in names) + " |")
-    print("| --- " * (7 + len(names)) + "|")
+    print("| --- " * (8 + len(names)) + "|")
     for name, argv in BASELINES:
         print_row(name, *measure(argv, runs), None, baselines)
     for name, argv, target in COMMANDS:
@@ -71,12 +76,13 @@ def main() -> None:
     print(f"\nload average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
-def print_row(name: str, walls: list[float], peak_kb: int, target: float | None,
-              baselines: dict[str, float]) -> None:
+def print_row(name: str, walls: list[float], cpus: list[float], peak_kb: int,
+              target: float | None, baselines: dict[str, float]) -> None:
     median = statistics.median(walls)
     within = "" if target is None else ("yes" if median <= target else "no")
     ratios = " | ".join(f"{median / base:.1f}" for base in baselines.values())
     print(f"| {name} | {min(walls):.2f} | {median:.2f} | {max(walls):.2f} | "
+          f"{statistics.median(cpus):.2f} | "
           f"{peak_kb / 1024:.0f} | {'' if target is None else f'{target:g}'} | {within} | "
           f"{ratios} |")
 
