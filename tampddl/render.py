@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
@@ -111,11 +112,8 @@ def draw_frame(task: t.Task, placed: dict[str, tuple], paths, text: str) -> Imag
     if isinstance(workspace, MeshWorkspace):
         frame, image = mesh_background(workspace)
     elif isinstance(workspace, MapWorkspace) and workspace.grid is not None:
-        grid = workspace.grid
-        (xmin, ymin), (xmax, ymax) = grid.bounds
-        scale = TARGET_WIDTH / (xmax - xmin)
-        frame = Frame(xmin, ymax, scale)
-        image = map_image(grid.occupied, scale * grid.resolution)
+        frame = grid_frame(workspace.grid)
+        image = map_image(workspace.grid.occupied, frame.scale * workspace.grid.resolution)
     else:
         raise RenderError("only problems with a loaded 2D map or 3D mesh workspace can be drawn")
     draw = ImageDraw.Draw(image, "RGBA")
@@ -126,10 +124,21 @@ def draw_frame(task: t.Task, placed: dict[str, tuple], paths, text: str) -> Imag
         draw_paths(draw, frame, paths)
     draw_configurations(draw, frame, task, labels)
     if text:
-        left, top, right, bottom = draw.textbbox((12, 12), text, font=FONT)
-        draw.rectangle([left - 4, top - 3, right + 4, bottom + 3], fill=(255, 255, 255, 230))
-        draw.text((12, 12), text, fill=(200, 0, 0, 255), font=FONT)
+        draw_caption(draw, text)
     return with_legend(image, colours, bool(paths))
+
+
+def grid_frame(grid) -> Frame:
+    """The frame of a 2D map drawn TARGET_WIDTH pixels wide."""
+    (xmin, _), (xmax, ymax) = grid.bounds
+    return Frame(xmin, ymax, TARGET_WIDTH / (xmax - xmin))
+
+
+def draw_caption(draw: ImageDraw.ImageDraw, text: str) -> None:
+    """`text` in red on a white box at the picture's top left."""
+    left, top, right, bottom = draw.textbbox((12, 12), text, font=FONT)
+    draw.rectangle([left - 4, top - 3, right + 4, bottom + 3], fill=(255, 255, 255, 230))
+    draw.text((12, 12), text, fill=(200, 0, 0, 255), font=FONT)
 
 
 def visible_paths(paths, state: int):
@@ -215,9 +224,19 @@ def planar(pose) -> tuple[float, float, float]:
 
 def map_image(occupied: np.ndarray, pixels_per_cell: float) -> Image.Image:
     """Occupied cells dark grey, free white; rows flipped so that north is up."""
-    pixels = np.where(occupied[::-1], WALL[0], 255).astype(np.uint8)
-    image = Image.fromarray(pixels, mode="L").convert("RGB")
-    size = (round(occupied.shape[1] * pixels_per_cell), round(occupied.shape[0] * pixels_per_cell))
+    return cells_image(map_colours(occupied), pixels_per_cell)
+
+
+def map_colours(occupied: np.ndarray) -> np.ndarray:
+    """[row_from_bottom, col, rgb] of the map: occupied cells dark grey, free white."""
+    return np.where(occupied[..., None], np.array(WALL, dtype=np.uint8),
+                    np.uint8(255)).astype(np.uint8)
+
+
+def cells_image(colours: np.ndarray, pixels_per_cell: float) -> Image.Image:
+    """An image of one colour per map cell (`[row_from_bottom, col, rgb]`), north up."""
+    image = Image.fromarray(np.ascontiguousarray(colours[::-1]), mode="RGB")
+    size = (round(colours.shape[1] * pixels_per_cell), round(colours.shape[0] * pixels_per_cell))
     return image.resize(size, Image.NEAREST)
 
 
@@ -227,11 +246,8 @@ def movable_colours(placed: dict[str, tuple]) -> dict[str, tuple[int, int, int]]
 
 def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
                   placed: dict[str, tuple], colours, labels: "Labels") -> None:
-    hierarchy = TypeHierarchy(task.types)
-    manifest = task.manifest
     for movable, pose in sorted(placed.items()):
-        decl = task.all_objects[movable]
-        geometry = manifest.geometry_for(movable, hierarchy.most_specific_first(decl.type[0]))
+        geometry = movable_geometry(task, movable)
         if geometry is None:
             continue
         if len(pose) == 7 and geometry.mesh is not None:
@@ -246,6 +262,15 @@ def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
         pose = planar(pose)
         heading_mark(draw, frame, pose)
         labels.put(frame.point(pose[0], pose[1]), movable, colour)
+
+
+def movable_geometry(task: t.Task, movable: str):
+    """The manifest's geometry of a movable (its own entry over its types'), or None."""
+    decl = task.all_objects.get(movable)
+    if decl is None or task.manifest is None:
+        return None
+    hierarchy = TypeHierarchy(task.types)
+    return task.manifest.geometry_for(movable, hierarchy.most_specific_first(decl.type[0]))
 
 
 def heading_mark(draw: ImageDraw.ImageDraw, frame: Frame, pose) -> None:
@@ -322,12 +347,18 @@ def overlap(a, b) -> bool:
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
-def with_legend(image: Image.Image, colours: dict[str, tuple], paths: bool) -> Image.Image:
-    """The picture with a strip below it that says what each mark means."""
+def with_legend(image: Image.Image, colours: dict[str, tuple], paths: bool,
+                extra: Sequence[tuple[str, str, tuple]] = ()) -> Image.Image:
+    """The picture with a strip below it that says what each mark means; `extra` adds
+    (kind, text, colour) entries: kind "swatch" (a filled square), "ring" (a configuration
+    marked), "arrow" (a motion)."""
     entries = [("wall", "wall")] + [("movable", name) for name in colours] + \
         [("heading", "heading"), ("configuration", "configuration")]
     if paths:
         entries.append(("path", "path (coloured by step)"))
+    marks = {text: colour for _, text, colour in extra}
+    colours = {**colours, **marks}
+    entries += [(kind, text) for kind, text, _ in extra]
     scratch = ImageDraw.Draw(image)
     widths = [28 + scratch.textlength(text, font=FONT) + 16 for _, text in entries]
     rows, row, used = [], [], 8.0
@@ -361,5 +392,12 @@ def legend_mark(draw: ImageDraw.ImageDraw, kind: str, x: float, y: float, colour
         arrow_head(draw, (x, y), (x + 18, y), HEADING + (255,))
     elif kind == "configuration":
         draw.ellipse([x + 6, y - 3, x + 12, y + 3], fill=(0, 0, 0))
+    elif kind == "swatch":
+        draw.rectangle([x, y - 6, x + 18, y + 6], fill=tuple(colour), outline=(120, 120, 120))
+    elif kind == "ring":
+        draw.ellipse([x + 3, y - 6, x + 15, y + 6], outline=tuple(colour), width=2)
+    elif kind == "arrow":
+        draw.line([(x, y), (x + 14, y)], fill=tuple(colour), width=2)
+        arrow_head(draw, (x, y), (x + 18, y), tuple(colour) + (255,), 6.0)
     else:
         draw.line([(x, y), (x + 18, y)], fill=MOVABLE_COLOURS[0], width=PATH_WIDTH)

@@ -313,6 +313,36 @@ class DiscProver:
         return upper + self.slack >= self.radius
 
 
+@dataclass(frozen=True)
+class ComponentMap:
+    """The components of the fixed map's free space for one body, as the proofs see them:
+    `labels[row, col]` is the component of the proof cell whose lower-left corner is at
+    (x0 + col·size, y0 + row·size), rows going up in y; 0 where the body's disc cannot be.
+    Two positions with different non-zero labels are joined by no motion of the body,
+    whatever the movable obstacles (the ids are those `MotionAnswerer.fixed_map_part` gives)."""
+
+    labels: np.ndarray
+    size: float  # metres, side of a cell
+    x0: float
+    y0: float
+
+    def at(self, x: float, y: float) -> int:
+        col, row = math.floor((x - self.x0) / self.size), math.floor((y - self.y0) / self.size)
+        if 0 <= row < self.labels.shape[0] and 0 <= col < self.labels.shape[1]:
+            return int(self.labels[row, col])
+        return 0
+
+
+def fixed_map_components(grid: OccupancyGrid, footprint: Footprint) -> ComponentMap | None:
+    """The fixed map's components for a body of `footprint`; None when the body is too small
+    for the proofs to separate anything on this grid."""
+    prover = DiscProver(grid, footprint)
+    if not prover.usable:
+        return None
+    regions = prover.regions(())
+    return ComponentMap(regions.components(())[regions.ids], prover.size, prover.x0, prover.y0)
+
+
 def label(free: np.ndarray) -> np.ndarray:
     """8-connected components of `free` (1..n; 0 where not free)."""
     labels, _count = ndimage.label(free, structure=EIGHT)

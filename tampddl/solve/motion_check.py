@@ -21,7 +21,7 @@ from unified_planning.plans import SequentialPlan
 
 from tampddl.abstraction.problem import Refinements
 from tampddl.abstraction.refinements import GroundExplanation
-from tampddl.abstraction.simulate import ground_motions
+from tampddl.abstraction.simulate import GroundMotion, ground_motions
 from tampddl.motion.types import Pose
 from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, MotionOutcome, Outcome,
                                   SolveResult, Statistics, timed)
@@ -55,11 +55,13 @@ class MotionChecker:
         self.stats.last_plan = [f"({a.action.name}{''.join(f' {p}' for p in a.actual_parameters)})"
                                 for a in plan.actions]
         self.stats.last_failure = ""
-        for motion in motions:
+        self.stats.last_motions = [motion_names(m) for m in motions]
+        for k, motion in enumerate(motions):
             if self.budget.expired:
                 return PlanCheck(SolveResult(Outcome.TIMEOUT, message=TIME_RAN_OUT))
             outcome = self.oracle.check(motion, self.query_limit())
             self.stats.record(outcome)
+            self.answered(k, outcome.path is not None)
             if outcome.path is not None:
                 paths.setdefault(motion.step, []).append(outcome.path)
                 continue
@@ -74,6 +76,13 @@ class MotionChecker:
             return PlanCheck(None, new)
         return PlanCheck(SolveResult(Outcome.SOLVED, plan, paths))
 
+    def answered(self, k: int, found: bool) -> None:
+        """Motion `k` of the last plan has its answer; the list is replaced, not changed in
+        place, since the statistics are streamed from another thread meanwhile."""
+        motions = list(self.stats.last_motions)
+        motions[k] = {**motions[k], "answer": "path" if found else "no path"}
+        self.stats.last_motions = motions
+
     def query_limit(self) -> float:
         """The motion time limit, cut to what is left of the run's budget."""
         left = self.budget.left()
@@ -83,6 +92,12 @@ class MotionChecker:
         """No plan under the refinements: perhaps a motion needed more time (Algorithm 1)."""
         self.time_limit *= 2
         self.stats.motion_time_limit_doublings += 1
+
+
+def motion_names(motion: GroundMotion) -> dict:
+    """A ground motion by name (`Statistics.last_motions`), not yet answered."""
+    return {"step": motion.step + 1, "movable": motion.movable.name,
+            "through": [motion.start.name, *(w.name for w in motion.waypoints)], "answer": ""}
 
 
 def failure_words(motion, outcome: MotionOutcome) -> str:

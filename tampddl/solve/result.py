@@ -105,6 +105,9 @@ class Statistics:
     learned: list[str] = field(default_factory=list)
     last_plan: list[str] = field(default_factory=list)
     last_failure: str = ""
+    # the last plan's motions by name, for the picture: {"step" (1-based), "movable",
+    # "through" (start, then each waypoint), "answer" ("path", "no path", "" unchecked)}
+    last_motions: list[dict] = field(default_factory=list)
 
     def record(self, outcome: MotionOutcome) -> None:
         """One motion query's answer."""
