@@ -23,6 +23,7 @@ COMMANDS = {  # in --help's order: name → the one line `tampddl --help` shows
     "lint": "report every diagnostic, like a compiler",
     "convert": "lower a problem to another formalism",
     "solve": "find a plan whose every motion is realisable",
+    "explain": "why no plan exists (from the map, no search), or why a solve run ended so",
     "planners": "list the task planners, or those that take a problem",
     "validate": "check a plan and its paths independently",
     "render": "draw the map, movables and configurations",

@@ -40,6 +40,7 @@ HEADLINES = {
     "interrupted": "interrupted: stopped by a signal before a plan was found",
     "unsupported": "unsupported: the planner does not take this problem",
     "error": "error: the run failed without a plan",
+    "undecided": "undecided: the map and the task alone prove nothing",
 }
 MOTION_KINDS = [  # (statistics count, statistics seconds, words, document key)
     ("motion_proofs", "motion_proof_time", "proofs", "proofs"),
@@ -80,7 +81,7 @@ def explanation_document(document: dict) -> dict:
         lines += learned_lines(learned)
         if document["outcome"] != "solved":
             lines += plan_lines(document)
-        lines += time_lines(time)
+        lines += time_lines(time, document["outcome"] in ("time-out", "interrupted"))
     return {"outcome": document["outcome"], "planner": document.get("planner", ""),
             "headline": lines[0], "proof": document.get("proof"), "learned": learned,
             "last_plan": list(document.get("last_plan", [])),
@@ -175,7 +176,9 @@ def time_part(document: dict) -> dict:
     return part
 
 
-def time_lines(time: dict) -> list[str]:
+def time_lines(time: dict, cut_off: bool = False) -> list[str]:
+    """Where the time went; `cut_off`: the run was stopped in the middle of a call, whose
+    time is counted nowhere else."""
     motion = time["motion_planning"]
     lines = [f"time: {seconds_text(time['total'])} in all",
              f"  task planning: {seconds_text(time['task_planning']['seconds'])}, "
@@ -190,7 +193,8 @@ def time_lines(time: dict) -> list[str]:
               f"  simulation: {seconds_text(time['simulation']['seconds'])}",
               f"  no-plan checks: {seconds_text(time['no_plan_checks']['seconds'])}, "
               f"{time['no_plan_checks']['count']} check(s)",
-              f"  the rest (loading, lowering, processes): {seconds_text(time['rest'])}"]
+              f"  other: {seconds_text(time['rest'])} (loading, lowering, processes"
+              + (", the call cut off)" if cut_off else ")")]
     return lines
 
 

@@ -71,6 +71,13 @@ def add_parser(commands, help_line: str) -> None:
     solve.add_argument("--render", type=Path,
                        help="write a picture of the plan with its paths: FILE.png (where it "
                        "ends) or FILE.gif (step by step, along the paths)")
+    solve.add_argument("--explain", type=Path, nargs="?", const=STANDARD_ERROR, metavar="FILE",
+                       help="after the run, whatever its outcome, say on standard error why it "
+                       "ended so: the proof that no plan exists; or what the run learned, the "
+                       "last abstract plan, the motion that broke it and where the time went. "
+                       "FILE.png also draws it on the map (the fixed map's parts of free space, "
+                       "the walls between them, the last plan's motions), FILE.json also "
+                       "writes it as JSON (docs/solving.md)")
     progress.add_options(solve)
     solve.add_argument("--force", action="store_true",
                        help="replace output files that already exist")
@@ -125,7 +132,7 @@ def run(args: argparse.Namespace) -> int:
     workspace = task.manifest.workspace if task.manifest is not None else None
     budget = solver_budget(args)
     if budget <= 0:
-        return ran_out_while_loading(args)
+        return ran_out_while_loading(args, task)
     preload_shared_modules()
     try:
         with progress.shown(args) as show:
@@ -135,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
         code = signalled(signal.signum)
         print(f"tampddl: stopped by {signal}; the solver and its processes were killed "
               f"(exit code {code})", file=sys.stderr)
-        write_statistics(args, "interrupted", signal.statistics)
+        write_statistics(args, "interrupted", signal.statistics, task=task)
         return code
     return report_and_write(args, task, lowered, workspace, report)
 
@@ -161,7 +168,7 @@ def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
         sys.stderr.write(format_text(error.sink.items))
         return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
     if solver_budget(args) <= 0:
-        return ran_out_while_loading(args)
+        return ran_out_while_loading(args, task)
     workspace = task.manifest.workspace if task.manifest is not None else None
     proven = prove_no_plan(lowered.problem, workspace, args)
     if proven is not None:  # PDDLStream's own answer would be "no relaxed solution"
@@ -198,9 +205,9 @@ def solver_budget(args) -> float:
     return args.timeout - command_seconds() - GRACE - ENDING
 
 
-def ran_out_while_loading(args) -> int:
+def ran_out_while_loading(args, task) -> int:
     """`--timeout` spent before a solver could start: a time-out, with its statistics file."""
-    write_statistics(args, Outcome.TIMEOUT.value, Statistics())
+    write_statistics(args, Outcome.TIMEOUT.value, Statistics(), task=task)
     return finish(RunReport(Outcome.TIMEOUT), Outcome.TIMEOUT.exit_code,
                   f"tampddl: the time limit of {args.timeout:g}s ran out while loading")
 
@@ -214,15 +221,21 @@ def preload_shared_modules() -> None:
     import tampddl.validate  # noqa: F401
 
 
-OUTPUT_OPTIONS = ("plan_file", "paths_file", "stats_file", "render")
+OUTPUT_OPTIONS = ("plan_file", "paths_file", "stats_file", "render", "explain")
+STANDARD_ERROR = Path("-")  # --explain without FILE: the words only, on standard error
+EXPLAIN_SUFFIXES = (".png", ".json")
 
 
 def outputs_problem(args) -> str | None:
     """Why an output file cannot be written, checked before the solve starts; or None."""
+    explain = getattr(args, "explain", None)
+    if explain not in (None, STANDARD_ERROR) and explain.suffix.lower() not in EXPLAIN_SUFFIXES:
+        return (f"--explain {explain}: writes FILE.png or FILE.json (without FILE, the words "
+                "on standard error)")
     seen: dict[Path, str] = {}
     for option in OUTPUT_OPTIONS:
-        path, flag = getattr(args, option), "--" + option.replace("_", "-")
-        if path is None:
+        path, flag = getattr(args, option, None), "--" + option.replace("_", "-")
+        if path is None or path == STANDARD_ERROR:
             continue
         problem = outputs.unwritable(path, getattr(args, "force", False))
         if problem is None and path.resolve() in seen:
@@ -274,23 +287,44 @@ def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
         for line in plan_files.plan_lines(report.steps, report.metric):
             print(line)
         write_files(args, task, report)
+    elif getattr(args, "explain", None) is not None:
+        pass  # --explain says why, after the statistics are complete
     elif report.proof is not None:
         for line in report.proof.lines():
             print(f"tampddl: {line}", file=sys.stderr)
     elif report.message:
         print(f"tampddl: {report.message}", file=sys.stderr)
-    write_statistics(args, report.outcome.value, report.statistics, report.proof)
+    write_statistics(args, report.outcome.value, report.statistics, report.proof, task)
     return finish(report, code)
 
 
-def write_statistics(args, outcome: str, statistics, proof=None) -> None:
-    """`--stats-file`, also for a run stopped by a signal: where its time went so far, and
-    why no plan exists when that was proven."""
+def write_statistics(args, outcome: str, statistics, proof=None, task=None) -> None:
+    """`--stats-file` and `--explain`, also for a run stopped by a signal: where its time
+    went so far, and why no plan exists when that was proven."""
     statistics.total_time = command_seconds()
+    document = outputs.statistics_document(outcome, statistics, args.planner_cmd or args.planner,
+                                           args.refinements, args.seed, proof)
     if args.stats_file is not None:
-        outputs.write_json(args.stats_file, outputs.statistics_document(
-            outcome, statistics, args.planner_cmd or args.planner, args.refinements,
-            args.seed, proof))
+        outputs.write_json(args.stats_file, document)
+    if getattr(args, "explain", None) is not None:
+        explain_run(args.explain, task, document)
+
+
+def explain_run(target: Path, task, document: dict) -> None:
+    """`--explain`: the words on standard error; FILE.json or FILE.png as well."""
+    from tampddl.explain import draw_explanation, explanation_document
+    from tampddl.render import RenderError
+
+    report = explanation_document(document)
+    for line in report["lines"]:
+        print(f"tampddl: {line}", file=sys.stderr)
+    if target.suffix.lower() == ".json":
+        outputs.write_json(target, report)
+    elif target.suffix.lower() == ".png" and task is not None:
+        try:
+            draw_explanation(task, document, target)
+        except RenderError as error:
+            print(f"tampddl: --explain {target}: {error}", file=sys.stderr)
 
 
 def write_files(args, task, report: RunReport) -> None:
