@@ -28,8 +28,8 @@ def docs_hooks():
 
 def test_commands_page_has_every_subcommand() -> None:
     page = docs_hooks().commands_page()
-    for command in ("lint", "convert", "solve", "planners", "validate", "render", "fmt", "lsp",
-                    "bench generate"):
+    for command in ("lint", "convert", "solve", "explain", "planners", "validate", "render", "fmt",
+                    "lsp", "bench generate"):
         assert f"## `tampddl {command}`" in page
         assert f"usage: tampddl {command}" in page
 
