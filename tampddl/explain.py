@@ -252,13 +252,7 @@ def draw_explanation(task: t.Task, document: dict, output: Path) -> Path:
     placed = configuration_poses(task, initial_poses(task))
     movables = movable_colours(placed)
     draw_movables(draw, frame, task, placed, movables, labels)
-    poses = task.manifest.configurations
-    for cut in scene.cut:
-        motion_arrow(draw, frame, poses, [cut.start, cut.target], FAILED, 1)
-    for motion in scene.motions:
-        failed = motion.get("answer") == "no path"
-        motion_arrow(draw, frame, poses, motion.get("through", []), FAILED if failed else MOTION,
-                     3 if failed else 2)
+    draw_motions(draw, frame, task.manifest.configurations, scene)
     draw_marked_configurations(draw, frame, task, scene, labels)
     draw_caption(draw, report["headline"])
     legend = legend_entries(scene, start is not None, bool(walled), others)
@@ -390,6 +384,16 @@ def band_width(grid, part: np.ndarray) -> float:
         return 0.0
     distance = ndimage.distance_transform_edt(grid.free)
     return float(distance[part].min())
+
+
+def draw_motions(draw: ImageDraw.ImageDraw, frame, poses: dict, scene: Scene) -> None:
+    """The motions the map rules out, thin; then the last plan's, the failed one red."""
+    for cut in scene.cut:
+        motion_arrow(draw, frame, poses, [cut.start, cut.target], FAILED, 1)
+    for motion in scene.motions:
+        failed = motion.get("answer") == "no path"
+        motion_arrow(draw, frame, poses, motion.get("through", []), FAILED if failed else MOTION,
+                     3 if failed else 2)
 
 
 def motion_arrow(draw: ImageDraw.ImageDraw, frame, poses: dict, through: list[str], colour,
