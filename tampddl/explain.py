@@ -272,8 +272,11 @@ def scene_of(task: t.Task, report: dict) -> Scene:
         movable = next((c.movable for c in cut), None) or next(iter(proof.colliding), None) \
             or next(iter(proof.parts), None)
         reachable = set(proof.reachable.get(movable, []))
+        parts = proof.parts.get(movable, {})
+        reached_parts = {parts.get(name) for name in reachable}  # as `NoPlanProof.goal_lines`
         unreachable = {end for c in cut if c.movable == movable and c.why == "walled off"
-                       for end in (c.start, c.target) if end not in reachable}
+                       for end in (c.start, c.target)
+                       if end not in reachable and parts.get(end) not in reached_parts}
         unreachable |= set(proof.colliding.get(movable, []))
         return Scene(movable, reachable, unreachable, motions, cut)
     failing = next((m for m in motions if m.get("answer") == "no path"), None) or \
