@@ -29,6 +29,8 @@ COMMANDS = [  # (what, argv, target in seconds)
     ("tampddl lint --help", [*TAMPDDL, "lint", "--help"], 0.3),
     ("tampddl lint doors-2", [*TAMPDDL, "lint", str(DOORS / "domain.pddl"),
                               str(DOORS / "doors-2.pddl")], 0.6),
+    ("tampddl lint doors-2 --no-proofs", [*TAMPDDL, "lint", str(DOORS / "domain.pddl"),
+                                          str(DOORS / "doors-2.pddl"), "--no-proofs"], 0.6),
     ("tampddl solve doors-1", [*TAMPDDL, "solve", str(DOORS / "domain.pddl"),
                                str(DOORS / "doors-1.pddl")], 1.5),
 ]

@@ -25,6 +25,9 @@ def add_parser(commands, help_line: str) -> None:
                       f"0 for all (default: {MAX_PER_FILE})")
     lint.add_argument("--no-maps", action="store_true",
                       help="skip loading map manifests (names and types only)")
+    lint.add_argument("--no-proofs", action="store_true",
+                      help="skip proving goals unreachable on the map (G003), which loads "
+                      "the motion layer (about 0.5 s)")
     lint.set_defaults(run=run)
 
 
@@ -48,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     diagnostics = result.diagnostics
     if not args.no_maps:  # lowering needs the geometry the manifest gives
         lowered = lowering_diagnostics(result)
-        if not lowered and not result.has_errors:
+        if not lowered and not result.has_errors and not args.no_proofs:
             lowered = unreachable_goals(result)
         diagnostics = sorted(diagnostics + lowered, key=Diagnostic.sort_key)
     sys.stdout.write(format_capped(diagnostics, args.format, max(0, args.max_findings),
