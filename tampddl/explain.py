@@ -28,7 +28,7 @@ from tampddl.poses import initial_poses
 from tampddl.render import (Labels, RenderError, arrow_head, cells_image,
                             configuration_poses, draw_caption, draw_movables, grid_frame,
                             map_colours, movable_colours, movable_geometry, with_legend)
-from tampddl.solve.result import CutMotion, NoPlanProof, UnreachableGoal
+from tampddl.abstraction.no_plan import CutMotion, NoPlanProof, UnreachableGoal
 
 SHOWN = 8  # refinements or plan steps listed before "and N more"
 PROVEN_WORDS = "(proven from the map)"  # how `GroundExplanation.words` ends for a proof

@@ -28,7 +28,7 @@ from pathlib import Path
 from tampddl.frontend import load
 from tampddl.lower.up import lower_to_up
 from tampddl.solve.motion_oracle import UpMotionOracle
-from tampddl.solve.no_plan import NoPlanProver
+from tampddl.abstraction.no_plan import NoPlanProver
 
 pairs = sys.argv[1:]
 for domain, problem in zip(pairs[::2], pairs[1::2]):

@@ -97,8 +97,8 @@ def proof_statistics(task) -> dict | str:
     holds), or why the problem cannot be lowered."""
     from tampddl.lower.up import LoweringError, lower_to_up
     from tampddl.outputs import statistics_document
-    from tampddl.solve.motion_oracle import UpMotionOracle
-    from tampddl.solve.no_plan import NoPlanProver
+    from tampddl.abstraction.geometry import MapParts
+    from tampddl.abstraction.no_plan import NoPlanProver
     from tampddl.solve.result import Outcome, Statistics
 
     try:
@@ -107,7 +107,7 @@ def proof_statistics(task) -> dict | str:
         report_to_stderr(error.sink.items)
         return "the problem cannot be lowered to UP, so nothing can be proven"
     workspace = task.manifest.workspace if task.manifest is not None else None
-    prover = NoPlanProver(problem, UpMotionOracle(problem, given_workspace=workspace))
+    prover = NoPlanProver(problem, MapParts(workspace) if workspace is not None else None)
     proof = prover.prove()
     statistics = Statistics(no_plan_checks=1, no_plan_check_time=prover.seconds,
                             total_time=command_seconds())

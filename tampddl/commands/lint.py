@@ -38,7 +38,7 @@ def unreachable_goals(result) -> list[Diagnostic]:
         if task.manifest is None or task.goal is None:
             continue
         from tampddl.lower.up import checking_environment, lower_to_up
-        from tampddl.solve.no_plan import goal_findings
+        from tampddl.abstraction.no_plan import goal_findings
 
         found += goal_findings(task, lower_to_up(task, checking_environment()).problem)
     return found

@@ -182,13 +182,14 @@ def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
 def prove_no_plan(problem, workspace, args) -> RunReport | None:
     """For a planner in a process of its own: the proof that no plan exists, before it
     starts (`solve/no_plan.py`; the meta-engine and TAMPEST check it themselves)."""
+    from tampddl.abstraction.no_plan import NoPlanProver
     from tampddl.solve.motion_oracle import UpMotionOracle
-    from tampddl.solve.no_plan import NoPlanProver
+    from tampddl.solve.no_plan import no_plan_result
 
     oracle = UpMotionOracle(problem, given_workspace=workspace,
                             proofs=getattr(args, "motion_proofs", "on") == "on")
     statistics = Statistics()
-    result = NoPlanProver(problem, oracle).check(statistics)
+    result = no_plan_result(NoPlanProver(problem, oracle), statistics)
     if result is None:
         return None
     return RunReport(result.outcome, statistics=statistics, message=result.message,

@@ -32,7 +32,8 @@ from tampddl.motion.cache import MotionCache
 from tampddl.motion.checkers import make_checker
 from tampddl.motion.collision2d import footprint_of
 from tampddl.motion.planning import plan
-from tampddl.motion.projection import Projection, project
+from tampddl.motion.parts import FixedMapParts
+from tampddl.motion.projection import Projection
 from tampddl.motion.proofs import DiscProver
 from tampddl.motion.routes import (TURN_REACH, RouteFinder, Turning, pivoted_waypoints,
                                    routed_waypoints, turn_step)
@@ -83,13 +84,13 @@ class MotionAnswerer:
     proofs: bool = True
     cache: MotionCache = field(default_factory=MotionCache)
     stats: MotionStatistics = field(default_factory=MotionStatistics)
-    _provers: dict[Any, DiscProver | None] = field(default_factory=dict, repr=False)
     _routes: dict[Any, RouteFinder | None] = field(default_factory=dict, repr=False)
     projection: bool = True  # 3D: proofs and routes on the 2D projection (projection.py)
     pivots: bool = True  # 2D: routes that turn on the spot where a leg is not direct
-    _projections: dict[Any, Projection | None] = field(default_factory=dict, repr=False)
-    _parts: dict[Any, int | None] = field(default_factory=dict, repr=False)
-    _fixed_checkers: dict[Any, CollisionChecker] = field(default_factory=dict, repr=False)
+    parts: FixedMapParts = field(init=False, repr=False)  # the provers, per body
+
+    def __post_init__(self) -> None:
+        self.parts = FixedMapParts(self.workspace, self.projection)
 
     def answer(self, query: MotionQuery, time_limit: float) -> Answer:
         known = self.cache.lookup(query, time_limit)
@@ -135,62 +136,15 @@ class MotionAnswerer:
                             proof=separation)
 
     def fixed_map_part(self, geometry: Geometry, pose: Pose, exact: bool = True) -> int | None:
-        """Which part of the fixed map's free space the body is in at `pose`, every movable
-        obstacle removed: 0 when it collides with the fixed map there (no motion starts or
-        ends at such a pose), else the proofs' component of its position (no motion joins
-        poses in different components, whatever the obstacles); None where there is no
-        proof for this body (no prover, or the position is cut only by the proofs' cells).
-        Without `exact`, collisions are only those the proofs' disc shows (the body deep in
-        a wall), and the collision checker's tables (seconds on a large map) are not built."""
-        key = (geometry, tuple(pose), exact)
-        if key not in self._parts:
-            self._parts[key] = self._fixed_map_part(geometry, pose, exact)
-        return self._parts[key]
-
-    def _fixed_map_part(self, geometry: Geometry, pose: Pose, exact: bool) -> int | None:
-        if not exact:
-            return self._disc_part(geometry, pose)
-        if geometry not in self._fixed_checkers:
-            self._fixed_checkers[geometry] = make_checker(self.workspace, geometry)
-        checker = self._fixed_checkers[geometry]
-        exact = getattr(checker, "check_exact", checker.check)  # as the validator checks
-        if exact(pose).fixed:
-            return 0
-        return self._disc_part(geometry, pose) or None  # free, yet cut for the disc: no proof
-
-    def _disc_part(self, geometry: Geometry, pose: Pose) -> int | None:
-        """The proofs' component at the pose's position; 0 where the disc, which the body
-        always holds, meets the fixed map."""
-        prover, _ = self._prover(MotionQuery("", geometry, pose, (), ()))
-        if prover is None:
-            return None
-        regions = prover.regions(())
-        return int(regions.components(())[regions.region_at(pose)])
+        """`FixedMapParts.part`: the component of the fixed map's free space the body is in
+        at `pose`, 0 where it collides, None where nothing is proven."""
+        return self.parts.part(geometry, pose, exact)
 
     def _prover(self, query: MotionQuery) -> tuple[DiscProver | None, tuple[Obstacle, ...]]:
-        """The prover of the query's footprint on a 2D map, or on a 3D world's projection
-        when one is sound (projection.py), and the obstacles it is given."""
-        if isinstance(self.workspace, MeshWorkspace):
-            projected = self._projection(query)
-            if projected is None or projected.prover is None:
-                return None, ()
-            return projected.prover, projected.proof_obstacles(query.obstacles)
-        if self.workspace.grid is None:
-            return None, ()
-        footprint = footprint_of(query.geometry)
-        if footprint not in self._provers:
-            prover = DiscProver(self.workspace.grid, footprint)
-            self._provers[footprint] = prover if prover.usable else None
-        return self._provers[footprint], query.obstacles
+        return self.parts.prover(query.geometry, query.obstacles)
 
     def _projection(self, query: MotionQuery) -> Projection | None:
-        """The 3D world seen from above by the query's body (None: off, or no mesh)."""
-        if not self.projection or not isinstance(self.workspace, MeshWorkspace):
-            return None
-        key = query.geometry
-        if key not in self._projections:
-            self._projections[key] = project(self.workspace, query.geometry)
-        return self._projections[key]
+        return self.parts.projection(query.geometry)
 
     def _fixed_map_path(self, query: MotionQuery, time_limit: float) -> MotionResult:
         """The query without its obstacles, planned once per route and time limit."""

@@ -18,7 +18,8 @@ from unified_planning.plans import SequentialPlan
 
 from tampddl.abstraction.problem import Abstraction, Refinements
 from tampddl.solve.motion_check import MotionChecker
-from tampddl.solve.no_plan import NoPlanProver
+from tampddl.abstraction.no_plan import NoPlanProver
+from tampddl.solve.no_plan import no_plan_result
 from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, Outcome, SolveResult,
                                   Statistics, timed)
 from tampddl.solve.task_planner import SOLVED, TaskPlanner
@@ -130,5 +131,5 @@ class MetaSolver:
     def prove_no_plan(self) -> SolveResult | None:
         """Unsolvable when the map and the proven refinements leave the goal unreachable
         whatever the planner (`no_plan.py`)."""
-        return self.no_plan.check(self.stats, self.refinements,
-                                  time.monotonic() - self.started)
+        return no_plan_result(self.no_plan, self.stats, self.refinements,
+                              time.monotonic() - self.started)

@@ -14,7 +14,8 @@ from pathlib import Path
 import unified_planning.model as upm
 
 from tampddl.diagnostics import DiagnosticSink
-from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace, MotionSpec
+from tampddl.abstraction.geometry import configuration, geometry
+from tampddl.manifest.model import MapWorkspace, MeshWorkspace
 from tampddl.manifest.rosmap import load_map_yaml
 from tampddl.motion.answer import CACHE, MotionAnswerer
 from tampddl.motion.cache import MotionCache
@@ -119,18 +120,3 @@ def load_ros_map(source: Path) -> MapWorkspace:
     if grid is None or sink.has_errors:
         raise WorkspaceError("; ".join(d.message for d in sink.items) or f"{source}: no map")
     return MapWorkspace(source, metadata, grid)
-
-
-def configuration(obj: upm.Object) -> Pose:
-    return tuple(float(v) for v in obj.configuration)
-
-
-def geometry(obj: upm.Object) -> Geometry:
-    """A MovableObject's shape and motion model in the manifest's terms."""
-    parameters = dict(obj.parameters or {})
-    model = parameters.get("motion_model") or obj.motion_model.name.lower().replace(
-        "reedsshepp", "reeds-shepp")
-    motion = MotionSpec(model, parameters.get("turning_radius"))
-    footprint = tuple(tuple(map(float, p)) for p in obj.footprint) if obj.footprint else None
-    mesh = Path(obj.model) if obj.model else None
-    return Geometry(footprint, mesh, motion)

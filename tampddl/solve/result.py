@@ -2,7 +2,8 @@
 `unified_planning/engines/results.py` plays for UP): how a run ended (`Outcome`, with its exit
 code), where its time went (`Statistics`, `timed`), its wall-clock `Budget`, the motion
 oracle's protocol and answers (`MotionOracle`, `MotionOutcome`), an engine's `SolveResult`,
-why no plan exists when that is proven (`NoPlanProof`), and the `RunReport` that crosses a process boundary in names only (no UP objects): the
+why no plan exists when that is proven (`abstraction.no_plan.NoPlanProof`), and the
+`RunReport` that crosses a process boundary in names only (no UP objects): the
 meta-engine and TAMPEST in a forked child, PDDLStream in a process of its own."""
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from __future__ import annotations
 import enum
 import time
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Iterator, Protocol
 
 from tampddl.exit_codes import (EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR, EXIT_OUT_OF_TIME,
@@ -19,6 +20,7 @@ from tampddl.exit_codes import (EXIT_INPUT_ERROR, EXIT_INTERNAL_ERROR, EXIT_OUT_
 if TYPE_CHECKING:  # for the annotations only: a command reads a report without loading UP
     from unified_planning.plans import SequentialPlan
 
+    from tampddl.abstraction.no_plan import NoPlanProof
     from tampddl.abstraction.refinements import GroundExplanation
     from tampddl.abstraction.simulate import GroundMotion
     from tampddl.motion.types import Pose
@@ -149,99 +151,6 @@ class SolveResult:
     statistics: Statistics = field(default_factory=Statistics)
     message: str = ""
     proof: NoPlanProof | None = None  # why no plan exists, when that is proven
-
-
-# -- why no plan exists (`no_plan.py`), in names only ------------------------------------
-
-SHOWN = 5  # actions or configurations named per line of a report
-
-
-@dataclass
-class CutMotion:
-    """A motion of a ground action that the fixed map rules out, and why."""
-
-    action: str
-    movable: str
-    start: str
-    target: str
-    why: str  # "collides at start", "collides at target", "walled off"
-
-
-@dataclass
-class UnreachableGoal:
-    goal: str
-    achievers: int  # ground actions with an effect on the goal's fluent
-    cut: list[CutMotion] = field(default_factory=list)  # of them, ruled out by the map
-    blocked: list[str] = field(default_factory=list)  # the others: a precondition never true
-
-
-@dataclass
-class NoPlanProof:
-    """Why no plan exists: names only (it crosses process boundaries and goes into JSON)."""
-
-    goals: list[UnreachableGoal]
-    reachable: dict[str, list[str]]  # movable → the configurations its motions can use
-    colliding: dict[str, list[str]]  # movable → configurations where it hits the fixed map
-    parts: dict[str, dict[str, int]]  # movable → configuration → component (0: collides)
-    poses: dict[str, list[float]]  # configuration → its coordinates
-    refinements: int  # proven refinements in force
-    seconds: float = 0.0
-
-    def message(self) -> str:
-        goals = ", ".join(g.goal for g in self.goals[:SHOWN])
-        source = "the map" if self.parts else "the task"
-        return (f"unsolvable (proven from {source}, whatever the task planner): "
-                f"no plan makes {goals} true")
-
-    def lines(self) -> list[str]:
-        """The report in words, a line per fact."""
-        lines = [self.message()]
-        for movable, names in self.colliding.items():
-            for name in names[:SHOWN]:
-                lines.append(f"  {movable} collides with the fixed map at {name} "
-                             f"{self.pose_text(name)}: no motion of it starts or ends there")
-        for goal in self.goals:
-            lines += self.goal_lines(goal)
-        if self.refinements:
-            lines.append(f"  with the {self.refinements} motion refinement(s) proven so far")
-        return lines
-
-    def goal_lines(self, goal: UnreachableGoal) -> list[str]:
-        if goal.achievers == 0:
-            return [f"  goal {goal.goal}: no action makes it true, and it is false at the start"]
-        lines = [f"  goal {goal.goal}: none of the {goal.achievers} action(s) that make it "
-                 "true can ever apply"]
-        walled = [c for c in goal.cut if c.why == "walled off"]
-        for movable in sorted({c.movable for c in walled}):
-            reached = self.reachable.get(movable, [])
-            parts = self.parts.get(movable, {})
-            reached_parts = {parts.get(name) for name in reached}
-            far = sorted({end for c in walled if c.movable == movable
-                          for end in (c.start, c.target)
-                          if end not in reached and parts.get(end) not in reached_parts})
-            lines.append(f"    the fixed map walls {names_text(far)} off from every "
-                         f"configuration {movable} can reach ({names_text(reached) or 'none'}):"
-                         " no path joins them, wherever the movable obstacles stand")
-        for cut in goal.cut:
-            if cut.why != "walled off":
-                where = cut.start if cut.why == "collides at start" else cut.target
-                lines.append(f"    {cut.action}: {cut.movable} collides with the fixed map at "
-                             f"{where}")
-        for text in goal.blocked[:SHOWN]:
-            lines.append(f"    {text}")
-        return lines
-
-    def pose_text(self, name: str) -> str:
-        pose = self.poses.get(name)
-        return "(" + ", ".join(f"{v:g}" for v in pose) + ")" if pose else ""
-
-    def document(self) -> dict:
-        return asdict(self)
-
-
-def names_text(names: list[str]) -> str:
-    shown = ", ".join(names[:SHOWN])
-    return shown + (f" and {len(names) - SHOWN} more" if len(names) > SHOWN else "")
 
 
 class Budget:

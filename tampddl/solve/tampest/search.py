@@ -27,10 +27,11 @@ import unified_planning.model as upm
 from unified_planning.plans import ActionInstance, SequentialPlan
 
 from tampddl.abstraction.problem import Abstraction, Refinements
+from tampddl.abstraction.no_plan import NoPlanProver
 from tampddl.abstraction.refinements import GroundExplanation
 from tampddl.abstraction.simulate import PlanInvalid
 from tampddl.solve.motion_check import MotionChecker
-from tampddl.solve.no_plan import NoPlanProver
+from tampddl.solve.no_plan import no_plan_result
 from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, Outcome, SolveResult,
                                   Statistics, timed)
 from tampddl.solve.tampest import DEFAULT_HORIZON
@@ -205,7 +206,8 @@ class Tampest:
     def prove_no_plan(self) -> SolveResult | None:
         """Unsolvable when the map and the proven refinements leave the goal unreachable
         whatever the horizon (`no_plan.py`)."""
-        return self.no_plan.check(self.stats, self.proven, time.monotonic() - self.started)
+        return no_plan_result(self.no_plan, self.stats, self.proven,
+                              time.monotonic() - self.started)
 
     def check(self, steps: Steps, h: int, last: bool) -> bool:
         """Whether the goal is reachable at this horizon. Below the largest horizon, a
