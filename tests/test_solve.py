@@ -298,6 +298,7 @@ def test_a_walled_in_goal_is_proven_unsolvable(capsys, tmp_path: Path, planner: 
     assert document["proof"]["goals"][0]["goal"] == "visited(g)"
     assert "the fixed map walls g off from every configuration r1 can reach (b0, s)" \
         in printed.err
+    assert "walls enclose g: there r1 can only be within x 24.2 to 27.9 m, y 24.1 to 27.8 m" in printed.err
 
 
 def solver_group(parent: int) -> int | None:

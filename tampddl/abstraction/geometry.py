@@ -41,3 +41,9 @@ class MapParts:
                                    self.exact)
         except ValueError:
             return None  # no usable geometry: the motion checks say so themselves
+
+    def part_extent(self, movable: upm.Object,
+                    configuration_object: upm.Object) -> tuple[float, ...] | None:
+        """The box in metres of the part the movable is in at the configuration."""
+        part = self.fixed_map_part(movable, configuration_object)
+        return self.parts.extent(geometry(movable), part) if part else None

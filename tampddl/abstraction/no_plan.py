@@ -58,6 +58,8 @@ class NoPlanProof:
     poses: dict[str, list[float]]  # configuration → its coordinates
     refinements: int  # proven refinements in force
     seconds: float = 0.0
+    # movable → component → the box (x0, y0, x1, y1) in metres of its cells
+    extents: dict[str, dict[str, list[float]]] = field(default_factory=dict)
 
     def message(self) -> str:
         goals = ", ".join(g.goal for g in self.goals[:SHOWN])
@@ -94,6 +96,7 @@ class NoPlanProof:
             lines.append(f"    the fixed map walls {names_text(far)} off from every "
                          f"configuration {movable} can reach ({names_text(reached) or 'none'}):"
                          " no path joins them, wherever the movable obstacles stand")
+            lines += [f"      {line}" for line in self.enclosures(movable, far)]
         for cut in goal.cut:
             if cut.why != "walled off":
                 where = cut.start if cut.why == "collides at start" else cut.target
@@ -101,6 +104,18 @@ class NoPlanProof:
                              f"{where}")
         for text in goal.blocked[:SHOWN]:
             lines.append(f"    {text}")
+        return lines
+
+    def enclosures(self, movable: str, names: list[str]) -> list[str]:
+        """Where the walls that close the walled-off configurations' parts stand."""
+        parts = self.parts.get(movable, {})
+        lines = []
+        for part in sorted({parts[n] for n in names if parts.get(n)}):
+            box = self.extents.get(movable, {}).get(str(part))
+            inside = [n for n in names if parts.get(n) == part]
+            if box:
+                lines.append(f"walls enclose {names_text(inside)}: there {movable} can only be "
+                             f"within x {box[0]:g} to {box[2]:g} m, y {box[1]:g} to {box[3]:g} m")
         return lines
 
     def pose_text(self, name: str) -> str:
@@ -159,7 +174,7 @@ class NoPlanProver:
         goals = [self.unreachable_goal(g, ground, cut, reach) for g in unreachable]
         return NoPlanProof(goals, self.reachable(reach, cut), self.colliding(),
                            self.parts_by_movable(), self.poses(), len(proven.explanations),
-                           self.seconds)
+                           self.seconds, self.extents())
 
     # -- the map -------------------------------------------------------------------------
 
@@ -239,6 +254,20 @@ class NoPlanProver:
                                  [constraint.starting, *constraint.waypoints]
                                  if p.is_object_exp())
         return {m: sorted(names) for m, names in sorted(found.items())}
+
+    def extents(self) -> dict[str, dict[str, list[float]]]:
+        """Movable → part → the box of its cells, for every part a configuration is in."""
+        ask = getattr(self.geometry, "part_extent", None)
+        found: dict[str, dict[str, list[float]]] = {}
+        if ask is None:
+            return found
+        for (movable, configuration), part in self.parts.items():
+            boxes = found.setdefault(movable.name, {})
+            if part and str(part) not in boxes:
+                box = ask(movable, configuration)
+                if box is not None:
+                    boxes[str(part)] = [round(float(v), 2) for v in box]
+        return found
 
     def colliding(self) -> dict[str, list[str]]:
         found: dict[str, list[str]] = {}

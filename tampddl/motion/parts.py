@@ -13,7 +13,7 @@ from typing import Any
 
 from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace
 from tampddl.motion.collision2d import footprint_of
-from tampddl.motion.proofs import DiscProver
+from tampddl.motion.proofs import ComponentMap, DiscProver
 from tampddl.motion.types import CollisionChecker, Obstacle, Pose
 
 
@@ -26,6 +26,7 @@ class FixedMapParts:
         self._projections: dict[Any, Any] = {}
         self._parts: dict[Any, int | None] = {}
         self._checkers: dict[Any, CollisionChecker] = {}
+        self._components: dict[Any, ComponentMap] = {}
 
     def prover(self, geometry: Geometry,
                obstacles: tuple[Obstacle, ...] = ()) -> tuple[DiscProver | None, tuple[Obstacle, ...]]:
@@ -82,6 +83,17 @@ class FixedMapParts:
             self._checkers[geometry] = make_checker(self.workspace, geometry)
         checker = self._checkers[geometry]
         return getattr(checker, "check_exact", checker.check)(pose).fixed
+
+    def extent(self, geometry: Geometry, part: int) -> tuple[float, float, float, float] | None:
+        """The box in metres (x0, y0, x1, y1) of a part `part` returned for the body."""
+        prover, _ = self.prover(geometry)
+        if prover is None or part <= 0:
+            return None
+        if geometry not in self._components:
+            regions = prover.regions(())
+            self._components[geometry] = ComponentMap(regions.components(())[regions.ids],
+                                                      prover.size, prover.x0, prover.y0)
+        return self._components[geometry].extent(part)
 
     def disc_part(self, geometry: Geometry, pose: Pose) -> int | None:
         """The proofs' component at the pose's position; 0 where the disc, which the body

@@ -326,6 +326,14 @@ class ComponentMap:
     x0: float
     y0: float
 
+    def extent(self, component: int) -> tuple[float, float, float, float] | None:
+        """(x0, y0, x1, y1): the box in metres of the cells of `component`."""
+        rows, cols = np.nonzero(self.labels == component)
+        if not len(rows):
+            return None
+        return (self.x0 + cols.min() * self.size, self.y0 + rows.min() * self.size,
+                self.x0 + (cols.max() + 1) * self.size, self.y0 + (rows.max() + 1) * self.size)
+
     def at(self, x: float, y: float) -> int:
         col, row = math.floor((x - self.x0) / self.size), math.floor((y - self.y0) / self.size)
         if 0 <= row < self.labels.shape[0] and 0 <= col < self.labels.shape[1]:

@@ -72,6 +72,14 @@ class UpMotionOracle:
         except (WorkspaceError, ValueError):
             return None  # no usable geometry: the motion checks say so themselves
 
+    def part_extent(self, movable: upm.Object,
+                    configuration_object: upm.Object) -> tuple[float, ...] | None:
+        """The box in metres of the part the movable is in at the configuration."""
+        part = self.fixed_map_part(movable, configuration_object)
+        if not part:
+            return None
+        return self.answerer(configuration_object).parts.extent(geometry(movable), part)
+
     def answerer(self, configuration_object: upm.Object) -> MotionAnswerer:
         """One answerer per workspace, all sharing the run's motion cache."""
         workspace = self.workspace(configuration_object)
