@@ -16,6 +16,7 @@ from unified_planning.shortcuts import BoolType, Not, Or, UserType
 
 from tampddl.abstraction.relaxed import relaxed_reachability
 from tampddl.cli import main
+from tampddl.solve.pddlstream_run import missing_pddlstream
 from test_solve import DOORS, walled_in_goal
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -85,6 +86,18 @@ def test_the_doors_grid_in_one_process_after_a_maze(tmp_path: Path) -> None:
     pairs = generated(tmp_path, "doors", "2d")[:2]
     maze = (ROOT / "examples" / "maze" / "domain.pddl", ROOT / "examples" / "maze" / "problem.pddl")
     assert [answer for _, answer, _ in proofs([maze, *pairs])] == ["none"] * 3
+
+
+@pytest.mark.skipif(missing_pddlstream() is not None, reason=str(missing_pddlstream()))
+def test_a_walled_in_goal_with_pddlstream(capsys, tmp_path: Path) -> None:
+    """PDDLStream would end in "no relaxed solution": the proof comes first, before its
+    process starts."""
+    folder = walled_in_goal(tmp_path)
+    status = main(["solve", str(folder / "domain.pddl"), str(folder / "doors-1.pddl"),
+                   "--planner", "pddlstream", "--timeout", "60"])
+    printed = capsys.readouterr()
+    assert status == 11, printed
+    assert "the fixed map walls g off from every configuration r1 can reach" in printed.err
 
 
 def start_in_a_wall(tmp_path: Path) -> Path:
