@@ -25,7 +25,7 @@ from tampddl.motion.checkers import make_checker
 from tampddl.motion.planning import interpolate_path, validity_step
 from tampddl.motion.types import Obstacle, Pose
 from tampddl.abstraction.problem import Refinements, abstract_problem
-from tampddl.solve.motion_oracle import configuration, geometry
+from tampddl.abstraction.geometry import configuration, geometry
 from tampddl.solve.result import MotionOracle
 from tampddl.abstraction.simulate import GroundMotion, PlanInvalid, ground_motions
 from tampddl.lower.plans import plan_from_steps
