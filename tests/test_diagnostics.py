@@ -69,7 +69,7 @@ class Case:
 
     `files` are the domain and problems given to the front end (default: the example's own);
     `line` and `column` are None only for file-level codes (X001). `stage="lower"` also lowers
-    the task to UP, for L001; `stage="pddlstream"` to PDDLStream, for L002.
+    the task to UP, for L001; `stage="pddlstream"` to PDDLStream, for L002; `stage="proof"` adds lint's proof, for G003.
     """
 
     code: str
@@ -108,6 +108,10 @@ def diagnostics_of(case: Case, workspace, monkeypatch) -> list[Diagnostic]:
         sink = DiagnosticSink()
         assert load_refinements(ws.path("refinements.json"), problem, sink) is None
         diagnostics += sink.items
+    if case.stage == "proof":  # what lint adds after the front end (commands/lint.py)
+        from tampddl.commands.lint import unreachable_goals
+
+        diagnostics += unreachable_goals(result)
     if case.stage in ("lower", "pddlstream"):
         assert not result.has_errors, render(diagnostics)
         lower = lower_to_up if case.stage == "lower" else lower_to_pddlstream
@@ -417,6 +421,9 @@ BY_CODE: dict[str, Case] = {
     # geometry
     "G001": Case("G001", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [16.3, 26, 0]")),
     "G002": Case("G002", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [-5, 26, 0]")),
+    # g outside the map: the robot can be there in no motion, so the goal is walled off
+    "G003": Case("G003", PROBLEM, 11, 10, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [-5, 26, 0]"),
+                 stage="proof"),
     # lowering
     "L001": Case("L001", PROBLEM, 5, 73, EITHER_OBJECT, stage="lower"),
     "L002": Case("L002", DOMAIN, 13, 16, BATTERY, stage="pddlstream"),
@@ -458,7 +465,7 @@ def test_the_code_table_covers_the_registry():
 
 def test_warnings_are_warnings(workspace, monkeypatch):
     warnings = {code for code, info in CODES.items() if info.severity is Severity.WARNING}
-    assert warnings == {"N007", "N008", "N010", "R003", "M005", "M011", "G001", "G002"}
+    assert warnings == {"N007", "N008", "N010", "R003", "M005", "M011", "G001", "G002", "G003"}
     for code in sorted(warnings):
         found = [d for d in diagnostics_of(BY_CODE[code], workspace, monkeypatch)
                  if d.code == code]

@@ -164,7 +164,8 @@ def test_lint_warns_at_a_walled_off_goal(capsys, tmp_path: Path) -> None:
     goal_line = next(n for n, line in enumerate(
         (folder / "doors-1.pddl").read_text().splitlines(), 1) if "(:goal" in line)
     assert f"doors-1.pddl:{goal_line}:" in out and "G003 warning: no plan can reach the goal " \
-        "`visited(g)`: the fixed map walls g off" in out
+        "`visited(g)`: none of the 3 action(s) that make it true can ever apply: 2 of them " \
+        "move r1, and the fixed map walls g off" in out
 
 
 def test_lint_is_silent_on_the_doors_examples(capsys) -> None:

@@ -84,16 +84,18 @@ class NoPlanProof:
         if goal.achievers == 0:
             return [f"  goal {goal.goal}: no action makes it true, and it is false at the start"]
         lines = [f"  goal {goal.goal}: none of the {goal.achievers} action(s) that make it "
-                 "true can ever apply"]
+                 "true can ever apply:"]
         walled = [c for c in goal.cut if c.why == "walled off"]
         for movable in sorted({c.movable for c in walled}):
+            count = sum(c.movable == movable for c in walled)
             reached = self.reachable.get(movable, [])
             parts = self.parts.get(movable, {})
             reached_parts = {parts.get(name) for name in reached}
             far = sorted({end for c in walled if c.movable == movable
                           for end in (c.start, c.target)
                           if end not in reached and parts.get(end) not in reached_parts})
-            lines.append(f"    the fixed map walls {names_text(far)} off from every "
+            lines.append(f"    {count} of them move {movable}, and the fixed map walls "
+                         f"{names_text(far) or 'their configurations'} off from every "
                          f"configuration {movable} can reach ({names_text(reached) or 'none'}):"
                          " no path joins them, wherever the movable obstacles stand")
             lines += [f"      {line}" for line in self.enclosures(movable, far)]
@@ -144,6 +146,7 @@ class NoPlanProver:
         self._cut: dict[str, CutMotion] | None = None
         self.parts: dict[tuple[upm.Object, upm.Object], int | None] = {}
         self.seconds = 0.0  # spent proving, over every call
+        self._written: dict[str, str] = {}
 
     @property
     def abstraction(self) -> Abstraction:
@@ -185,7 +188,7 @@ class NoPlanProver:
             self._cut = {}
             for action in self.abstraction.ground[0].actions:
                 for constraint in self.abstraction.ground_constraints(action):
-                    found = self.cut_motion(action.name, constraint)
+                    found = self.cut_motion(self.written(action.name), constraint)
                     if found is not None:
                         self._cut[action.name] = found
                         break
@@ -237,12 +240,24 @@ class NoPlanProver:
             else:
                 never = next((c for c in action.preconditions if not reach.can_hold(c)), None)
                 if never is not None:
-                    found.blocked.append(f"{action.name}: {never} is never true")
+                    found.blocked.append(f"{self.written(action.name)}: {never} is never true")
+        return found
+
+    def written(self, ground_name: str) -> str:
+        """A ground action as a plan writes it, `(push r1 parcel pc ch0 ch1)`."""
+        found = self._written.get(ground_name)
+        if found is None:
+            binding = self.abstraction.binding(self.abstraction.ground_actions[ground_name])
+            arguments = [str(binding.substitution[self.abstraction.em.ParameterExp(p)])
+                         for p in binding.original.parameters]
+            found = self._written[ground_name] = \
+                "(" + " ".join([binding.original.name, *arguments]) + ")"
         return found
 
     def reachable(self, reach: Reachability, cut: dict[str, CutMotion]) -> dict[str, list[str]]:
-        """Movable → the configurations of the motions that can apply (by name)."""
-        found: dict[str, set[str]] = {}
+        """Movable → where it starts and the configurations of the motions that can apply
+        (by name)."""
+        found: dict[str, set[str]] = {m: set(c) for m, c in self.starts().items()}
         for action in reach.applied:
             if action.name in cut:
                 continue
@@ -267,6 +282,26 @@ class NoPlanProver:
                 box = ask(movable, configuration)
                 if box is not None:
                     boxes[str(part)] = [round(float(v), 2) for v in box]
+        return found
+
+    def starts(self) -> dict[str, set[str]]:
+        """Movable → the configurations the initial state puts it at: an object fluent of
+        the movable whose value is a configuration (`(= (pose r1) s)`), or a true predicate
+        of both (`(at r1 s)`)."""
+        movables = {m.name for m, _ in self.parts}
+        configurations = {c.name for _, c in self.parts}
+        found: dict[str, set[str]] = {}
+        for fluent_exp, value in self.problem.initial_values.items():
+            names = [a.object().name for a in fluent_exp.args if a.is_object_exp()]
+            if value.is_object_exp() and value.object().name in configurations:
+                at = {value.object().name}
+            elif value.is_true():
+                at = {n for n in names if n in configurations}
+            else:
+                continue
+            for name in names:
+                if name in movables:
+                    found.setdefault(name, set()).update(at)
         return found
 
     def colliding(self) -> dict[str, list[str]]:
@@ -331,8 +366,11 @@ def goal_findings(task, problem: upm.Problem) -> list:
 
 
 def goal_finding(goal: UnreachableGoal, proof: NoPlanProof) -> str:
-    lines = proof.goal_lines(goal)[1:]
-    why = "; ".join(line.strip() for line in lines[:2]) or "no action can make it true"
+    """The report's lines on one goal as one message (the first two reasons)."""
+    first, *reasons = proof.goal_lines(goal)
+    why = first.split(": ", 1)[1].rstrip(":")
+    if reasons:
+        why += ": " + "; ".join(line.strip() for line in reasons[:2])
     return f"no plan can reach the goal `{goal.goal}`: {why}"
 
 

@@ -46,7 +46,8 @@ class GroundExplanation:
     def words(self) -> str:
         """The explanation in one line, for reports."""
         passed = "".join(f" via {o.name}" for o in self.reached)
-        targets = ", ".join(sorted(o.name for o in self.sigma))
+        names = sorted(o.name for o in self.sigma)
+        targets = names[0] if len(names) == 1 else "any of " + ", ".join(names)
         blocking = " while " + ", ".join(f"{o.name} stands at {c.name}" for o, c in
                                          sorted(self.omega, key=str)) if self.omega else ""
         how = "proven from the map" if self.proven else "a search that failed"

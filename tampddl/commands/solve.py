@@ -358,7 +358,8 @@ def finish(report: RunReport, code: int, reason: str = "") -> int:
         print(f"Task planner calls: {stats.task_planner_calls}")
         print(f"Refinements learned: {stats.refinements_learned}")
         print(f"Motion queries: {stats.motion_queries} ({stats.motion_proofs} proven "
-              f"impossible, {stats.motion_failed_searches} failed searches, "
+              f"impossible, {stats.motion_failed_searches} failed "
+              f"search{'' if stats.motion_failed_searches == 1 else 'es'}, "
               f"{stats.cache_hits} from the cache)")
         print(f"Total time: {stats.total_time:.2f}s")
     print(f"tampddl: {report.outcome.value} (exit code {code})")
