@@ -4,6 +4,9 @@ its children: it moves less with the machine's load than the wall time) and peak
 its target, and the ratio to two baselines
 measured in the same run (`python -c pass`, `python -c "import unified_planning"`).
 Prints a Markdown table and the load average (the machine is shared: read the times with it).
+Commands run as an installed package does: with Python's bytecode cache (a
+PYTHONDONTWRITEBYTECODE in the environment is dropped for them, else every run would compile
+tampddl's own modules again, about 0.1-0.2 s), after one warm-up run each that is not counted.
 
 Usage: python benchmarks/startup.py [--runs 5]
 """
@@ -36,12 +39,15 @@ COMMANDS = [  # (what, argv, target in seconds)
 ]
 
 
+ENVIRONMENT = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def run_once(argv: list[str]) -> tuple[float, float, int]:
     """Wall seconds, CPU seconds and peak resident memory (KB) of one run of `argv` and its
     children."""
     started = time.monotonic()
     pid = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                           cwd=ROOT).pid
+                           cwd=ROOT, env=ENVIRONMENT).pid
     _, status, usage = os.wait4(pid, 0)
     wall = time.monotonic() - started
     if os.waitstatus_to_exitcode(status) != 0:
@@ -52,6 +58,7 @@ def run_once(argv: list[str]) -> tuple[float, float, int]:
 
 def measure(argv: list[str], runs: int) -> tuple[list[float], list[float], int]:
     walls, cpus, peak = [], [], 0
+    run_once(argv)  # warm-up: writes the bytecode cache, fills the page cache
     for _ in range(runs):
         wall, cpu, memory = run_once(argv)
         walls.append(wall)
