@@ -17,7 +17,7 @@ from unified_planning.shortcuts import BoolType, Not, Or, UserType
 from tampddl.abstraction.relaxed import relaxed_reachability
 from tampddl.cli import main
 from tampddl.solve.pddlstream_run import missing_pddlstream
-from test_solve import DOORS, walled_in_goal
+from test_solve import DOORS, solve_with_statistics, walled_in_goal
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = [(DOORS / "domain.pddl", DOORS / f"doors-{n}.pddl") for n in (1, 2, 4)] + [
@@ -142,15 +142,9 @@ def test_a_proof_found_between_planner_calls(capsys, tmp_path: Path, planner: st
     """Before the first call the goal looks reachable (through the door); the first plan's
     motion s → g is proven impossible with the door closed, and with that refinement the
     relaxation finds the door never opens: unsolvable, after one call, whatever the planner."""
-    import json
-
-    folder = walled_in_button(tmp_path)
-    stats = tmp_path / "stats.json"
-    status = main(["solve", str(folder / "domain.pddl"), str(folder / "doors-1.pddl"),
-                   "--planner", planner, "--timeout", "60", "--stats-file", str(stats)])
-    printed = capsys.readouterr()
+    status, printed, document = solve_with_statistics(capsys, walled_in_button(tmp_path),
+                                                      planner)
     assert status == 11, printed
-    document = json.loads(stats.read_text())
     assert document["no_plan_checks"] == 2 and document["task_planner_calls"] <= 1
     assert "the fixed map walls b0 off from every configuration r1 can reach (s)" in printed.err
     assert "with the 1 motion refinement(s) proven so far" in printed.err

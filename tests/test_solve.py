@@ -282,17 +282,21 @@ def test_timeout_on_an_unsolvable_instance_kills_everything(capsys, tmp_path: Pa
     assert processes_in_group(report.solver_pid) == []  # ENHSP's Java went with the solver
 
 
+def solve_with_statistics(capsys, folder: Path, planner: str) -> tuple[int, object, dict]:
+    """`solve` of FOLDER/doors-1.pddl: its exit status, what it printed, its statistics."""
+    stats = folder / "stats.json"
+    status = main(["solve", str(folder / "domain.pddl"), str(folder / "doors-1.pddl"),
+                   "--planner", planner, "--timeout", "60", "--stats-file", str(stats),
+                   "--force"])
+    return status, capsys.readouterr(), json.loads(stats.read_text())
+
+
 @pytest.mark.parametrize("planner", ["enhsp", "fast-downward", "tamer", "tampest"])
 def test_a_walled_in_goal_is_proven_unsolvable(capsys, tmp_path: Path, planner: str) -> None:
     """The map walls the goal off: every planner ends the run as unsolvable (11) before its
-    first call, from the proof that no plan exists (`solve/no_plan.py`), and says why."""
-    folder = walled_in_goal(tmp_path)
-    stats = tmp_path / "stats.json"
-    status = main(["solve", str(folder / "domain.pddl"), str(folder / "doors-1.pddl"),
-                   "--planner", planner, "--timeout", "60", "--stats-file", str(stats)])
-    printed = capsys.readouterr()
+    first call, from the proof that no plan exists (`abstraction/no_plan.py`), and says why."""
+    status, printed, document = solve_with_statistics(capsys, walled_in_goal(tmp_path), planner)
     assert status == 11, printed
-    document = json.loads(stats.read_text())
     assert document["task_planner_calls"] == 0 and document["motion_queries"] == 0
     assert document["no_plan_checks"] == 1
     assert document["proof"]["goals"][0]["goal"] == "visited(g)"
