@@ -93,6 +93,8 @@ CODES: dict[str, CodeInfo] = {
     "M010": CodeInfo(E, "mesh cannot be read"),
     "M011": CodeInfo(W, "quaternion is not normalised"),
     "M012": CodeInfo(E, "map image larger than the limit"),
+    "M013": CodeInfo(E, "region gives fewer collision-free configurations than asked"),
+    "M014": CodeInfo(E, "region names something it cannot draw for"),
     # geometry
     "G001": CodeInfo(W, "configuration overlaps fixed obstacles"),
     "G002": CodeInfo(W, "configuration leaves the map"),

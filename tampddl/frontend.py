@@ -82,7 +82,15 @@ def bind_map(task: Task, problem: ast.Problem, sink: DiagnosticSink) -> None:
         return
     from tampddl.check.binding import bind_manifest
 
-    bind_manifest(task, problem, sink)
+    bind_manifest(task, problem, sink, draw=draw_region)
+
+
+def draw_region(workspace, shapes, region, count) -> list[tuple[float, ...]]:
+    """The motion layer's sampler, imported only for a manifest that has regions (the
+    collision checkers take a while to import)."""
+    from tampddl.motion.regions import draw_region as draw
+
+    return draw(workspace, shapes, region, count)
 
 
 def lowering_diagnostics(result: FrontEndResult) -> list[Diagnostic]:

@@ -1,10 +1,15 @@
 """Bind a problem to its map manifest: every movable has geometry, every configuration has
 coordinates of the right size, no manifest entry names an unknown object, and a warning
-for each configuration whose footprint overlaps fixed obstacles or leaves the map."""
+for each configuration whose footprint overlaps fixed obstacles or leaves the map.
+
+A manifest's regions add configuration objects: the binder checks what each region names
+and asks ``draw`` (the motion layer's sampler, passed in by the front end, as this layer
+sits below it) for their coordinates."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from tampddl.check import task as t
@@ -12,26 +17,33 @@ from tampddl.check.resolve import term_type
 from tampddl.check.types import TypeHierarchy
 from tampddl.diagnostics import DiagnosticSink, Note
 from tampddl.manifest import Manifest, load_manifest
-from tampddl.manifest.model import MapWorkspace, MeshWorkspace
+from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace, Region, Workspace
 from tampddl.syntax import ast
 
 SE2_SIZE, SE3_SIZE = 3, 7
 
+# (workspace, the shapes a draw must fit, region, count) → the poses drawn, maybe fewer
+Sampler = Callable[[Workspace, Sequence[Geometry], Region, int], list[tuple[float, ...]]]
 
-def bind_manifest(task: t.Task, problem: ast.Problem, sink: DiagnosticSink) -> None:
+
+def bind_manifest(task: t.Task, problem: ast.Problem, sink: DiagnosticSink,
+                  draw: Sampler | None = None) -> None:
+    """Bind the problem's manifest; without ``draw`` its regions add no objects."""
     manifest = load_manifest(Path(task.map_file), sink,
                              referenced_from=(problem.file, problem.map.span))
     if manifest is None:
         return
     task.manifest = manifest
-    Binder(task, manifest, sink).run()
+    Binder(task, manifest, sink, draw).run()
 
 
 class Binder:
-    def __init__(self, task: t.Task, manifest: Manifest, sink: DiagnosticSink):
+    def __init__(self, task: t.Task, manifest: Manifest, sink: DiagnosticSink,
+                 draw: Sampler | None = None):
         self.task = task
         self.manifest = manifest
         self.sink = sink
+        self.draw = draw
         self.hierarchy = TypeHierarchy(task.types)
         self.objects = task.all_objects
 
@@ -46,6 +58,9 @@ class Binder:
 
     def run(self) -> None:
         self.unknown_entries()
+        if self.draw is not None:
+            for region in self.manifest.regions.values():
+                self.region(region)
         moving = self.moving_types()
         for decl in self.objects.values():
             if self.hierarchy.is_movable(decl.type):
@@ -128,6 +143,99 @@ class Binder:
             self.at_manifest(("configurations", decl.name), "M008",
                              f"`{decl.name}` has {len(values)} coordinates; expected {size}, "
                              f"{kind}", key=False)
+
+    # ------------------------------------------------------------ regions
+
+    def region(self, region: Region) -> None:
+        """Check what the region names, draw it, add its draws as objects."""
+        shapes = self.region_shapes(region)
+        predicate = self.region_predicate(region)
+        if shapes is None or predicate is False or not self.region_fits_type(region) \
+                or not self.region_fits_workspace(region):
+            return
+        try:
+            poses = self.draw(self.manifest.workspace, shapes, region, region.count)
+        except ValueError:  # a shape or the workspace did not load: reported already
+            return
+        if len(poses) < region.count:
+            self.at_manifest(("regions", region.name), "M013",
+                             f"region `{region.name}` gave {len(poses)} collision-free "
+                             f"configurations of the {region.count} asked for `{region.movable}`")
+        for index, pose in enumerate(poses):
+            self.add_draw(region, region.draw_name(index), pose, predicate)
+
+    def region_error(self, region: Region, key: str, message: str) -> None:
+        self.at_manifest(("regions", region.name, key), "M014", message, key=False)
+
+    def region_fits_type(self, region: Region) -> bool:
+        kind = region.type
+        if kind not in self.task.types or not self.hierarchy.is_configuration((kind,)) \
+                or kind == t.CONFIGURATION:
+            self.region_error(region, "type", f"`{kind}` is not a configuration type of the "
+                              f"domain, so region `{region.name}` cannot draw objects of it")
+            return False
+        return True
+
+    def region_shapes(self, region: Region) -> list[Geometry] | None:
+        """The shapes of the region's movable (an object, or each object of a type)."""
+        name = region.movable
+        decl = self.objects.get(name)
+        if decl is not None and self.hierarchy.is_movable(decl.type):
+            movables = [decl]
+        elif name in self.task.types and self.hierarchy.is_movable((name,)):
+            movables = [d for d in self.objects.values() if self.hierarchy.fits(d.type, (name,))]
+        else:
+            self.region_error(region, "for", f"`{name}` is neither a movable object nor a "
+                              "movable type")
+            return None
+        shapes = [self.manifest.geometry_for(d.name, self.type_chain(d)) for d in movables]
+        distinct = {g for g in shapes if g is not None and g.has_shape}
+        return list(distinct) if len(distinct) == len(shapes) else None  # else M006
+
+    def region_predicate(self, region: Region) -> t.Predicate | None | bool:
+        """The predicate its draws are marked with; None without one, False when wrong."""
+        if region.predicate is None:
+            return None
+        predicate = self.task.predicates.get(region.predicate)
+        if predicate is None or len(predicate.parameters) != 1 or \
+                not self.hierarchy.fits((region.type,), predicate.parameters[0].type):
+            self.region_error(region, "predicate", f"`{region.predicate}` is not a predicate "
+                              f"of one `{region.type}` argument in the domain")
+            return False
+        return predicate
+
+    def region_fits_workspace(self, region: Region) -> bool:
+        workspace = self.manifest.workspace
+        if isinstance(workspace, MapWorkspace):
+            if workspace.grid is None:
+                return False
+            for key, value in (("z", region.z), ("orientation", region.orientation)):
+                if value is not None:
+                    self.region_error(region, key, f"`{key}` is for a 3D world; this "
+                                      "workspace is a 2D map")
+                    return False
+            return True
+        if isinstance(workspace, MeshWorkspace):
+            if region.z is None:
+                self.at_manifest(("regions", region.name), "M014", f"region `{region.name}` "
+                                 "needs a height `z` (a number or [min, max]) in a 3D world")
+                return False
+            return True
+        return False
+
+    def add_draw(self, region: Region, name: str, pose: tuple[float, ...],
+                 predicate: t.Predicate | None) -> None:
+        written = self.objects.get(name)
+        if written is not None:
+            self.region_error(region, "type", f"region `{region.name}`'s draw `{name}` has "
+                              "the name of a declared object; rename the region or the object")
+            return
+        decl = t.ObjectDecl(name, (region.type,), None, False)
+        self.task.objects[name] = self.objects[name] = decl
+        self.manifest.configurations[name] = pose
+        self.manifest.drawn[name] = region.name
+        if predicate is not None:
+            self.task.init.append(t.InitValue(t.PredAtom(predicate, (decl.term,)), True))
 
     # ------------------------------------------------------------ geometry
 

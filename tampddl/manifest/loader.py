@@ -26,6 +26,7 @@ from tampddl.manifest.model import (
     MapWorkspace,
     MeshWorkspace,
     MotionSpec,
+    Region,
     Workspace,
 )
 from tampddl.manifest.rosmap import (
@@ -231,6 +232,7 @@ class _Builder:
             types=self.geometries("types"),
             objects=self.geometries("objects"),
             configurations=self.configurations(),
+            regions=self.regions(),
             spans=self.document.spans,
             key_spans=self.document.key_spans,
         )
@@ -344,11 +346,51 @@ class _Builder:
             self.check_quaternion(coordinates[3:], path)
         return coordinates
 
-    def check_quaternion(self, quaternion: tuple[float, ...], path: NodePath) -> None:
+    # -- regions ------------------------------------------------------------------------
+
+    def regions(self) -> dict[str, Region]:
+        entries = self.root.get("regions")
+        if not isinstance(entries, dict):
+            return {}
+        result: dict[str, Region] = {}
+        for name, value in entries.items():
+            region = _region(name, value)
+            if region is not None and self.region_ranges_ok(region):
+                result[region.name] = region
+        return result
+
+    def region_ranges_ok(self, region: Region) -> bool:
+        """The schema cannot compare numbers: a box, yaw or z range must not be reversed."""
+        entry = self.root["regions"][region.name]
+        area_key = "polygon" if "polygon" in entry else "box"
+        ranges = [("yaw", region.yaw), ("z", region.z)]
+        if area_key == "box":
+            ranges += [("box", (region.area[0][i], region.area[2][i])) for i in (0, 1)]
+        numbers = [v for point in region.area for v in point] + \
+            [v for _, bounds in ranges if bounds is not None for v in bounds]
+        problem = None
+        if not all(math.isfinite(v) for v in numbers):
+            problem = (area_key, "expected finite numbers")
+        for key, bounds in ranges:
+            if problem is None and bounds is not None and bounds[0] > bounds[1]:
+                problem = (key, "the low end is above the high end")
+        if problem is not None:
+            path = ("regions", region.name, problem[0])
+            self.sink.add(self.document.file, self.document.span_of(path), "M002",
+                          f"{format_path(path)}: {problem[1]}")
+            return False
+        if region.orientation is not None:
+            self.check_quaternion(region.orientation, ("regions", region.name, "orientation"),
+                                  first_index=0)
+        return True
+
+    def check_quaternion(self, quaternion: tuple[float, ...], path: NodePath,
+                         first_index: int = 3) -> None:
         norm = math.sqrt(sum(q * q for q in quaternion))
         if abs(norm - 1.0) <= QUATERNION_TOLERANCE:
             return
-        first, last = self.document.spans.get(path + (3,)), self.document.spans.get(path + (6,))
+        first = self.document.spans.get(path + (first_index,))
+        last = self.document.spans.get(path + (first_index + 3,))
         span = (
             Span(first.line, first.column, last.end_line, last.end_column)
             if first and last
@@ -360,6 +402,50 @@ class _Builder:
             "M011",
             f"quaternion (qx, qy, qz, qw) of {format_path(path)} has length {norm:.6g}, not 1",
         )
+
+
+def _region(name: str, value: Any) -> Region | None:
+    """A region from its schema-checked entry; None when the schema reported it."""
+    if not isinstance(value, dict):
+        return None
+    area = _area(value)
+    kind, movable = value.get("type"), value.get("for")
+    if area is None or not isinstance(kind, str) or not isinstance(movable, str):
+        return None
+    count, seed = value.get("count", 1), value.get("seed", 0)
+    if not _is_whole(count) or count < 1 or not _is_whole(seed):
+        return None
+    orientation = _point(value.get("orientation"), 4)
+    predicate = value.get("predicate")
+    return Region(str(name), kind, movable, area, int(count), int(seed),
+                  _range(value.get("yaw", 0)) or (0.0, 0.0), _range(value.get("z")),
+                  orientation,  # type: ignore[arg-type]
+                  predicate if isinstance(predicate, str) else None)
+
+
+def _area(value: dict[str, Any]) -> tuple[tuple[float, float], ...] | None:
+    """A box's four corners, counter-clockwise from its low corner, or the polygon."""
+    if "polygon" in value:
+        return _footprint(value["polygon"])
+    box = value.get("box")
+    if not isinstance(box, list) or len(box) != 2:
+        return None
+    low, high = _point(box[0], 2), _point(box[1], 2)
+    if low is None or high is None:
+        return None
+    return ((low[0], low[1]), (high[0], low[1]), (high[0], high[1]), (low[0], high[1]))
+
+
+def _range(value: Any) -> tuple[float, float] | None:
+    """A number v as (v, v), or [low, high]."""
+    if _is_number(value):
+        return float(value), float(value)
+    pair = _point(value, 2)
+    return (pair[0], pair[1]) if pair is not None else None
+
+
+def _is_whole(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
 
 
 def _checked_mesh(path: Path, file: str, span: Span | None, sink: DiagnosticSink) -> Any:

@@ -1,4 +1,5 @@
-"""The map manifest as plain data: workspace, geometry of types and objects, configurations."""
+"""The map manifest as plain data: workspace, geometry of types and objects, configurations,
+and the regions configurations are drawn from."""
 
 from __future__ import annotations
 
@@ -86,6 +87,36 @@ class MeshWorkspace:
 
 Workspace = Union[MapWorkspace, MeshWorkspace]
 
+Range = tuple[float, float]  # [low, high]; a fixed value is (v, v)
+Quaternion = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class Region:
+    """A named area configurations are drawn from (``regions:`` in the manifest).
+
+    ``area`` is the polygon (a box is its four corners) in the map's frame; ``yaw`` the
+    heading range (about z in 3D); ``z`` the height range, for 3D only; ``orientation`` a
+    fixed quaternion replacing ``yaw`` in 3D. ``type`` is the configuration type of its
+    draws, ``movable`` the object or type they must be collision-free for, ``predicate``
+    an optional unary predicate made true of each draw in the initial state.
+    """
+
+    name: str
+    type: str
+    movable: str
+    area: tuple[tuple[float, float], ...]
+    count: int
+    seed: int = 0
+    yaw: Range = (0.0, 0.0)
+    z: Range | None = None
+    orientation: Quaternion | None = None
+    predicate: str | None = None
+
+    def draw_name(self, index: int) -> str:
+        """The object the ``index``-th draw becomes (from 0)."""
+        return f"{self.name}-{index}"
+
 
 @dataclass
 class Manifest:
@@ -103,6 +134,10 @@ class Manifest:
     types: dict[str, Geometry]
     objects: dict[str, Geometry]
     configurations: dict[str, tuple[float, ...]]
+    regions: dict[str, Region] = field(default_factory=dict)
+    # drawn configuration → the region it was drawn from (its coordinates are in
+    # `configurations` once the draws are made)
+    drawn: dict[str, str] = field(default_factory=dict)
     spans: dict[NodePath, Span] = field(default_factory=dict, repr=False)
     key_spans: dict[NodePath, Span] = field(default_factory=dict, repr=False)
     ok: bool = True
