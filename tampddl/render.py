@@ -26,6 +26,7 @@ MOVABLE_COLOURS = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189)
 WALL = (60, 60, 60)
 HEADING = (0, 0, 0)  # black and short, with a head: never mistaken for a path's coloured line
 HEADING_LENGTH = 0.6  # metres
+REGION = (128, 128, 0)  # olive: no movable's or path's colour
 PATH_WIDTH = 3
 FRAMES_PER_PATH = 12  # a GIF's in-between frames per path: smooth enough, files stay small
 MOTION_FRAME_MS, STATE_FRAME_MS = 120, 900
@@ -119,13 +120,27 @@ def draw_frame(task: t.Task, placed: dict[str, tuple], paths, text: str) -> Imag
     draw = ImageDraw.Draw(image, "RGBA")
     labels = Labels(draw)
     colours = movable_colours(placed)
+    regions = draw_regions(draw, frame, task, labels)
     draw_movables(draw, frame, task, placed, colours, labels)
     if paths:
         draw_paths(draw, frame, paths)
     draw_configurations(draw, frame, task, labels)
     if text:
         draw_caption(draw, text)
-    return with_legend(image, colours, bool(paths))
+    return with_legend(image, colours, bool(paths),
+                       [("region", "region", REGION)] if regions else [])
+
+
+def draw_regions(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
+                 labels: "Labels") -> bool:
+    """Each region of the manifest as its outline, named at its first corner (its draws are
+    configurations, drawn as those are). Whether there was any."""
+    regions = getattr(task.manifest, "regions", {})
+    for name, region in sorted(regions.items()):
+        corners = [frame.point(x, y) for x, y in region.area]
+        draw.polygon(corners, fill=REGION + (40,), outline=REGION + (255,), width=2)
+        labels.put(corners[-1], name, REGION)
+    return bool(regions)
 
 
 def grid_frame(grid) -> Frame:
@@ -392,6 +407,8 @@ def legend_mark(draw: ImageDraw.ImageDraw, kind: str, x: float, y: float, colour
         arrow_head(draw, (x, y), (x + 18, y), HEADING + (255,))
     elif kind == "configuration":
         draw.ellipse([x + 6, y - 3, x + 12, y + 3], fill=(0, 0, 0))
+    elif kind == "region":
+        draw.rectangle([x, y - 6, x + 18, y + 6], fill=colour + (40,), outline=colour, width=2)
     elif kind == "swatch":
         draw.rectangle([x, y - 6, x + 18, y + 6], fill=tuple(colour), outline=(120, 120, 120))
     elif kind == "ring":

@@ -310,6 +310,8 @@ def stub_trimesh(monkeypatch) -> None:
         monkeypatch.setitem(sys.modules, "trimesh", types.SimpleNamespace(load=refuse))
 
 
+# r1 (2 x 1 m, heading east) fits nowhere in a box inside the wall between the rooms
+REGION_IN_A_WALL = "regions:\n  spot:\n    type: robot-conf\n    for: r1\n    box: [[16, 2], [16.5, 10]]\n"
 MESH_WORKSPACE = "  mesh: world.stl\n  bounds: [[0, 0, 0], [30, 30, 3]]"
 BATTERY = edit(DOMAIN, "(button ?d - door) - robot-conf)",
                "(button ?d - door) - robot-conf\n              (battery ?r - robot) - number)")
@@ -418,6 +420,9 @@ BY_CODE: dict[str, Case] = {
                  edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [26, 26, 0, 0, 0, 0, 2]")),
     "M012": Case("M012", ROSMAP, 1, 8, setup=lambda monkeypatch: monkeypatch.setenv(
         "TAMPDDL_MAX_MAP_PIXELS", "89999")),  # the map is 300 x 300
+    "M013": Case("M013", MANIFEST, 18, 3, edit(MANIFEST, "# d0 open", "# d0 open\n" + REGION_IN_A_WALL)),
+    "M014": Case("M014", MANIFEST, 19, 11, edit(MANIFEST, "# d0 open", "# d0 open\n" + REGION_IN_A_WALL.replace(
+        "type: robot-conf", "type: door"))),
     # geometry
     "G001": Case("G001", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [16.3, 26, 0]")),
     "G002": Case("G002", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [-5, 26, 0]")),

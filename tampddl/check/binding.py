@@ -259,8 +259,9 @@ class Binder:
         for (conf_name, code), movables in found.items():
             one, many = PLACEMENT_FINDINGS[code]
             what = one if len(movables) == 1 else many
-            self.at_manifest(("configurations", conf_name), code,
-                             f"{name_list(movables)} at `{conf_name}` {what}")
+            region = self.manifest.drawn.get(conf_name)
+            entry = ("regions", region) if region else ("configurations", conf_name)
+            self.at_manifest(entry, code, f"{name_list(movables)} at `{conf_name}` {what}")
 
     def placements(self) -> list[tuple[str, t.ObjectDecl]]:
         """(configuration, movable) pairs that can occur: a path or an obstacle places

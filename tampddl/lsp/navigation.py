@@ -133,6 +133,11 @@ def with_manifest(task: t.Task, declared: t.ObjectDecl, found: Found) -> Found:
     name = declared.name
     if hierarchy.is_configuration(declared.type) and name in manifest.configurations:
         coordinates = ", ".join(f"{c:g}" for c in manifest.configurations[name])
+        region = manifest.drawn.get(name)
+        if region is not None:  # drawn, not written: point at its region
+            return Found(found.kind, name, f"{name} - {describe(declared.type)}",
+                         None, Location(manifest.file, manifest.key_span_of("regions", region)),
+                         f"coordinates: [{coordinates}], drawn from region `{region}`")
         return Found(found.kind, name, found.detail, found.location,
                      Location(manifest.file, manifest.key_span_of("configurations", name)),
                      f"coordinates: [{coordinates}]")
