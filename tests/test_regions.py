@@ -144,3 +144,12 @@ def test_counts_3_and_6_both_solve(park: Path, tmp_path: Path) -> None:
     solve(park, tmp_path / "3")
     set_region(park, "count: 3", "count: 6")
     assert "dock-" in solve(park, tmp_path / "6")
+
+
+def test_hover_on_a_draw_names_its_region_and_goes_to_it(park: Path) -> None:
+    from tampddl.lsp.navigation import object_
+
+    task = loaded(park)
+    found = object_(task, "dock-2")
+    assert "drawn from region `dock`" in found.geometry
+    assert found.manifest.span == task.manifest.key_span_of("regions", "dock")
