@@ -3,5 +3,6 @@
   (:domain park)
   (:map "park.yaml")
   (:objects r1 - robot s - robot-conf)
-  (:init (= (pose r1) s))
+  (:init
+    (= (pose r1) s))
   (:goal (exists (?c - robot-conf) (and (in-dock ?c) (= (pose r1) ?c)))))

@@ -7,7 +7,8 @@ predicate, a term's head a function, a typed list's `- t` a type), a `?variable`
 innermost binder around it (an action's parameters, a `forall`/`exists`, a predicate's
 signature), a bare name to a problem's object, else a domain constant, else a 0-ary
 function. A manifest's keys under `configurations:` and `objects:` name objects of the
-problems that point to it, those under `types:` types.
+problems that point to it, those under `types:` types; a region's `type`, `for` and
+`predicate` name a type, a movable (object or type) and a predicate.
 """
 
 from __future__ import annotations
@@ -305,6 +306,27 @@ class Indexer:
                 span = document.key_spans.get((section, key))
                 if span is not None:
                     self.manifest_key(path, section, key, unquoted(span, key))
+        regions = document.value.get("regions")
+        for region, entry in regions.items() if isinstance(regions, dict) else ():
+            for field_name, value in entry.items() if isinstance(entry, dict) else ():
+                span = document.spans.get(("regions", region, field_name))
+                if isinstance(value, str) and span is not None:
+                    self.region_value(path, field_name, value, unquoted(span, value))
+
+    def region_value(self, path: Path, field_name: str, value: str, span: Span) -> None:
+        """A region's `type` names a type, its `predicate` a predicate, its `for` an object
+        of the problem or else a type."""
+        name = value.lower()
+        if field_name == "predicate":
+            symbol = self.symbol("predicate", name)
+        elif field_name == "for" and (name in self.objects or name in self.constants):
+            self.manifest_key(path, "objects", value, span)
+            return
+        elif field_name in ("type", "for"):
+            symbol = self.symbol("type", name)
+        else:
+            return
+        self.index.occurrences.append(Occurrence(symbol, path, span, value))
 
     def manifest_key(self, path: Path, section: str, key: str, span: Span) -> None:
         name = key.lower()
