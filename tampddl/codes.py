@@ -68,6 +68,7 @@ CODES: dict[str, CodeInfo] = {
     "P006": CodeInfo(E, "motion problem without a :map"),
     "P007": CodeInfo(E, "path without a waypoint"),
     "P008": CodeInfo(E, "`:avoid` outside a path constraint"),
+    "P009": CodeInfo(E, "obstacle condition names a variable bound inside it"),
     # durative actions and time (PDDL 2.1 / 2.2)
     "D001": CodeInfo(E, "time specifier outside a durative action's conditions and effects"),
     "D002": CodeInfo(E, "condition or effect of a durative action without a time"),

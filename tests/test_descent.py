@@ -64,6 +64,9 @@ EDGES = {
     "avoid in a delete effect": DOMAIN.replace("(not (p ?x))", "(not (p ?x :avoid))"),
     "path with obstacles": DOMAIN.replace(
         "(p ?x)", "(path ?x ?y ?y :avoid (?x ?y) (forall (?z - a) (?z (f ?z))))", 1),
+    "path with conditional obstacles": DOMAIN.replace(
+        "(p ?x)", "(path ?x ?y ?y :avoid (when (p ?x) (?x ?y)) (forall (?z - a) (when "
+        "(not (q ?z ?x)) (forall (?w - a) (when (q ?z ?w) (?w (f ?z)))))))", 1),
     "empty precondition": DOMAIN.replace("(and (p ?x) (not (q ?x ?y)))", "()"),
     "empty form inside and": DOMAIN.replace("(and (p ?x)", "(and () (p ?x)"),
     "either": DOMAIN.replace("?y)", "?y - (either a c))", 1),
@@ -110,7 +113,8 @@ def test_edges_parse_as_with_lark(text: str) -> None:
 def test_valid_inputs_take_the_fast_path() -> None:
     """Without this the comparisons above could all be lark against lark."""
     for name in ("domain", "upper-case keywords", "glued type marker", "numbers", "map",
-                 "path with obstacles", "crlf and tabs", "deep nesting 90"):
+                 "path with obstacles",
+                 "path with conditional obstacles", "crlf and tabs", "deep nesting 90"):
         assert descent.parse(EDGES[name], FILE) is not None, name
     for name in ("glued variables", "stray marker", "minus glued to a number",
                  "vertical tab", "deep nesting 140"):

@@ -380,6 +380,9 @@ BY_CODE: dict[str, Case] = {
     "P006": Case("P006", PROBLEM, 2, 18, edit(PROBLEM, '(:map "doors-1.yaml")', "")),
     "P007": Case("P007", DOMAIN, 16, 24, edit(DOMAIN, PATH_FORM, "(path ?r ?from)")),
     "P008": Case("P008", DOMAIN, 16, 37, edit(DOMAIN, PATH_FORM, "(visited ?to :avoid (?r ?from))")),
+    "P009": Case("P009", DOMAIN, 16, 65,
+                 edit(DOMAIN, PATH_FORM, "(path ?r ?from ?to :avoid (when (visited ?d) "
+                      "(forall (?d - door) (?d (door-pose ?d)))))")),
     # durative actions and time
     "D001": Case("D001", DOMAIN, 20, 19,
                  edit(DOMAIN, ":precondition (= (pose ?r) (button ?d))",

@@ -28,6 +28,8 @@ class Resolver:
     objects: dict[str, t.ObjectDecl]
     features: FeatureLog
     path_is_motion: bool = False
+    # variables of a `forall` inside the obstacle condition being resolved (P009)
+    bound_inside: frozenset[str] = frozenset()
     context: str = "domain"  # shown in "undefined object" messages
     unknown_uses: dict = field(default_factory=dict)  # (code, name) -> (index, spans)
 
@@ -88,13 +90,21 @@ class Resolver:
 
     # ------------------------------------------------------------ terms
 
+    def unbound(self, node: ast.Variable) -> None:
+        if node.name.key in self.bound_inside:
+            self.error(node.span, "P009", f"`{node.name.text}` is bound by a `forall` inside "
+                       "this `when`; an obstacle's condition sees only the action's "
+                       "parameters and the variables of the `forall`s around it")
+        else:
+            self.error(node.span, "N006", f"variable `{node.name.text}` is not bound here"
+                       + duration_hint(node.name.key))
+
     def term(self, node, scope: Scope) -> t.Term | None:
         """A term denoting an object: variable, constant, or object fluent application."""
         if isinstance(node, ast.Variable):
             var = scope.get(node.name.key)
             if var is None:
-                self.error(node.span, "N006", f"variable `{node.name.text}` is not bound here"
-                           + duration_hint(node.name.key))
+                self.unbound(node)
                 return None
             return t.Var(var.name, var.type, node.span)  # located where it is used
         if isinstance(node, ast.Constant):
@@ -382,7 +392,25 @@ class Resolver:
                        f"configuration; `{source_text(node.configuration)}` is "
                        f"{describe(term_type(conf))}")
             return None
-        return t.ObstacleSpec(movable, conf, variables, node.span)
+        conditions = [self.obstacle_condition(c, scope, variables) for c in node.conditions]
+        if None in conditions:
+            return None
+        condition = (None if not conditions else conditions[0] if len(conditions) == 1
+                     else t.AndF(tuple(conditions), node.span))
+        return t.ObstacleSpec(movable, conf, variables, node.span, condition)
+
+    def obstacle_condition(self, node: ast.ObstacleCondition, scope: Scope,
+                           variables: tuple[t.Var, ...]) -> t.Formula | None:
+        """A `when` condition, with the variables of the `forall`s around it in scope."""
+        if isinstance(node.formula, ast.PathAtom) or (
+                isinstance(node.formula, ast.Atom) and self.path_is_motion
+                and node.formula.predicate.key == "path"):
+            return self.misplaced_path(node.formula, scope, where="an obstacle's condition")
+        self.bound_inside = frozenset(v.name for v in variables[node.bound:])
+        try:
+            return self.formula(node.formula, self.extend(scope, variables[:node.bound]))
+        finally:
+            self.bound_inside = frozenset()
 
     # ------------------------------------------------------------ effects
 

@@ -250,12 +250,16 @@ Effect = Union[AddEff, DelEff, AssignEff, AndEff, ForallEff, WhenEff]
 
 @dataclass(slots=True, unsafe_hash=True)
 class ObstacleSpec:
-    """`(MOVABLE CONF)`, or a `forall` over `variables` of such pairs."""
+    """`(MOVABLE CONF)`, or a `forall` over `variables` of such pairs; with a `condition`
+    (the conjunction of the `when`s around it) the obstacle is present only in the states
+    where the condition holds when the action starts. The condition may name the action's
+    parameters and `variables`."""
 
     movable: Term
     configuration: Term
     variables: tuple[Var, ...] = ()
     span: Span | None = field(default=None, compare=False)
+    condition: Formula | None = None
 
 
 @dataclass(slots=True, unsafe_hash=True)

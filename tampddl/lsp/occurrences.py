@@ -251,7 +251,8 @@ class Indexer:
         elif isinstance(node, (ast.Quantified, ast.ForallEffect, ast.Obstacle)):
             kind = getattr(node, "kind", "forall")
             inner = self.bind(node.variables, node.span, env, f"bound by `{kind}`")
-            for part in (getattr(node, name) for name in ("body", "movable", "configuration")
+            for part in (getattr(node, name) for name in ("body", "movable", "configuration",
+                                                          "conditions")
                          if hasattr(node, name)):
                 self.walk(part, inner)
         elif isinstance(node, tuple):

@@ -247,13 +247,41 @@ def atom(predicate: Name, args: tuple[Term, ...], span: Span) -> Atom:
 
 
 @dataclass(slots=True, unsafe_hash=True)
+class ObstacleCondition:
+    """The CONDITION of a `(when CONDITION OBSTACLE)` inside `:avoid`. `bound` counts the
+    obstacle's variables declared outside the `when` (the first `bound` of them): only
+    those are in scope in the condition."""
+
+    formula: "Formula"
+    bound: int
+    span: Span
+
+
+@dataclass(slots=True, unsafe_hash=True)
 class Obstacle:
-    """`(MOVABLE CONF)` or `(forall (VARS) (MOVABLE CONF))` inside `:avoid`."""
+    """`(MOVABLE CONF)` inside `:avoid`, under any nesting of `(forall (VARS) ...)` and
+    `(when CONDITION ...)`, kept flat: the variables of every enclosing `forall`, outermost
+    first, and the conditions of every enclosing `when`; the span is the outermost form's."""
 
     movable: Term
     configuration: Term
     variables: tuple[Typed, ...]
     span: Span
+    conditions: tuple[ObstacleCondition, ...] = ()
+
+
+def obstacle_forall(variables: tuple[Typed, ...], inner: Obstacle, span: Span) -> Obstacle:
+    """`(forall (VARIABLES) INNER)`: the inner conditions see these variables too."""
+    shifted = tuple(ObstacleCondition(c.formula, c.bound + len(variables), c.span)
+                    for c in inner.conditions)
+    return Obstacle(inner.movable, inner.configuration, variables + inner.variables, span,
+                    shifted)
+
+
+def obstacle_when(condition: "Formula", inner: Obstacle, span: Span) -> Obstacle:
+    """`(when CONDITION INNER)`: the condition sees none of the inner variables."""
+    return Obstacle(inner.movable, inner.configuration, inner.variables, span,
+                    (ObstacleCondition(condition, 0, span), *inner.conditions))
 
 
 @dataclass(slots=True, unsafe_hash=True)

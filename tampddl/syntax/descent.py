@@ -553,20 +553,23 @@ class Descent:
                             form_span(opened, self.close()))
 
     def obstacle(self) -> ast.Obstacle:
-        """`(TERM TERM)` or `(forall (VARS) (TERM TERM))`."""
+        """`(TERM TERM)`, `(forall (VARS) OBSTACLE)` or `(when GD OBSTACLE)`."""
         opened = self.open()
-        quantified = self.peek().lower() == "forall"
-        variables: tuple[ast.Typed, ...] = ()
-        if quantified:
-            self.pos += 1
+        keyword = self.peek().lower()
+        if keyword not in ("forall", "when"):
+            movable = self.term()
+            configuration = self.term()
+            return ast.Obstacle(movable, configuration, (), form_span(opened, self.close()))
+        self.deeper()
+        self.pos += 1
+        if keyword == "forall":
             variables = self.bracketed_variables()
-            self.open()
-        movable = self.term()
-        configuration = self.term()
-        closed = self.close()
-        if quantified:
-            closed = self.close()
-        return ast.Obstacle(movable, configuration, variables, form_span(opened, closed))
+            node = ast.obstacle_forall(variables, self.obstacle(), form_span(opened, self.close()))
+        else:
+            condition = self.gd()
+            node = ast.obstacle_when(condition, self.obstacle(), form_span(opened, self.close()))
+        self.nesting -= 1
+        return node
 
     # ------------------------------------------------------------ terms and numbers
 

@@ -203,8 +203,12 @@ class AstBuilder(Transformer):
         return ast.Obstacle(movable, configuration, (), span_of(meta))
 
     def obstacle_forall(self, meta, children) -> ast.Obstacle:
-        variables, movable, configuration = strip_keywords(children)
-        return ast.Obstacle(movable, configuration, variables, span_of(meta))
+        variables, inner = strip_keywords(children)
+        return ast.obstacle_forall(variables, inner, span_of(meta))
+
+    def obstacle_when(self, meta, children) -> ast.Obstacle:
+        condition, inner = strip_keywords(children)
+        return ast.obstacle_when(condition, inner, span_of(meta))
 
     def empty(self, meta, children):
         return None
