@@ -17,6 +17,7 @@ from unified_planning.model.effect import EffectKind
 
 from tampddl.abstraction.grounding import (add_ground_actions, ground_problem, has_parameters,
                                      substitute)
+from tampddl.abstraction.obstacle_conditions import conditions_of
 from tampddl.abstraction.refinements import GroundExplanation, refinement
 
 
@@ -110,6 +111,7 @@ class GroundConstraint:
     starting: upm.FNode
     waypoints: list
     obstacles: dict
+    obstacle_conditions: dict = field(default_factory=dict)  # see obstacle_conditions.py
 
 
 class Abstraction:
@@ -229,8 +231,10 @@ class Abstraction:
 
             found = self._constraints[ground_action.name] = [
                 GroundConstraint(ground(movable), ground(starting), [ground(w) for w in waypoints],
-                                 {o: ground(pose) for o, pose in obstacles.items()})
-                for movable, starting, waypoints, obstacles in self.promoted(binding.original)]
+                                 {o: ground(pose) for o, pose in obstacles.items()},
+                                 {o: ground(c) for o, c in conditions.items()})
+                for movable, starting, waypoints, obstacles, conditions
+                in self.promoted(binding.original)]
         return found
 
     def promoted(self, lifted) -> tuple:
@@ -245,7 +249,8 @@ class Abstraction:
 
             found = self._promoted[lifted.name] = tuple(
                 (promote(c.movable), promote(c.starting), [promote(w) for w in c.waypoints],
-                 {o: promote(pose) for o, pose in (c.obstacles or {}).items()})
+                 {o: promote(pose) for o, pose in (c.obstacles or {}).items()},
+                 {o: promote(condition) for o, condition in conditions_of(c).items()})
                 for c in motion_constraints(lifted))
         return found
 

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import unified_planning.model as upm
 
+from tampddl.abstraction.obstacle_conditions import conditions_of
+
 
 @dataclass(frozen=True)
 class GroundExplanation:
@@ -94,14 +96,18 @@ def can_denote(expression, obj: upm.Object) -> bool:
 
 
 def obstacles_moved(constraint, explanation: GroundExplanation, em) -> "upm.FNode":
-    """⋁ over ω: that obstacle is not where it was when the motion failed."""
+    """⋁ over ω: that obstacle is not where it was when the motion failed, or (a
+    conditional obstacle) it is no obstacle to this motion because its condition is false."""
     obstacles = constraint.obstacles or {}
+    conditions = conditions_of(constraint)
     disjuncts = []
     for obstacle, configuration in sorted(explanation.omega, key=str):
         pose = obstacles.get(obstacle)
         if pose is None:
             return em.TRUE()  # this constraint does not avoid that obstacle at all
         disjuncts.append(em.Not(em.Equals(pose, em.ObjectExp(configuration))))
+        if obstacle in conditions:
+            disjuncts.append(em.Not(conditions[obstacle]))
     return em.Or(*disjuncts)
 
 

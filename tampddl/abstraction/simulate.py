@@ -10,6 +10,7 @@ from unified_planning.model.walkers import StateEvaluator
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import SequentialSimulator
 
+from tampddl.abstraction.obstacle_conditions import present
 from tampddl.abstraction.problem import motion_constraints
 
 
@@ -62,11 +63,14 @@ def ground_step(step: int, action, instance: ActionInstance, state,
     def value(expression) -> upm.Object:
         return own(evaluator.evaluate(expression.substitute(binding), state).object().name)
 
+    def holds(condition) -> bool:
+        return evaluator.evaluate(condition.substitute(binding), state).bool_constant_value()
+
     result = []
     for index, constraint in enumerate(motion_constraints(action)):
         movable = value(constraint.movable)
         obstacles = tuple((own(obstacle.name), value(pose))
-                          for obstacle, pose in (constraint.obstacles or {}).items()
+                          for obstacle, pose in present(constraint, holds).items()
                           if obstacle.name != movable.name)  # never an obstacle to itself
         result.append(GroundMotion(step, action.name, index, movable, value(constraint.starting),
                                    tuple(value(w) for w in constraint.waypoints), obstacles))

@@ -20,6 +20,7 @@ import unified_planning.model as upm
 from unified_planning.environment import Environment, get_environment
 from unified_planning.model import tamp
 
+from tampddl.abstraction.obstacle_conditions import conditions_of, set_conditions
 from tampddl.check import task as t
 from tampddl.check.checker import with_article
 from tampddl.check.types import TypeHierarchy
@@ -588,14 +589,21 @@ class UpLowerer:
         movable = self.term(constraint.movable, env)
         start = self.term(constraint.start, env)
         targets = [self.term(w, env) for w in constraint.waypoints]
-        obstacles = self.obstacles(constraint, env, fixed)
-        return tamp.Waypoints(movable, start, targets, obstacles, self.env)
+        conditions: dict = {}
+        obstacles = self.obstacles(constraint, env, fixed, conditions)
+        waypoints = tamp.Waypoints(movable, start, targets, obstacles, self.env)
+        if conditions:
+            set_conditions(waypoints, conditions)
+        return waypoints
 
     def obstacles(self, constraint: t.MotionConstraint, env: dict,
-                  fixed: dict[str, t.Obj]) -> dict:
+                  fixed: dict[str, t.Obj], conditions: dict) -> dict:
         """Ground every obstacle entry: UP keys obstacles by MovableObject (parameters
-        that name one are `fixed` in this copy of the action)."""
+        that name one are `fixed` in this copy of the action). The condition of a
+        conditional obstacle goes into `conditions` (see abstraction/obstacle_conditions.py);
+        a movable listed by two entries is an obstacle when either's condition holds."""
         result: dict = {}
+        always: set = set()
         moving = substitute(constraint.movable, fixed)
         for spec in constraint.obstacles:
             for binding in self.groundings(spec.variables):
@@ -610,8 +618,23 @@ class UpLowerer:
                 conf = self.term(substitute(spec.configuration, binding), env)
                 # UP promotes the movable, start and waypoints to expressions, not the
                 # obstacles' values: an action parameter must be promoted here
-                (result[self.out.objects[movable.name]],) = self.em.auto_promote(conf)
+                obstacle = self.out.objects[movable.name]
+                (result[obstacle],) = self.em.auto_promote(conf)
+                self.obstacle_condition(spec, binding, env, obstacle, conditions, always)
         return result
+
+    def obstacle_condition(self, spec: t.ObstacleSpec, binding: dict, env: dict, obstacle,
+                           conditions: dict, always: set) -> None:
+        """Record when `obstacle` is present: always, or under the spec's condition."""
+        if spec.condition is None or obstacle in always:
+            always.add(obstacle)
+            conditions.pop(obstacle, None)
+            return
+        inner = {**env, **{name: self.em.ObjectExp(self.out.objects[o.name])
+                           for name, o in binding.items()}}
+        condition = self.formula(spec.condition, inner)
+        earlier = conditions.get(obstacle)
+        conditions[obstacle] = condition if earlier is None else self.em.Or(earlier, condition)
 
     def groundings(self, variables: tuple[t.Var, ...]):
         if not variables:
@@ -766,8 +789,10 @@ def describe_motion(problem: upm.Problem) -> str:
     lines = []
     for action in problem.actions:
         for constraint in getattr(action, "motion_constraints", ()):
-            avoid = ", ".join(f"{movable.name} at {pose}"
-                              for movable, pose in (constraint.obstacles or {}).items())
+            conditions = conditions_of(constraint)
+            avoid = ", ".join(f"{movable.name} at {pose}" + (
+                f" when {conditions[movable]}" if movable in conditions else "")
+                for movable, pose in (constraint.obstacles or {}).items())
             waypoints = ", ".join(str(w) for w in constraint.waypoints)
             lines.append(f"  {action.name}: path of {constraint.movable} from "
                          f"{constraint.starting} to [{waypoints}] avoiding [{avoid}]")
