@@ -209,3 +209,23 @@ def test_validate_checks_exactly_the_obstacles_present(capsys, tmp_path: Path,
     assert main(["validate", str(ws.path("domain.pddl")), str(ws.path("carry.pddl")), str(plan),
                  str(paths)]) == 1
     assert "collides with b1" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------ PDDLStream
+
+
+def test_pddlstream_blocks_only_where_the_condition_holds(tmp_path: Path, capsys) -> None:
+    folder = tmp_path / "ps"
+    assert main(["convert", str(CARRY / "domain.pddl"), str(CARRY / "carry.pddl"), "--to",
+                 "pddlstream", "-o", str(folder)]) == 0
+    domain = (folder / "domain.pddl").read_text()
+    assert "(:derived (blocked-carry-1 ?t3 ?r)" in domain
+    assert "(not (holding ?r ?b)) (not (cfree-carry-1-1 ?t3 ?b ?v4))" in domain
+    assert "(not (blocked-carry-1 ?t3 ?r))" in domain
+
+
+def test_the_fluent_encoding_says_it_reads_no_condition(tmp_path: Path, capsys) -> None:
+    assert main(["convert", str(CARRY / "domain.pddl"), str(CARRY / "carry.pddl"), "--to",
+                 "pddlstream", "--encoding", "fluent", "-o", str(tmp_path / "ps")]) == 2
+    assert f"{CARRY / 'domain.pddl'}:25:50: L002 error" in capsys.readouterr().err
+    assert not (tmp_path / "ps").exists()

@@ -23,7 +23,8 @@ needs_pddlstream = pytest.mark.skipif(MISSING is not None, reason=str(MISSING))
 INSTANCES = {"doors-1": (DOORS / "domain.pddl", DOORS / "doors-1.pddl"),
              "doors-2": (DOORS / "domain.pddl", DOORS / "doors-2.pddl"),
              "doors-4": (DOORS / "domain.pddl", DOORS / "doors-4.pddl"),
-             "maze": (EXAMPLES / "maze" / "domain.pddl", EXAMPLES / "maze" / "problem.pddl")}
+             "maze": (EXAMPLES / "maze" / "domain.pddl", EXAMPLES / "maze" / "problem.pddl"),
+             "carry": (EXAMPLES / "carry" / "domain.pddl", EXAMPLES / "carry" / "carry.pddl")}
 
 
 def convert(domain: Path, problem: Path, folder: Path, *options: str) -> int:
@@ -127,7 +128,7 @@ def test_converted_doors_1_solves_and_validates(tmp_path: Path, capsys, algorith
 
 @needs_pddlstream
 @pytest.mark.slow
-@pytest.mark.parametrize("instance", ["doors-2", "doors-4", "maze"])
+@pytest.mark.parametrize("instance", ["doors-2", "doors-4", "maze", "carry"])
 def test_converted_instances_solve_and_validate(tmp_path: Path, capsys, instance) -> None:
     converted_run_validates(tmp_path, instance)
 

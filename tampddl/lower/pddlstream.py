@@ -13,10 +13,11 @@ Encodings of `(path M Q0 Q1 ... :avoid OBSTACLES)` on an action (docs/pddlstream
   certifies that path ?t is clear of movable ?o at configuration ?p, and a derived
   `(blocked-k ?t ...)` holds when an obstacle stands where the path is not clear of it; the
   action needs `(not (blocked-k ?t ...))`. A path certified for one placement of the
-  obstacles is therefore never usable after they move into it.
+  obstacles is therefore never usable after they move into it. A conditional obstacle
+  `(when C ...)` blocks only where C holds: C joins that obstacle's part of `blocked-k`.
 - `fluent`: the motion stream reads the obstacles' pose predicates as fluents (PDDLStream's
   `:fluents`) and plans around them where they stand; only the `adaptive`, `focused` and
-  `binding` algorithms take fluent streams.
+  `binding` algorithms take fluent streams. It reads no `when` condition (L002).
 
 What PDDLStream cannot express is an L002 diagnostic at its source.
 """
@@ -153,6 +154,26 @@ def variable_names(node) -> set[str]:
         elif dataclasses.is_dataclass(item) and not isinstance(item, type):
             stack.extend(getattr(item, f.name) for f in dataclasses.fields(item)
                          if f.name not in ("span", "at"))
+    return found
+
+
+def quantified_names(node) -> set[str]:
+    """The names of the variables that quantifiers inside a Task node bind."""
+    found: set[str] = set()
+    stack = [node]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, t.QuantF):
+            found |= {v.name for v in item.variables}
+            stack.append(item.body)
+        elif isinstance(item, (list, tuple)):
+            stack.extend(item)
+        elif isinstance(item, (t.AndF, t.OrF)):
+            stack.extend(item.parts)
+        elif isinstance(item, t.NotF):
+            stack.append(item.part)
+        elif isinstance(item, t.ImplyF):
+            stack.extend((item.left, item.right))
     return found
 
 
@@ -366,7 +387,8 @@ class PddlStreamLowerer:
             self.fluent_obstacles(motion, constraint)
             return pre
         free = sorted(variable_names(constraint.obstacles) - variable_names(
-            [s.variables for s in constraint.obstacles]))
+            [s.variables for s in constraint.obstacles])
+            - quantified_names([s.condition for s in constraint.obstacles]))
         parts = [self.obstacle_part(motion, j, spec, trajectory)
                  for j, spec in enumerate(constraint.obstacles)]
         if parts:
@@ -439,7 +461,9 @@ class PddlStreamLowerer:
         body = ["not", [test, trajectory, movable, pose]]
         types = [c for v in spec.variables if (c := self.type_condition(v.name, v.type))]
         names = [v.name for v in spec.variables] + [v for v, _ in reads]
-        inner = ["and", *types, *[a for _, a in reads], body]
+        # a conditional obstacle blocks only where its condition holds
+        condition = [] if spec.condition is None else [self.formula(spec.condition)]
+        inner = ["and", *types, *[a for _, a in reads], *condition, body]
         return ["exists", names, inner] if names else inner
 
     def blocked(self, motion: Motion, parts: list) -> Sexp:
@@ -452,6 +476,10 @@ class PddlStreamLowerer:
         `(CONSTANT (f CONSTANT))` from the pose facts the stream is given."""
         own = variable_names([constraint.movable, constraint.start, *constraint.waypoints])
         for spec in constraint.obstacles:
+            if spec.condition is not None:
+                self.unsupported(spec.span, "the fluent encoding cannot read an obstacle's "
+                                 "`when` condition; use the derived encoding")
+                continue
             bound = {v.name for v in spec.variables}
             conf = spec.configuration
             simple = isinstance(conf, t.FluentTerm) and all(
