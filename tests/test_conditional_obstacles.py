@@ -229,3 +229,18 @@ def test_the_fluent_encoding_says_it_reads_no_condition(tmp_path: Path, capsys) 
                  "pddlstream", "--encoding", "fluent", "-o", str(tmp_path / "ps")]) == 2
     assert f"{CARRY / 'domain.pddl'}:25:50: L002 error" in capsys.readouterr().err
     assert not (tmp_path / "ps").exists()
+
+
+# ------------------------------------------------------------------ plain PDDL
+
+
+def test_injected_refinements_carry_the_condition(tmp_path: Path, capsys) -> None:
+    refinements = tmp_path / "refinements.json"
+    refinements.write_text('[{"movable": "r1", "start": "k1", "reached": [], "sigma": ["kd"],'
+                           ' "omega": [["b1", "p1"]]}]')
+    assert main(["convert", str(CARRY / "domain.pddl"), str(CARRY / "carry.pddl"), "--to", "pddl",
+                 "--refinements", str(refinements), "-o", str(tmp_path / "out")]) == 0
+    domain = (tmp_path / "out" / "domain.pddl").read_text()
+    carry = domain[domain.index("(:action carry"):domain.index("(:action place")]
+    # escaped where b1 is not at p1, or where it is held and so no obstacle
+    assert "(not (box-pose b1 p1)) (holding ?r b1))" in carry

@@ -436,6 +436,32 @@ def test_quantifier_variables(client, tmp_path: Path) -> None:
     assert client.close() == 0
 
 
+def test_inside_a_conditional_obstacle(client, workspace) -> None:
+    """examples/carry: `(forall (?b - box) (when (not (holding ?r ?b)) (?b (box-pose ?b))))`."""
+    ws = workspace.copy("carry")
+    domain = ws.read("domain.pddl")
+    uri = open_document(client, ws.path("domain.pddl"), domain)
+    assert client.diagnostics(uri) == []
+
+    def ask(method: str, marked: str, **more) -> object:
+        return client.at(method, uri, domain, marked, **more)
+
+    condition = "(when (not (holding ?r «?b»))"
+    assert ask("textDocument/hover", condition)["contents"]["value"] == \
+        "```pddl\n?b - box, bound by `forall`\n```"
+    assert [p["range"] for p in ask("textDocument/definition", condition)] == \
+        [range_of(domain, "(forall («?b» - box)\n")]
+    assert "?r - robot" in ask("textDocument/hover", "(when (not (holding «?r» ?b))")[
+        "contents"]["value"]
+    (place,) = ask("textDocument/definition", "(when (not («holding» ?r ?b))")
+    assert place["range"]["start"] == position_of(domain, "(holding ?r - robot", 1)
+    inside = position_of(domain, "(when (not (holding", len("(when (not (hol"))
+    items = client.request("textDocument/completion",
+                           {"textDocument": {"uri": uri}, "position": inside})
+    assert [i["label"] for i in items["items"]] == ["holding"]
+    assert client.close() == 0
+
+
 # ------------------------------------------------------------------ the parts on their own
 
 
