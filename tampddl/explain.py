@@ -105,7 +105,8 @@ def proof_from_document(found: dict | None) -> NoPlanProof | None:
         goals = [UnreachableGoal(g["goal"], g["achievers"], [CutMotion(**c) for c in g["cut"]],
                                  list(g["blocked"])) for g in found["goals"]]
         return NoPlanProof(goals, found["reachable"], found["colliding"], found["parts"],
-                           found["poses"], found["refinements"], found.get("seconds", 0.0))
+                           found["poses"], found["refinements"], found.get("seconds", 0.0),
+                           found.get("extents", {}))
     except (KeyError, TypeError) as error:
         raise NotStatistics(f"its proof is not one `tampddl solve` writes ({error})") from None
 

@@ -79,9 +79,12 @@ def test_explain_command_proves_the_walled_in_goal(capsys, tmp_path: Path) -> No
     status, out, _ = run(capsys, "explain", folder / "domain.pddl", folder / "doors-1.pddl")
     assert status == 11
     assert "walls g off from every configuration r1 can reach" in out
+    assert "walls enclose g: there r1 can only be within x 24.2 to 27.9 m" in out
     status, out, _ = run(capsys, "explain", folder / "domain.pddl", folder / "doors-1.pddl",
                          "--format", "json")
-    assert status == 11 and json.loads(out)["proof"]["goals"][0]["goal"] == "visited(g)"
+    proof = json.loads(out)["proof"]
+    assert status == 11 and proof["goals"][0]["goal"] == "visited(g)"
+    assert proof["extents"]["r1"][str(proof["parts"]["r1"]["g"])] == [24.2, 24.1, 27.9, 27.8]
 
 
 def test_explain_command_says_in_one_line_when_nothing_is_proven(capsys, tmp_path: Path) -> None:
