@@ -69,6 +69,7 @@ CODES: dict[str, CodeInfo] = {
     "P007": CodeInfo(E, "path without a waypoint"),
     "P008": CodeInfo(E, "`:avoid` outside a path constraint"),
     "P009": CodeInfo(E, "obstacle condition names a variable bound inside it"),
+    "P010": CodeInfo(E, "carried term is not a movable other than the one that moves"),
     # durative actions and time (PDDL 2.1 / 2.2)
     "D001": CodeInfo(E, "time specifier outside a durative action's conditions and effects"),
     "D002": CodeInfo(E, "condition or effect of a durative action without a time"),

@@ -67,6 +67,11 @@ EDGES = {
     "path with conditional obstacles": DOMAIN.replace(
         "(p ?x)", "(path ?x ?y ?y :avoid (when (p ?x) (?x ?y)) (forall (?z - a) (when "
         "(not (q ?z ?x)) (forall (?w - a) (when (q ?z ?w) (?w (f ?z)))))))", 1),
+    "path with carried movables": DOMAIN.replace(
+        "(p ?x)", "(path ?x ?y ?y :carry (?x b1 (f ?y)) :avoid (?x ?y))", 1),
+    "path carrying, no obstacles": DOMAIN.replace("(p ?x)", "(path ?x ?y ?y :CARRY ())", 1),
+    "carry after avoid": DOMAIN.replace("(p ?x)", "(path ?x ?y :avoid (?x ?y) :carry (?x))", 1),
+    "carry without brackets": DOMAIN.replace("(p ?x)", "(path ?x ?y :carry ?x)", 1),
     "empty precondition": DOMAIN.replace("(and (p ?x) (not (q ?x ?y)))", "()"),
     "empty form inside and": DOMAIN.replace("(and (p ?x)", "(and () (p ?x)"),
     "either": DOMAIN.replace("?y)", "?y - (either a c))", 1),
@@ -114,7 +119,8 @@ def test_valid_inputs_take_the_fast_path() -> None:
     """Without this the comparisons above could all be lark against lark."""
     for name in ("domain", "upper-case keywords", "glued type marker", "numbers", "map",
                  "path with obstacles",
-                 "path with conditional obstacles", "crlf and tabs", "deep nesting 90"):
+                 "path with conditional obstacles", "path with carried movables",
+                 "path carrying, no obstacles", "crlf and tabs", "deep nesting 90"):
         assert descent.parse(EDGES[name], FILE) is not None, name
     for name in ("glued variables", "stray marker", "minus glued to a number",
                  "vertical tab", "deep nesting 140"):

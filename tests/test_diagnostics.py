@@ -383,6 +383,8 @@ BY_CODE: dict[str, Case] = {
     "P009": Case("P009", DOMAIN, 16, 65,
                  edit(DOMAIN, PATH_FORM, "(path ?r ?from ?to :avoid (when (visited ?d) "
                       "(forall (?d - door) (?d (door-pose ?d)))))")),
+    "P010": Case("P010", DOMAIN, 16, 51,
+                 edit(DOMAIN, PATH_FORM, "(path ?r ?from ?to :carry (?r))")),
     # durative actions and time
     "D001": Case("D001", DOMAIN, 20, 19,
                  edit(DOMAIN, ":precondition (= (pose ?r) (button ?d))",

@@ -321,7 +321,9 @@ class Resolver:
     def misplaced_path(self, node, scope: Scope, where: str | None = None) -> None:
         head = node.head if isinstance(node, ast.PathAtom) else node.predicate
         if head.key != "path":
-            self.error(node.avoid_span, "P008", "`:avoid` belongs to a `path` constraint only")
+            keyword, span = ((":avoid", node.avoid_span) if node.avoid_span is not None
+                             else (":carry", node.carry_span))
+            self.error(span, "P008", f"`{keyword}` belongs to a `path` constraint only")
         elif where is not None:
             self.error(node.span, "P001", f"a `path` constraint cannot be {where}; it may "
                        "appear only as a top-level conjunct of an action's precondition")
@@ -338,7 +340,7 @@ class Resolver:
         obstacles = node.obstacles if isinstance(node, ast.PathAtom) else ()
         if len(args) < 3:
             self.error(node.span, "P007", "`path` needs a movable, a start and at least one "
-                       "waypoint: `(path MOVABLE START WAYPOINT+ [:avoid ...])`")
+                       "waypoint: `(path MOVABLE START WAYPOINT+ [:carry (...)] [:avoid ...])`")
             return None
         movable = self.term(args[0], scope)
         if movable is not None and not self.is_a(movable, self.hierarchy.is_movable):
@@ -347,11 +349,36 @@ class Resolver:
             movable = None
         confs = [self.configuration(arg, scope) for arg in args[1:]]
         specs = [self.obstacle(o, scope) for o in obstacles]
-        if movable is None or None in confs or None in specs:
+        carried = self.carried(node.carried if isinstance(node, ast.PathAtom) else (),
+                               args[0], scope)
+        if movable is None or None in confs or None in specs or carried is None:
             return None
         if not self.same_configuration_type(confs, args[1:]):
             return None
-        return t.MotionConstraint(movable, confs[0], tuple(confs[1:]), tuple(specs), node.span)
+        return t.MotionConstraint(movable, confs[0], tuple(confs[1:]), tuple(specs), node.span,
+                                  carried)
+
+    def carried(self, nodes: tuple, mover, scope: Scope) -> tuple[t.Term, ...] | None:
+        """The terms of `:carry`: movables other than the mover, each once (P010)."""
+        terms, seen, ok = [], {source_text(mover).lower()}, True
+        for node in nodes:
+            term = self.term(node, scope)
+            if term is None:
+                ok = False
+            elif not self.is_a(term, self.hierarchy.is_movable):
+                self.error(node.span, "P010", f"a carried term must be a movable; "
+                           f"`{source_text(node)}` is {describe(term_type(term))}")
+                ok = False
+            elif source_text(node).lower() in seen:
+                which = ("the movable that moves" if source_text(node).lower()
+                         == source_text(mover).lower() else "carried twice")
+                self.error(node.span, "P010", f"`{source_text(node)}` cannot be carried: "
+                           f"it is {which} in this path")
+                ok = False
+            else:
+                seen.add(source_text(node).lower())
+                terms.append(term)
+        return tuple(terms) if ok else None
 
     def is_a(self, term: t.Term, kind) -> bool:
         """`kind(type)`, or the type is undeclared and was reported already."""

@@ -264,11 +264,16 @@ class ObstacleSpec:
 
 @dataclass(slots=True, unsafe_hash=True)
 class MotionConstraint:
+    """`(path MOVABLE START WAYPOINT+ :carry (CARRIED*) :avoid OBSTACLES*)`: `carried` are
+    movables that ride with `movable`, each at its manifest grasp; the moving body is their
+    union, and none of them is an obstacle of this motion."""
+
     movable: Term
     start: Term
     waypoints: tuple[Term, ...]
     obstacles: tuple[ObstacleSpec, ...]
     span: Span | None = field(default=None, compare=False)
+    carried: tuple[Term, ...] = ()
 
 
 @dataclass(slots=True, unsafe_hash=True)

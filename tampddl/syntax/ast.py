@@ -286,11 +286,12 @@ def obstacle_when(condition: "Formula", inner: Obstacle, span: Span) -> Obstacle
 
 @dataclass(slots=True, unsafe_hash=True)
 class PathAtom:
-    """`(path MOVABLE START WAYPOINT+ :avoid OBSTACLE*)` as written.
+    """`(path MOVABLE START WAYPOINT+ [:carry (TERM*)] [:avoid OBSTACLE*])` as written.
 
-    Also produced for any atom carrying `:avoid`; the checker rejects those that are not
-    `path`, and reads `path` without `:avoid` as an ordinary atom where the domain
-    declares a `path` predicate of its own.
+    Also produced for any atom carrying `:carry` or `:avoid`; the checker rejects those
+    that are not `path`, and reads `path` without either as an ordinary atom where the
+    domain declares a `path` predicate of its own. `avoid_span` is None without `:avoid`,
+    `carry_span` None without `:carry`.
     """
 
     head: Name
@@ -298,6 +299,8 @@ class PathAtom:
     obstacles: tuple[Obstacle, ...]
     avoid_span: Span | None
     span: Span
+    carried: tuple[Term, ...] = ()
+    carry_span: Span | None = None
 
 
 @dataclass(slots=True, unsafe_hash=True)

@@ -495,7 +495,8 @@ class Descent:
         return ast.Comparison(op, left, right, form_span(opened, self.close()))
 
     def atom(self, opened: Token, avoid: bool = False):
-        """`(NAME TERM*)`, or with `avoid` also `(NAME TERM* :avoid OBSTACLE*)`."""
+        """`(NAME TERM*)`, or with `avoid` also `(NAME TERM* [:carry (TERM*)] [:avoid
+        OBSTACLE*])`."""
         tight = self.tight_atom(opened)
         if tight is not None:
             return tight
@@ -506,7 +507,7 @@ class Descent:
             text = tokens[self.pos][0]  # (peek() inlined)
             if text == ")":
                 return ast.SpacedAtom(name, tuple(args), form_span(opened, self.take()))
-            if avoid and text[0] == ":" and text.lower() == ":avoid":
+            if avoid and text[0] == ":" and text.lower() in (":avoid", ":carry"):
                 return self.path_atom(opened, name, tuple(args))
             args.append(self.term())
 
@@ -542,15 +543,31 @@ class Descent:
         return atom
 
     def path_atom(self, opened: Token, name: ast.Name, args: tuple) -> ast.PathAtom:
+        carried, carry_span = self.carry() if self.peek().lower() == ":carry" else ((), None)
+        obstacles, avoid_span = self.avoid() if self.peek().lower() == ":avoid" else ((), None)
+        return ast.PathAtom(name, args, obstacles, avoid_span, form_span(opened, self.close()),
+                            carried, carry_span)
+
+    def carry(self) -> tuple[tuple, Span]:
+        """`:carry (TERM*)`: the terms and the span from the keyword to the `)`."""
+        keyword = self.take()
+        self.open()
+        carried = []
+        while self.more():
+            carried.append(self.term())
+        closed = self.close()
+        return tuple(carried), make_span(keyword[1], keyword[2], closed[1], closed[2] + 1)
+
+    def avoid(self) -> tuple[tuple, Span]:
+        """`:avoid OBSTACLE*`: the obstacles and the span from the keyword to the last."""
         keyword = self.take()
         obstacles = []
         end = word_span(keyword)
         while self.peek() != ")":
             obstacles.append(self.obstacle())
             end = obstacles[-1].span
-        avoid_span = make_span(keyword[1], keyword[2], end.end_line, end.end_column)
-        return ast.PathAtom(name, args, tuple(obstacles), avoid_span,
-                            form_span(opened, self.close()))
+        return tuple(obstacles), make_span(keyword[1], keyword[2], end.end_line,
+                                           end.end_column)
 
     def obstacle(self) -> ast.Obstacle:
         """`(TERM TERM)`, `(forall (VARS) OBSTACLE)` or `(when GD OBSTACLE)`."""

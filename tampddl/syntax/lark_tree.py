@@ -191,12 +191,25 @@ class AstBuilder(Transformer):
         return ast.atom(name, tuple(args), span_of(meta))
 
     def avoid_atom(self, meta, children) -> ast.PathAtom:
-        name, *args, avoid = children
-        obstacles, avoid_span = avoid
-        return ast.PathAtom(name, tuple(args), obstacles, avoid_span, span_of(meta))
+        name, *args, (carried, carry_span, obstacles, avoid_span) = children
+        return ast.PathAtom(name, tuple(args), obstacles, avoid_span, span_of(meta),
+                            carried, carry_span)
+
+    def path_options(self, meta, children):
+        """(carried, carry span, obstacles, avoid span) of `:carry` and `:avoid`."""
+        carried, carry_span, obstacles, avoid_span = (), None, (), None
+        for kind, items, span in children:
+            if kind == "carry":
+                carried, carry_span = items, span
+            else:
+                obstacles, avoid_span = items, span
+        return carried, carry_span, obstacles, avoid_span
+
+    def carry(self, meta, children):
+        return "carry", tuple(strip_keywords(children)), span_of(meta)
 
     def avoid(self, meta, children):
-        return tuple(strip_keywords(children)), span_of(meta)
+        return "avoid", tuple(strip_keywords(children)), span_of(meta)
 
     def obstacle(self, meta, children) -> ast.Obstacle:
         movable, configuration = children
