@@ -9,6 +9,7 @@ from pathlib import Path
 import unified_planning.model as upm
 
 from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace, MotionSpec
+from tampddl.motion.bodies import carrying_body
 from tampddl.motion.parts import FixedMapParts
 from tampddl.motion.types import Pose
 
@@ -25,7 +26,13 @@ def geometry(obj: upm.Object) -> Geometry:
     motion = MotionSpec(model, parameters.get("turning_radius"))
     footprint = tuple(tuple(map(float, p)) for p in obj.footprint) if obj.footprint else None
     mesh = Path(obj.model) if obj.model else None
-    return Geometry(footprint, mesh, motion)
+    grasp = parameters.get("grasp")
+    return Geometry(footprint, mesh, motion, tuple(map(float, grasp)) if grasp else None)
+
+
+def moving_body(movable: upm.Object, carried: tuple[upm.Object, ...] = ()) -> Geometry:
+    """The geometry that moves: the movable's, grown by what it carries at their grasps."""
+    return carrying_body(geometry(movable), tuple(geometry(c) for c in carried))
 
 
 class MapParts:

@@ -17,6 +17,7 @@ from unified_planning.model.effect import EffectKind
 
 from tampddl.abstraction.grounding import (add_ground_actions, ground_problem, has_parameters,
                                      substitute)
+from tampddl.abstraction.carried import carried_of
 from tampddl.abstraction.obstacle_conditions import conditions_of
 from tampddl.abstraction.refinements import GroundExplanation, refinement
 
@@ -112,6 +113,7 @@ class GroundConstraint:
     waypoints: list
     obstacles: dict
     obstacle_conditions: dict = field(default_factory=dict)  # see obstacle_conditions.py
+    carried: tuple = ()  # see carried.py
 
 
 class Abstraction:
@@ -232,8 +234,9 @@ class Abstraction:
             found = self._constraints[ground_action.name] = [
                 GroundConstraint(ground(movable), ground(starting), [ground(w) for w in waypoints],
                                  {o: ground(pose) for o, pose in obstacles.items()},
-                                 {o: ground(c) for o, c in conditions.items()})
-                for movable, starting, waypoints, obstacles, conditions
+                                 {o: ground(c) for o, c in conditions.items()},
+                                 tuple(ground(c) for c in carried))
+                for movable, starting, waypoints, obstacles, conditions, carried
                 in self.promoted(binding.original)]
         return found
 
@@ -250,7 +253,8 @@ class Abstraction:
             found = self._promoted[lifted.name] = tuple(
                 (promote(c.movable), promote(c.starting), [promote(w) for w in c.waypoints],
                  {o: promote(pose) for o, pose in (c.obstacles or {}).items()},
-                 {o: promote(condition) for o, condition in conditions_of(c).items()})
+                 {o: promote(condition) for o, condition in conditions_of(c).items()},
+                 tuple(promote(carried) for carried in carried_of(c)))
                 for c in motion_constraints(lifted))
         return found
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import unified_planning.model as upm
 
+from tampddl.abstraction.carried import carried_of
 from tampddl.abstraction.obstacle_conditions import conditions_of
 
 
@@ -40,6 +41,8 @@ class GroundExplanation:
     omega: frozenset[tuple[upm.Object, upm.Object]]  # (obstacle, its configuration)
     # proven: the starts of the failed segment it holds from; None when sampled
     starts: frozenset[upm.Object] | None = None
+    # what the movable carried (`:carry`): the explanation is about that body only
+    carried: frozenset[upm.Object] = frozenset()
 
     @property
     def proven(self) -> bool:
@@ -53,7 +56,9 @@ class GroundExplanation:
         blocking = " while " + ", ".join(f"{o.name} stands at {c.name}" for o, c in
                                          sorted(self.omega, key=str)) if self.omega else ""
         how = "proven from the map" if self.proven else "a search that failed"
-        return (f"{self.movable.name} cannot go from {self.start.name}{passed} to "
+        carrying = (" carrying " + ", ".join(sorted(o.name for o in self.carried))
+                    if self.carried else "")
+        return (f"{self.movable.name}{carrying} cannot go from {self.start.name}{passed} to "
                 f"{targets}{blocking} ({how})")
 
 
@@ -65,6 +70,10 @@ def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | N
     if index >= len(waypoints) or not can_denote(constraint.movable, explanation.movable):
         return None  # no grounding of this constraint is the motion explained
     escape = [none_of(constraint.movable, {explanation.movable}, em)]
+    other_body = carries_otherwise(constraint, explanation.carried, em)
+    if other_body is None:
+        return None  # this constraint never carries exactly that set
+    escape += other_body
     if explanation.proven:
         origin = ([constraint.starting] + waypoints)[index]
         starts = [q for q in explanation.starts if can_denote(origin, q)]
@@ -79,6 +88,19 @@ def refinement(constraint, explanation: GroundExplanation, em) -> "upm.FNode | N
     escape.append(none_of(waypoints[index], explanation.sigma, em))
     escape.append(obstacles_moved(constraint, explanation, em))
     return em.Or(*escape).simplify()
+
+
+def carries_otherwise(constraint, carried: frozenset, em) -> list | None:
+    """Disjuncts that hold when the constraint's motion carries a set other than `carried`
+    (a different body, which the explanation says nothing about); None when it can never
+    carry exactly that set."""
+    terms = carried_of(constraint)
+    if len(terms) < len(carried):
+        return None
+    differs = [none_of(term, carried, em) for term in terms]
+    differs += [em.And(*[em.Not(em.Equals(term, em.ObjectExp(c))) for term in terms])
+                for c in sorted(carried, key=str)]
+    return differs
 
 
 def none_of(expression, objects, em) -> "upm.FNode":
@@ -114,7 +136,8 @@ def obstacles_moved(constraint, explanation: GroundExplanation, em) -> "upm.FNod
 # ------------------------------------------------------------------ files
 # A refinements file is JSON: a list of
 #   {"movable": "r1", "start": "s", "reached": [], "sigma": ["g"], "omega": [["d0", "c0"]]}
-# and, for a proven one, "starts": ["s", "b0"] (the failed segment's starts it holds from)
+# and, for a proven one, "starts": ["s", "b0"] (the failed segment's starts it holds from),
+# and, for a motion that carried movables, "carried": ["b1"]
 # so that refinements learned in one run can be injected into plain PDDL for another planner.
 
 
@@ -148,6 +171,8 @@ def explanation_to_json(explanation: GroundExplanation) -> dict:
                 "omega": sorted([o.name, c.name] for o, c in explanation.omega)}
     if explanation.proven:
         document["starts"] = sorted(o.name for o in explanation.starts)
+    if explanation.carried:
+        document["carried"] = sorted(o.name for o in explanation.carried)
     return document
 
 
@@ -159,7 +184,7 @@ def explanations_from_json(data, problem: upm.Problem) -> list[GroundExplanation
 
 def explanation_from_json(item, problem: upm.Problem, n: int) -> GroundExplanation:
     keys = {"movable", "start", "reached", "sigma", "omega"}
-    if not isinstance(item, dict) or not keys <= set(item) <= keys | {"starts"}:
+    if not isinstance(item, dict) or not keys <= set(item) <= keys | {"starts", "carried"}:
         raise RefinementFileError(f"refinement {n}: expected the keys "
                                   + ", ".join(sorted(keys)) + " (and `starts` if proven)")
 
@@ -174,7 +199,8 @@ def explanation_from_json(item, problem: upm.Problem, n: int) -> GroundExplanati
         return GroundExplanation(obj(item["movable"]), obj(item["start"]),
                                  tuple(obj(o) for o in item["reached"]),
                                  frozenset(obj(o) for o in item["sigma"]), omega,
-                                 None if starts is None else frozenset(obj(o) for o in starts))
+                                 None if starts is None else frozenset(obj(o) for o in starts),
+                                 frozenset(obj(o) for o in item.get("carried", ())))
     except (TypeError, ValueError) as error:
         if isinstance(error, RefinementFileError):
             raise

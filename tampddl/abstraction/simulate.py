@@ -10,6 +10,7 @@ from unified_planning.model.walkers import StateEvaluator
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import SequentialSimulator
 
+from tampddl.abstraction.carried import carried_of
 from tampddl.abstraction.obstacle_conditions import present
 from tampddl.abstraction.problem import motion_constraints
 
@@ -29,6 +30,7 @@ class GroundMotion:
     start: upm.Object
     waypoints: tuple[upm.Object, ...]
     obstacles: tuple[tuple[upm.Object, upm.Object], ...]  # (movable, configuration)
+    carried: tuple[upm.Object, ...] = ()  # ride with `movable` at their grasps (carried.py)
 
 
 def ground_motions(problem: upm.Problem, abstract: upm.Problem,
@@ -69,9 +71,13 @@ def ground_step(step: int, action, instance: ActionInstance, state,
     result = []
     for index, constraint in enumerate(motion_constraints(action)):
         movable = value(constraint.movable)
+        carried = tuple(dict.fromkeys(c for c in map(value, carried_of(constraint))
+                                      if c.name != movable.name))
+        moving = {movable.name, *(c.name for c in carried)}
         obstacles = tuple((own(obstacle.name), value(pose))
                           for obstacle, pose in present(constraint, holds).items()
-                          if obstacle.name != movable.name)  # never an obstacle to itself
+                          if obstacle.name not in moving)  # never an obstacle to itself
         result.append(GroundMotion(step, action.name, index, movable, value(constraint.starting),
-                                   tuple(value(w) for w in constraint.waypoints), obstacles))
+                                   tuple(value(w) for w in constraint.waypoints), obstacles,
+                                   carried))
     return result

@@ -61,10 +61,11 @@ class Binder:
         if self.draw is not None:
             for region in self.manifest.regions.values():
                 self.region(region)
-        moving = self.moving_types()
+        moving, carried = self.moving_types(), self.carried_types()
         for decl in self.objects.values():
             if self.hierarchy.is_movable(decl.type):
                 self.movable(decl, moving)
+                self.grasp(decl, carried)
             elif self.hierarchy.is_configuration(decl.type):
                 self.configuration(decl)
         if isinstance(self.manifest.workspace, MapWorkspace):
@@ -101,6 +102,32 @@ class Binder:
         are moved by the motion planner, so they need a motion model."""
         return [(term_type(constraint.movable), action.name)
                 for action in self.task.actions.values() for constraint in action.motion]
+
+    def carried_types(self) -> list[tuple[t.TypeExpr, str]]:
+        """(type of a carried term, action) of every path's `:carry`."""
+        return [(term_type(term), action.name) for action in self.task.actions.values()
+                for constraint in action.motion for term in constraint.carried]
+
+    def grasp(self, decl: t.ObjectDecl, carried: list[tuple[t.TypeExpr, str]]) -> None:
+        """A movable that a path can carry needs its grasp, sized for the workspace (M015);
+        carrying is decided in 2D only."""
+        actions = sorted({name for kind, name in carried if self.hierarchy.fits(decl.type, kind)})
+        geometry = self.manifest.geometry_for(decl.name, self.type_chain(decl))
+        if not actions or geometry is None or not geometry.has_shape:
+            return  # not carried, or M006 already
+        paths = ", ".join(f"`{a}`" for a in actions)
+        if isinstance(self.manifest.workspace, MeshWorkspace):
+            self.at_object(decl, "M015", f"movable `{decl.name}` is carried by the `path` of "
+                           f"{paths}; carrying is supported on 2D maps only, not in a 3D "
+                           "mesh workspace")
+        elif geometry.grasp is None:
+            self.at_object(decl, "M015", f"movable `{decl.name}` is carried by the `path` of "
+                           f"{paths} (`:carry`), so it needs its `grasp`, its pose in the "
+                           "carrier's frame: add e.g. `grasp: [0.6, 0, 0]` under "
+                           f"`objects: {decl.name}:` or its type in the map manifest")
+        elif len(geometry.grasp) != SE2_SIZE:
+            self.at_object(decl, "M015", f"movable `{decl.name}` has a 3D grasp of "
+                           f"{len(geometry.grasp)} numbers; a 2D map needs [dx, dy, dyaw]")
 
     def movable(self, decl: t.ObjectDecl, moving: list[tuple[t.TypeExpr, str]]) -> None:
         geometry = self.manifest.geometry_for(decl.name, self.type_chain(decl))

@@ -20,6 +20,7 @@ import unified_planning.model as upm
 from unified_planning.environment import Environment, get_environment
 from unified_planning.model import tamp
 
+from tampddl.abstraction.carried import carried_of, set_carried
 from tampddl.abstraction.obstacle_conditions import conditions_of, set_conditions
 from tampddl.check import task as t
 from tampddl.check.checker import with_article
@@ -402,6 +403,8 @@ class UpLowerer:
         parameters = {"motion_model": model_name}
         if getattr(motion, "turning_radius", None) is not None:
             parameters["turning_radius"] = motion.turning_radius
+        if getattr(geometry, "grasp", None) is not None:
+            parameters["grasp"] = tuple(geometry.grasp)  # where a `:carry` holds it
         footprint = getattr(geometry, "footprint", None)
         mesh = getattr(geometry, "mesh", None)
         if footprint is None and mesh is None:
@@ -594,6 +597,9 @@ class UpLowerer:
         waypoints = tamp.Waypoints(movable, start, targets, obstacles, self.env)
         if conditions:
             set_conditions(waypoints, conditions)
+        if constraint.carried:  # promoted as the obstacles' values are, for the same reason
+            set_carried(waypoints, self.em.auto_promote(
+                [self.term(substitute(c, fixed), env) for c in constraint.carried]))
         return waypoints
 
     def obstacles(self, constraint: t.MotionConstraint, env: dict,
@@ -794,7 +800,9 @@ def describe_motion(problem: upm.Problem) -> str:
                 f" when {conditions[movable]}" if movable in conditions else "")
                 for movable, pose in (constraint.obstacles or {}).items())
             waypoints = ", ".join(str(w) for w in constraint.waypoints)
-            lines.append(f"  {action.name}: path of {constraint.movable} from "
+            carrying = ", ".join(str(c) for c in carried_of(constraint))
+            carrying = f" carrying [{carrying}]" if carrying else ""
+            lines.append(f"  {action.name}: path of {constraint.movable}{carrying} from "
                          f"{constraint.starting} to [{waypoints}] avoiding [{avoid}]")
     return "motion constraints = [\n" + "\n".join(lines) + "\n]" if lines else ""
 

@@ -303,6 +303,7 @@ class _Builder:
             footprint=_footprint(entry.get("footprint")),
             mesh=self.object_mesh(entry.get("mesh"), path + ("mesh",)),
             motion=_motion(entry.get("motion")),
+            grasp=_grasp(entry.get("grasp")),
         )
 
     def object_mesh(self, name: Any, path: NodePath) -> Path | None:
@@ -479,6 +480,12 @@ def _is_number(value: Any) -> bool:
 def _point(value: Any, size: int) -> tuple[float, ...] | None:
     if isinstance(value, list) and len(value) == size and all(map(_is_number, value)):
         return tuple(float(v) for v in value)
+    return None
+
+
+def _grasp(value: Any) -> tuple[float, ...] | None:
+    if isinstance(value, list) and len(value) in (3, 7):
+        return _point(value, len(value))
     return None
 
 

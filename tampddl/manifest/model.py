@@ -42,6 +42,8 @@ class Geometry:
     footprint: Footprint | None = None
     mesh: Path | None = None
     motion: MotionSpec | None = None
+    # the pose in a carrier's frame while a path carries it: (dx, dy, dyaw) or 7 in 3D
+    grasp: tuple[float, ...] | None = None
 
     @property
     def has_shape(self) -> bool:
@@ -53,7 +55,7 @@ class Geometry:
         footprint, mesh = (
             (other.footprint, other.mesh) if other.has_shape else (self.footprint, self.mesh)
         )
-        return Geometry(footprint, mesh, other.motion or self.motion)
+        return Geometry(footprint, mesh, other.motion or self.motion, other.grasp or self.grasp)
 
 
 @dataclass(frozen=True)

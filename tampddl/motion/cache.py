@@ -28,8 +28,9 @@ from tampddl.motion.types import CollisionChecker, MotionQuery, MotionResult, Po
 
 
 def route(query: MotionQuery) -> tuple:
-    """What a path answers whatever the obstacles: the movable, its start and waypoints."""
-    return (query.movable, query.start, query.waypoints)
+    """What a path answers whatever the obstacles: the movable and its body (see
+    `MotionQuery.key`), its start and waypoints."""
+    return (query.movable, query.geometry.footprint, query.start, query.waypoints)
 
 
 @dataclass(frozen=True)

@@ -95,9 +95,10 @@ class MotionQuery:
     obstacles: tuple[Obstacle, ...] = ()
 
     def key(self) -> tuple:
-        """Identity for the motion cache: same movable, poses and obstacles at their poses."""
+        """Identity for the motion cache: same movable and body (what it carries changes its
+        footprint), poses and obstacles at their poses."""
         obstacles = tuple(sorted((o.name, o.pose) for o in self.obstacles))
-        return (self.movable, self.start, self.waypoints, obstacles)
+        return (self.movable, self.geometry.footprint, self.start, self.waypoints, obstacles)
 
 
 @dataclass

@@ -14,7 +14,7 @@ from pathlib import Path
 import unified_planning.model as upm
 
 from tampddl.diagnostics import DiagnosticSink
-from tampddl.abstraction.geometry import configuration, geometry
+from tampddl.abstraction.geometry import configuration, geometry, moving_body
 from tampddl.manifest.model import MapWorkspace, MeshWorkspace
 from tampddl.manifest.rosmap import load_map_yaml
 from tampddl.motion.answer import CACHE, MotionAnswerer
@@ -50,7 +50,7 @@ class UpMotionOracle:
     def check(self, motion: GroundMotion, time_limit: float) -> MotionOutcome:
         obstacles = tuple(Obstacle(o.name, geometry(o), configuration(c))
                           for o, c in motion.obstacles)
-        query = MotionQuery(motion.movable.name, geometry(motion.movable),
+        query = MotionQuery(motion.movable.name, moving_body(motion.movable, motion.carried),
                             configuration(motion.start),
                             tuple(configuration(w) for w in motion.waypoints), obstacles)
         answer = self.answerer(motion.start).answer(query, time_limit)
@@ -107,7 +107,7 @@ class UpMotionOracle:
             origin = (motion.start, *motion.waypoints)[segment]
             starts = frozenset(candidates[n] for n in found.starts if n in candidates) | {origin}
         return GroundExplanation(motion.movable, motion.start, motion.waypoints[:segment],
-                                 sigma, omega, starts)
+                                 sigma, omega, starts, frozenset(motion.carried))
 
     def workspace(self, configuration_object: upm.Object):
         """The map of a configuration's type, loaded once."""
