@@ -25,7 +25,7 @@ from tampddl.motion.checkers import make_checker
 from tampddl.motion.planning import interpolate_path, validity_step
 from tampddl.motion.types import Obstacle, Pose
 from tampddl.abstraction.problem import Refinements, abstract_problem
-from tampddl.abstraction.geometry import configuration, geometry
+from tampddl.abstraction.geometry import configuration, geometry, moving_body
 from tampddl.solve.result import MotionOracle
 from tampddl.abstraction.simulate import GroundMotion, PlanInvalid, ground_motions
 from tampddl.lower.plans import plan_from_steps
@@ -118,7 +118,8 @@ def impossible(motion: GroundMotion, explanation) -> str:
 
 
 def describe(motion: GroundMotion) -> str:
-    return f"step {motion.step + 1} ({motion.action} {motion.movable.name})"
+    carrying = "".join(f" carrying {c.name}" for c in motion.carried)
+    return f"step {motion.step + 1} ({motion.action} {motion.movable.name}{carrying})"
 
 
 def check_motion(motion: GroundMotion, path: list[Pose], workspace, report: Validation) -> None:
@@ -141,7 +142,12 @@ def check_motion(motion: GroundMotion, path: list[Pose], workspace, report: Vali
     if not passes_in_order(path, targets):
         report.problems.append(f"{where}: the path misses a waypoint or takes them out of order")
     obstacles = tuple(Obstacle(o.name, geometry(o), configuration(c)) for o, c in motion.obstacles)
-    checker = make_checker(workspace, geometry(motion.movable), obstacles)
+    try:  # the movable with what it carries at their grasps
+        body = moving_body(motion.movable, motion.carried)
+    except ValueError as error:
+        report.problems.append(f"{where}: {error}")
+        return
+    checker = make_checker(workspace, body, obstacles)
     exact = getattr(checker, "check_exact", checker.check)
     limit = MAX_STEP_CELLS * checker.resolution
     for i, (a, b) in enumerate(zip(path, path[1:])):
@@ -150,8 +156,8 @@ def check_motion(motion: GroundMotion, path: list[Pose], workspace, report: Vali
                                    f"{distance(a, b):.2f} m apart (more than {limit:.2f} m)")
             return
     # along the motion model's own curves, finer than planning checked them
-    step = validity_step(geometry(motion.movable), checker.resolution / FINER)
-    for state in interpolate_path(path, geometry(motion.movable), checker.bounds, step):
+    step = validity_step(body, checker.resolution / FINER)
+    for state in interpolate_path(path, body, checker.bounds, step):
         report.states_checked += 1
         hit = exact(state)
         if not hit.free:
