@@ -53,43 +53,75 @@ class Frame:
 def render_problem(task: t.Task, output: Path, steps=None, paths=None) -> Path:
     """A PNG of the problem, or with a plan (`steps` as names) a PNG of where it ends, with
     the paths (step → list of paths of poses) when given; or a GIF with one frame per state
-    and, with the paths, frames along each step's paths."""
-    states = plan_states(task, steps) if steps is not None else [initial_poses(task)]
+    and, with the paths, frames along each step's paths. A movable that a step carries
+    (`:carry`) is drawn at its grasp on its carrier until it is put down."""
+    states, carries = (plan_states(task, steps) if steps is not None
+                       else ([initial_poses(task)], {}))
     output.parent.mkdir(parents=True, exist_ok=True)
+    riding = riders(states, carries)
     if output.suffix.lower() == ".gif":
         frames, durations = [], []
-        for image, duration in animation(task, states, steps, paths or {}):
+        for image, duration in animation(task, states, steps, paths or {}, riding):
             frames.append(image)
             durations.append(duration)
         frames[0].save(output, save_all=True, append_images=frames[1:], duration=durations,
                        loop=0)
     else:
-        placed = configuration_poses(task, states[-1])
+        placed = ride(task, configuration_poses(task, states[-1]), riding[-1])
         draw_frame(task, placed, paths, caption(steps, len(states) - 1)).save(output)
     return output
 
 
-def animation(task: t.Task, states: list[dict[str, str]], steps, paths):
+def animation(task: t.Task, states: list[dict[str, str]], steps, paths, riding):
     """(image, milliseconds) of each frame: every state held, and between two states the
-    moving movables at poses along the step's paths."""
+    moving movables at poses along the step's paths, with what they carry."""
     for k, state in enumerate(states):
         if k > 0:
             before = configuration_poses(task, states[k - 1])
             moving = caption(steps, k).replace("after step", "step", 1)
-            for moved in poses_along(before, paths.get(k - 1, [])):
-                yield draw_frame(task, moved, visible_paths(paths, k), moving), MOTION_FRAME_MS
-        placed = configuration_poses(task, state)
+            for moved in poses_along(before, paths.get(k - 1, []), set(riding[k])):
+                yield (draw_frame(task, ride(task, moved, riding[k]), visible_paths(paths, k),
+                                  moving), MOTION_FRAME_MS)
+        placed = ride(task, configuration_poses(task, state), riding[k])
         yield draw_frame(task, placed, visible_paths(paths, k), caption(steps, k)), STATE_FRAME_MS
 
 
-def poses_along(before: dict[str, tuple], step_paths) -> list[dict[str, tuple]]:
+def riders(states: list[dict[str, str]], carries: dict[int, dict[str, str]]) -> list[dict]:
+    """For each state, carried movable → its carrier: from the step that carries it until a
+    step puts it somewhere (its configuration changes)."""
+    riding: dict[str, str] = {}
+    result = [dict(riding)]
+    for k in range(1, len(states)):
+        riding = {c: m for c, m in riding.items() if states[k].get(c) == states[k - 1].get(c)}
+        riding.update(carries.get(k - 1, {}))
+        result.append(dict(riding))
+    return result
+
+
+def ride(task: t.Task, placed: dict[str, tuple], riding: dict[str, str]) -> dict[str, tuple]:
+    """The poses with each carried movable moved to its carrier's pose composed with its
+    grasp (2D)."""
+    placed = dict(placed)
+    for carried, carrier in riding.items():
+        geometry = movable_geometry(task, carried)
+        pose = placed.get(carrier)
+        if geometry is None or geometry.grasp is None or pose is None or len(pose) != 3:
+            continue
+        (x, y), yaw = place(((geometry.grasp[0], geometry.grasp[1]),), pose)[0], pose[2]
+        placed[carried] = (x, y, yaw + geometry.grasp[2])
+    return placed
+
+
+def poses_along(before: dict[str, tuple], step_paths,
+                carried: set[str] = frozenset()) -> list[dict[str, tuple]]:
     """The movables' poses at up to FRAMES_PER_PATH points along each path of a step, each
-    path moving the movable that stood nearest its first pose."""
+    path moving the movable (never a `carried` one) that stood nearest its first pose."""
     frames = []
     for path in step_paths:
-        if len(path) < 2 or not before:
+        candidates = [name for name in before if name not in carried]
+        if len(path) < 2 or not candidates:
             continue
-        mover = min(before, key=lambda name: distance(before[name], path[0]))
+        mover = min(candidates, key=lambda name: distance(before[name], path[0]))
         count = min(FRAMES_PER_PATH, len(path) - 1)
         for i in range(1, count):
             frames.append({**before, mover: tuple(path[round(i * (len(path) - 1) / count)])})
@@ -170,11 +202,13 @@ def caption(steps, state: int) -> str:
     return f"after step {state}: ({' '.join([name, *args])})"
 
 
-def plan_states(task: t.Task, steps) -> list[dict[str, str]]:
-    """Where every movable stands in each state of the plan (initial state first)."""
+def plan_states(task: t.Task, steps) -> tuple[list[dict[str, str]], dict[int, dict[str, str]]]:
+    """Where every movable stands in each state of the plan (initial state first), and for
+    each step that carries movables, carried movable → its carrier."""
     from tampddl.lower.up import lower_to_up
     from tampddl.poses import pose_fluents
     from tampddl.abstraction.problem import Refinements, abstract_problem
+    from tampddl.abstraction.simulate import ground_motions
     from tampddl.lower.plans import plan_from_steps
     from unified_planning.shortcuts import SequentialSimulator
 
@@ -191,7 +225,11 @@ def plan_states(task: t.Task, steps) -> list[dict[str, str]]:
             if state is None:
                 raise RenderError(f"the plan cannot be applied at `{instance}`")
             states.append(poses_in(state, fluents, abstract, em))
-    return states
+    carries: dict[int, dict[str, str]] = {}
+    for motion in ground_motions(lowered.problem, abstract, plan):
+        for carried in motion.carried:
+            carries.setdefault(motion.step, {})[carried.name] = motion.movable.name
+    return states, carries
 
 
 def poses_in(state, fluents, problem, em) -> dict[str, str]:

@@ -23,6 +23,7 @@ from tampddl.frontend import load
 from tampddl.lower.up import lower_to_up
 from tampddl.motion.bodies import carrying_body
 from tampddl.motion.types import MotionQuery
+from tampddl.render import configuration_poses, plan_states, ride, riders
 
 FETCH = Path(__file__).resolve().parents[1] / "examples" / "fetch"
 CARRY_FORM = ":carry (?b)"
@@ -183,6 +184,33 @@ def test_the_same_path_without_the_box_is_valid(capsys, workspace) -> None:
     assert status == 0, out
 
 
+# ------------------------------------------------------------------ render
+
+
+def test_render_draws_the_carried_box_on_its_carrier() -> None:
+    task = load(FETCH / "domain.pddl", [FETCH / "fetch.pddl"]).tasks[0]
+    steps = [line.strip("()").split() for line in PLAN.splitlines()]
+    states, carries = plan_states(task, [(s[0], tuple(s[1:])) for s in steps])
+    assert carries == {2: {"b1": "r1"}}
+    riding = riders(states, carries)
+    assert riding == [{}, {}, {}, {"b1": "r1"}, {}]  # from the carry until the place
+    after_carry = ride(task, configuration_poses(task, states[3]), riding[3])
+    assert after_carry["b1"] == pytest.approx((8.5 + 0.95, 3.0, 0.0))  # kd with the grasp
+    placed = ride(task, configuration_poses(task, states[4]), riding[4])
+    assert placed["b1"] == pytest.approx((9.6, 3.0, 0.0))  # put down at d
+
+
+def test_render_writes_a_gif_of_a_carrying_plan(capsys, workspace) -> None:
+    ws = workspace.copy("fetch")
+    ws.write("plan.txt", PLAN)
+    ws.write("paths.json", json.dumps(scraping_paths()))
+    picture = ws.path("fetch.gif")
+    assert main(["render", *(str(ws.path(n)) for n in ("domain.pddl", "fetch.pddl",
+                                                        "plan.txt")),
+                 "--paths", str(ws.path("paths.json")), "-o", str(picture)]) == 0
+    assert picture.stat().st_size > 0
+
+
 # ------------------------------------------------------------------ solving
 
 
@@ -201,10 +229,10 @@ def test_fetch_solves_validates_and_renders(capsys, tmp_path: Path) -> None:
     assert "(carry r1 b1 kp kd)" in lines and "(place r1 b1 kd d)" in lines
     assert main(["validate", str(domain), str(problem), str(plan), str(paths)]) == 0
     assert capsys.readouterr().out.startswith("valid:")
-    picture = tmp_path / "fetch.png"
-    assert main(["render", str(domain), str(problem), "--plan", str(plan), "--paths",
-                 str(paths), "-o", str(picture)]) == 0
-    assert picture.stat().st_size > 0
+    for picture in (tmp_path / "fetch.png", tmp_path / "fetch.gif"):
+        assert main(["render", str(domain), str(problem), str(plan), "--paths", str(paths),
+                     "-o", str(picture)]) == 0
+        assert picture.stat().st_size > 0
 
 
 @pytest.mark.slow
