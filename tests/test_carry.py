@@ -15,7 +15,8 @@ import shapely
 from unified_planning.shortcuts import get_environment
 
 from tampddl.abstraction.carried import carried_of
-from tampddl.abstraction.geometry import geometry, moving_body
+from tampddl.abstraction.geometry import MapParts, geometry, moving_body
+from tampddl.abstraction.no_plan import NoPlanProver
 from tampddl.abstraction.refinements import (GroundExplanation, explanation_from_json,
                                              explanation_to_json, refinement)
 from tampddl.cli import main
@@ -142,6 +143,19 @@ def test_the_carried_set_survives_the_refinements_file(fetch) -> None:
     document = json.loads(json.dumps(explanation_to_json(explanation)))
     assert document["carried"] == ["b1"]
     assert explanation_from_json(document, fetch.problem, 1) == explanation
+
+
+def test_no_plan_cuts_a_carry_by_the_union_body(workspace) -> None:
+    """kd moved near the right wall: the robot fits there, the box held ahead of it does
+    not. The cut names carry's motions to kd, never move's."""
+    ws = workspace.copy("fetch").edit("fetch.yaml", "kd: [8.5, 3.0, 0]", "kd: [10.6, 3.0, 0]")
+    task = ws.load("domain.pddl", "fetch.pddl").tasks[0]
+    problem = lower_to_up(task).problem
+    prover = NoPlanProver(problem, MapParts(task.manifest.workspace))
+    cut = prover.cut_motions()
+    assert cut["carry_r1_b1_kp_kd"].why == "collides at target"
+    assert cut["carry_r1_b1_kd_kp"].why == "collides at start"
+    assert not any(name.startswith("move") for name in cut)
 
 
 # ------------------------------------------------------------------ validate

@@ -42,10 +42,12 @@ class MapParts:
     def __init__(self, workspace: MapWorkspace | MeshWorkspace, exact: bool = True):
         self.parts, self.exact = FixedMapParts(workspace), exact
 
-    def fixed_map_part(self, movable: upm.Object, configuration_object: upm.Object) -> int | None:
+    def fixed_map_part(self, movable: upm.Object, configuration_object: upm.Object,
+                       carried: tuple[upm.Object, ...] = ()) -> int | None:
+        """The part for the body: the movable with what it carries."""
         try:
-            return self.parts.part(geometry(movable), configuration(configuration_object),
-                                   self.exact)
+            return self.parts.part(moving_body(movable, carried),
+                                   configuration(configuration_object), self.exact)
         except ValueError:
             return None  # no usable geometry: the motion checks say so themselves
 

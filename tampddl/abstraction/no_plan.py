@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 
 import unified_planning.model as upm
 
+from tampddl.abstraction.carried import carried_of
 from tampddl.abstraction.problem import Abstraction, Refinements
 from tampddl.abstraction.relaxed import (NotRelaxable, Reachability, conjuncts,
                                          relaxed_reachability)
@@ -138,13 +139,13 @@ class NoPlanProver:
 
     def __init__(self, problem: upm.Problem, geometry,
                  abstraction: Abstraction | None = None):
-        """`geometry` answers `fixed_map_part(movable, configuration)` (the solve's motion
+        """`geometry` answers `fixed_map_part(movable, configuration[, carried])` (the solve's motion
         oracle, or `geometry.MapParts`); without that method, only the task decides."""
         self.problem, self.geometry = problem, geometry
         self._abstraction = abstraction if abstraction is not None and \
             abstraction.ground is not None else None
         self._cut: dict[str, CutMotion] | None = None
-        self.parts: dict[tuple[upm.Object, upm.Object], int | None] = {}
+        self.parts: dict[tuple, int | None] = {}  # (movable, configuration, carried)
         self.seconds = 0.0  # spent proving, over every call
         self._written: dict[str, str] = {}
 
@@ -201,7 +202,7 @@ class NoPlanProver:
             return None  # which movable or configuration is only known when planning
         movable = self.own(constraint.movable.object())
         objects = [self.own(p.object()) for p in points]
-        parts = [self.part(movable, q) for q in objects]
+        parts = [self.part(movable, q, self.carried(constraint, movable)) for q in objects]
         if parts[0] == 0:
             return CutMotion(action, movable.name, objects[0].name, objects[-1].name,
                              "collides at start")
@@ -220,11 +221,22 @@ class NoPlanProver:
         problem with other coordinates (several problems are checked in one process)."""
         return self.problem.object(obj.name)
 
-    def part(self, movable: upm.Object, configuration: upm.Object) -> int | None:
-        key = (movable, configuration)
+    def carried(self, constraint, movable: upm.Object) -> tuple[upm.Object, ...]:
+        """What the motion carries, when the constraint names it: the parts are then the
+        union body's (a larger body, so sound); else the mover's, which the union contains."""
+        carried = carried_of(constraint)
+        if not all(c.is_object_exp() for c in carried):
+            return ()
+        return tuple(dict.fromkeys(self.own(c.object()) for c in carried
+                                   if c.object().name != movable.name))
+
+    def part(self, movable: upm.Object, configuration: upm.Object,
+             carried: tuple[upm.Object, ...] = ()) -> int | None:
+        key = (movable, configuration, carried)
         if key not in self.parts:
             ask = getattr(self.geometry, "fixed_map_part", None)
-            self.parts[key] = ask(movable, configuration) if ask is not None else None
+            self.parts[key] = (None if ask is None else ask(movable, configuration, carried)
+                               if carried else ask(movable, configuration))
         return self.parts[key]
 
     # -- the report ----------------------------------------------------------------------

@@ -60,15 +60,17 @@ class UpMotionOracle:
         return MotionOutcome(None, self.explanation(motion, query, result), answer.seconds,
                              cached, answer.how)
 
-    def fixed_map_part(self, movable: upm.Object, configuration_object: upm.Object) -> int | None:
-        """The part of the fixed map's free space `movable` is in at the configuration: 0
-        when it collides there, a component otherwise; None when nothing is proven (or the
-        proofs are off). See `MotionAnswerer.fixed_map_part`."""
+    def fixed_map_part(self, movable: upm.Object, configuration_object: upm.Object,
+                       carried: tuple[upm.Object, ...] = ()) -> int | None:
+        """The part of the fixed map's free space `movable` (with what it `carried`) is in at
+        the configuration: 0 when it collides there, a component otherwise; None when
+        nothing is proven (or the proofs are off). See `MotionAnswerer.fixed_map_part`."""
         if not self.proofs:
             return None
         try:
             return self.answerer(configuration_object).fixed_map_part(
-                geometry(movable), configuration(configuration_object), self.exact_collisions)
+                moving_body(movable, carried), configuration(configuration_object),
+                self.exact_collisions)
         except (WorkspaceError, ValueError):
             return None  # no usable geometry: the motion checks say so themselves
 

@@ -283,12 +283,12 @@ class Tampest:
 
     def reads_of_motions(self, ground_action) -> set[upm.FNode]:
         """The fluents an action's motions depend on (movable, start, waypoints, obstacles'
-        poses and conditions): a step's other actions must not write them."""
+        poses and conditions, what they carry): a step's other actions must not write them."""
         fve = self.problem.environment.free_vars_extractor
         reads: set[upm.FNode] = set()
         for constraint in self.abstraction.ground_constraints(ground_action):
             for expression in [constraint.movable, constraint.starting, *constraint.waypoints,
                                *constraint.obstacles.values(),
-                               *constraint.obstacle_conditions.values()]:
+                               *constraint.obstacle_conditions.values(), *constraint.carried]:
                 reads |= fve.get(expression)
         return reads
