@@ -262,3 +262,9 @@ def test_held_across_the_box_does_not_pass_but_the_robot_alone_does(
                                 ws.path("fetch.pddl"), "--motion-timeout", "2")
     assert status == 0, lines
     assert "(place r1 b1 kp p1)" in lines and "(move r1 kp kd)" in lines
+
+
+def test_pddlstream_refuses_a_carrying_path(tmp_path: Path, capsys) -> None:
+    assert main(["convert", str(FETCH / "domain.pddl"), str(FETCH / "fetch.pddl"), "--to",
+                 "pddlstream", "-o", str(tmp_path / "ps")]) == 2
+    assert f"{FETCH / 'domain.pddl'}:27:24: L002 error" in capsys.readouterr().err

@@ -19,7 +19,8 @@ Encodings of `(path M Q0 Q1 ... :avoid OBSTACLES)` on an action (docs/pddlstream
   `:fluents`) and plans around them where they stand; only the `adaptive`, `focused` and
   `binding` algorithms take fluent streams. It reads no `when` condition (L002).
 
-What PDDLStream cannot express is an L002 diagnostic at its source.
+What PDDLStream cannot express is an L002 diagnostic at its source: so is a path that carries
+other movables (`:carry`).
 """
 
 from __future__ import annotations
@@ -368,6 +369,9 @@ class PddlStreamLowerer:
     def motion(self, action: t.Action, index: int, constraint: t.MotionConstraint,
                extra: list, motion_paths: list) -> list:
         """The preconditions of one path constraint; declares its streams."""
+        if constraint.carried:
+            self.unsupported(constraint.span, "the motion streams move one movable; a path "
+                             "that carries others (`:carry`) is solved by the UP planners only")
         terms = [self.term(x, extra) for x in (constraint.movable, constraint.start,
                                                *constraint.waypoints)]
         trajectory = self.fresh("t")
