@@ -462,6 +462,20 @@ def test_inside_a_conditional_obstacle(client, workspace) -> None:
     assert client.close() == 0
 
 
+def test_inside_a_carry(client, workspace) -> None:
+    """examples/fetch: `(path ?r ?from ?to :carry (?b) ...)`."""
+    ws = workspace.copy("fetch")
+    domain = ws.read("domain.pddl")
+    uri = open_document(client, ws.path("domain.pddl"), domain)
+    assert client.diagnostics(uri) == []
+    marked = ":carry («?b»)"
+    hover = client.at("textDocument/hover", uri, domain, marked)
+    assert "?b - box" in hover["contents"]["value"]
+    [place] = client.at("textDocument/definition", uri, domain, marked)
+    assert place["range"] == range_of(domain, "(?r - robot «?b» - box ?from ?to - robot-conf)\n")
+    assert client.close() == 0
+
+
 # ------------------------------------------------------------------ the parts on their own
 
 

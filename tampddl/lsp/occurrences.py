@@ -247,6 +247,7 @@ class Indexer:
         elif isinstance(node, ast.PathAtom):
             self.head(node.head)
             self.walk(node.args, env)
+            self.walk(node.carried, env)
             self.walk(node.obstacles, env)
         elif isinstance(node, (ast.Quantified, ast.ForallEffect, ast.Obstacle)):
             kind = getattr(node, "kind", "forall")
