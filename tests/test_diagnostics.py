@@ -428,6 +428,10 @@ BY_CODE: dict[str, Case] = {
     "M013": Case("M013", MANIFEST, 18, 3, edit(MANIFEST, "# d0 open", "# d0 open\n" + REGION_IN_A_WALL)),
     "M014": Case("M014", MANIFEST, 19, 11, edit(MANIFEST, "# d0 open", "# d0 open\n" + REGION_IN_A_WALL.replace(
         "type: robot-conf", "type: door"))),
+    "M015": Case("M015", PROBLEM, 5, 24,
+                 edit(DOMAIN, "(?r - robot ?from ?to - robot-conf)",
+                      "(?r - robot ?e - door ?from ?to - robot-conf)")
+                 + edit(DOMAIN, PATH_FORM, "(path ?r ?from ?to :carry (?e))")),
     # geometry
     "G001": Case("G001", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [16.3, 26, 0]")),
     "G002": Case("G002", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [-5, 26, 0]")),
@@ -649,7 +653,8 @@ def test_lint_reports_first_what_solve_rejects(case, workspace, monkeypatch, cap
 
 @pytest.mark.parametrize("example,files", [("doors", (DOMAIN, "doors-2.pddl")),
                                            ("doors", (DOMAIN, "doors-4.pddl")),
-                                           ("maze", (DOMAIN, MAZE_PROBLEM)), ("design", (DESIGN,))])
+                                           ("maze", (DOMAIN, MAZE_PROBLEM)), ("design", (DESIGN,)),
+                                           ("fetch", (DOMAIN, "fetch.pddl"))])
 def test_examples_lint_clean_and_lower(example, files, workspace):
     ws = workspace.copy(example)
     result = ws.load(*files)

@@ -145,7 +145,10 @@ class NoPlanProver:
         self._abstraction = abstraction if abstraction is not None and \
             abstraction.ground is not None else None
         self._cut: dict[str, CutMotion] | None = None
-        self.parts: dict[tuple, int | None] = {}  # (movable, configuration, carried)
+        self.parts: dict[tuple[upm.Object, upm.Object], int | None] = {}
+        # the same for a movable with what it carries: another body, whose part numbers
+        # are its own (the reports per movable read `parts` only)
+        self.body_parts: dict[tuple, int | None] = {}
         self.seconds = 0.0  # spent proving, over every call
         self._written: dict[str, str] = {}
 
@@ -232,12 +235,13 @@ class NoPlanProver:
 
     def part(self, movable: upm.Object, configuration: upm.Object,
              carried: tuple[upm.Object, ...] = ()) -> int | None:
-        key = (movable, configuration, carried)
-        if key not in self.parts:
+        known, key = ((self.body_parts, (movable, configuration, carried)) if carried
+                      else (self.parts, (movable, configuration)))
+        if key not in known:
             ask = getattr(self.geometry, "fixed_map_part", None)
-            self.parts[key] = (None if ask is None else ask(movable, configuration, carried)
-                               if carried else ask(movable, configuration))
-        return self.parts[key]
+            known[key] = (None if ask is None else ask(movable, configuration, carried)
+                          if carried else ask(movable, configuration))
+        return known[key]
 
     # -- the report ----------------------------------------------------------------------
 
