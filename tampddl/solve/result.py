@@ -62,8 +62,9 @@ class MotionOracle(Protocol):
     def check(self, motion: GroundMotion, time_limit: float) -> MotionOutcome: ...
 
     # Optional (`no_plan.py` looks for it): the component of the fixed map's free space a
-    # movable is in at a configuration, 0 in collision, None when nothing is proven.
-    # def fixed_map_part(self, movable, configuration) -> int | None: ...
+    # movable (with the movables it carries, if given) is in at a configuration, 0 in
+    # collision, None when nothing is proven.
+    # def fixed_map_part(self, movable, configuration, carried=()) -> int | None: ...
 
 
 @dataclass
