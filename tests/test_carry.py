@@ -268,3 +268,13 @@ def test_pddlstream_refuses_a_carrying_path(tmp_path: Path, capsys) -> None:
     assert main(["convert", str(FETCH / "domain.pddl"), str(FETCH / "fetch.pddl"), "--to",
                  "pddlstream", "-o", str(tmp_path / "ps")]) == 2
     assert f"{FETCH / 'domain.pddl'}:27:24: L002 error" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_chair_in_the_doorway_is_carried_away_first(capsys, tmp_path: Path) -> None:
+    domain, problem = FETCH / "domain.pddl", FETCH / "fetch-chair.pddl"
+    status, lines, plan, paths = solve(capsys, tmp_path, domain, problem, "--timeout", "240")
+    assert status == 0, lines
+    steps = [line for line in lines if line.startswith("(")]
+    assert steps.index("(pick r1 h1 kc c0)") < steps.index("(carry r1 b1 kp kd)")
+    assert main(["validate", str(domain), str(problem), str(plan), str(paths)]) == 0

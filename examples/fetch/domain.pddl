@@ -3,7 +3,7 @@
 ; together against the walls.
 (define (domain fetch)
   (:requirements :typing :negative-preconditions :object-fluents :motion-constraints)
-  (:types robot box - movable robot-conf box-conf - configuration)
+  (:types robot box - movable chair - box robot-conf box-conf - configuration)
   (:predicates
     (holding ?r - robot ?b - box)
     (hand-empty ?r - robot)
