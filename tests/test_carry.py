@@ -72,8 +72,16 @@ def test_a_grasp_of_the_wrong_size_is_refused(workspace) -> None:
     assert "M002" in codes(ws.load("domain.pddl", "fetch.pddl"))  # the schema's
 
 
+def test_a_grasp_that_holds_the_box_apart_is_m015(workspace) -> None:
+    ws = workspace.copy("fetch").edit("fetch.yaml", "grasp: [0.95, 0, 0]", "grasp: [1.2, 0, 0]")
+    result = ws.load("domain.pddl", "fetch.pddl")
+    assert codes(result) == ["M015"]
+    assert "does not touch `r1`" in result.diagnostics[0].message
+
+
 def test_fmt_keeps_the_example_as_it_is(capsys) -> None:
-    assert main(["fmt", "--check", str(FETCH / "domain.pddl"), str(FETCH / "fetch.pddl")]) == 0
+    assert main(["fmt", "--check", *(str(FETCH / n) for n in (
+        "domain.pddl", "fetch.pddl", "fetch-chair.pddl"))]) == 0
 
 
 # ------------------------------------------------------------------ the body and UP
@@ -96,7 +104,7 @@ def test_the_body_is_the_union_at_the_grasp(fetch) -> None:
 
 def test_a_grasp_away_from_the_carrier_is_refused(fetch) -> None:
     box = geometry(fetch.objects["b1"])
-    with pytest.raises(ValueError, match="touch its carrier"):
+    with pytest.raises(ValueError, match="touch its carrier"):  # as M015 says at lint
         carrying_body(geometry(fetch.objects["r1"]),
                       (type(box)(box.footprint, None, box.motion, (3.0, 0.0, 0.0)),))
 

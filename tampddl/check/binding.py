@@ -17,6 +17,7 @@ from tampddl.check.resolve import term_type
 from tampddl.check.types import TypeHierarchy
 from tampddl.diagnostics import DiagnosticSink, Note
 from tampddl.manifest import Manifest, load_manifest
+from tampddl.manifest.grasps import holds_on
 from tampddl.manifest.model import Geometry, MapWorkspace, MeshWorkspace, Region, Workspace
 from tampddl.syntax import ast
 
@@ -128,6 +129,29 @@ class Binder:
         elif len(geometry.grasp) != SE2_SIZE:
             self.at_object(decl, "M015", f"movable `{decl.name}` has a 3D grasp of "
                            f"{len(geometry.grasp)} numbers; a 2D map needs [dx, dy, dyaw]")
+        else:
+            self.grasp_holds_on(decl, geometry)
+
+    def grasp_holds_on(self, decl: t.ObjectDecl, geometry: Geometry) -> None:
+        """Each carrier that may carry `decl` must touch it at its grasp (M015)."""
+        if geometry.footprint is None:
+            return
+        for carrier in sorted(self.carriers_of(decl), key=lambda d: d.name):
+            own = self.manifest.geometry_for(carrier.name, self.type_chain(carrier))
+            if own is not None and own.footprint is not None and \
+                    not holds_on(own.footprint, geometry.footprint, geometry.grasp):
+                self.at_object(decl, "M015", f"at its grasp, `{decl.name}` does not touch "
+                               f"`{carrier.name}`, which may carry it: the body that moves "
+                               "must be one piece; move the grasp closer")
+                return
+
+    def carriers_of(self, decl: t.ObjectDecl) -> set[t.ObjectDecl]:
+        """The movables whose paths may carry `decl` (a path's movable, a carried term)."""
+        kinds = [term_type(c.movable) for action in self.task.actions.values()
+                 for c in action.motion for term in c.carried
+                 if self.hierarchy.fits(decl.type, term_type(term))]
+        return {other for other in self.objects.values() if other.name != decl.name
+                and any(self.hierarchy.fits(other.type, kind) for kind in kinds)}
 
     def movable(self, decl: t.ObjectDecl, moving: list[tuple[t.TypeExpr, str]]) -> None:
         geometry = self.manifest.geometry_for(decl.name, self.type_chain(decl))

@@ -13,32 +13,33 @@ from dataclasses import replace
 
 import shapely
 
-from tampddl.manifest.model import Footprint, Geometry
-from tampddl.motion.collision2d import footprint_of, placed_polygon
-
-
-def carried_footprint(geometry: Geometry) -> Footprint:
-    """A carried movable's footprint in its carrier's frame (placed by its grasp)."""
-    if geometry.grasp is None or len(geometry.grasp) != 3:
-        raise ValueError("a carried movable needs a 2D grasp [dx, dy, dyaw]")
-    placed = placed_polygon(footprint_of(geometry), geometry.grasp)
-    return tuple((float(x), float(y)) for x, y in placed.exterior.coords[:-1])
+from tampddl.manifest.grasps import at_grasp, holds_on
+from tampddl.manifest.model import Geometry
+from tampddl.motion.collision2d import footprint_of
 
 
 def carrying_body(mover: Geometry, carried: tuple[Geometry, ...]) -> Geometry:
     """The mover's geometry with its footprint grown by the carried footprints; the mover
-    itself when nothing is carried. ValueError when the union is not one piece (a grasp that
-    holds a movable away from its carrier) or the workspace is 3D (a mesh)."""
+    itself when nothing is carried. ValueError when a carried footprint does not hold on to
+    the mover at its grasp (`manifest/grasps.py`), when the union has a hole, or for a mesh
+    (carrying is decided in 2D only)."""
     if not carried:
         return mover
     if mover.mesh is not None and mover.footprint is None:
         raise ValueError("carrying is supported on 2D maps only")
-    shapes = [placed_polygon(footprint_of(mover), (0.0, 0.0, 0.0))]
-    shapes += [shapely.Polygon(carried_footprint(g)) for g in carried]
+    own = footprint_of(mover)
+    shapes = [shapely.make_valid(shapely.Polygon(own))]
+    for geometry in carried:
+        if geometry.grasp is None or len(geometry.grasp) != 3:
+            raise ValueError("a carried movable needs a 2D grasp [dx, dy, dyaw]")
+        if not holds_on(own, footprint_of(geometry), geometry.grasp):
+            raise ValueError("a carried movable must touch its carrier at its grasp (the "
+                             "body that moves is one piece)")
+        shapes.append(shapely.make_valid(shapely.Polygon(
+            at_grasp(footprint_of(geometry), geometry.grasp))))
     union = shapely.union_all(shapes)
     if not isinstance(union, shapely.Polygon) or len(union.interiors):
-        raise ValueError("a carried movable must touch its carrier at its grasp (the body "
-                         "that moves is one piece without holes)")
-    outline = tuple((float(x), float(y)) for x, y in shapely.Polygon(union.exterior)
-                    .simplify(0.0).exterior.coords[:-1])
-    return replace(mover, footprint=outline, mesh=None)
+        raise ValueError("a carried movable must touch its carrier at its grasp along an "
+                         "edge, leaving no hole (the body that moves is one piece)")
+    outline = union.simplify(0.0).exterior.coords[:-1]
+    return replace(mover, footprint=tuple((float(x), float(y)) for x, y in outline), mesh=None)
