@@ -286,3 +286,20 @@ def test_the_chair_in_the_doorway_is_carried_away_first(capsys, tmp_path: Path) 
     steps = [line for line in lines if line.startswith("(")]
     assert steps.index("(pick r1 h1 kc c0)") < steps.index("(carry r1 b1 kp kd)")
     assert main(["validate", str(domain), str(problem), str(plan), str(paths)]) == 0
+
+
+def test_carrying_in_a_3d_world_is_refused_at_lint(workspace) -> None:
+    trimesh = pytest.importorskip("trimesh")
+    ws = workspace.copy("fetch")
+    trimesh.creation.box(extents=(10.0, 10.0, 0.1)).export(ws.path("floor.stl"))
+    trimesh.creation.box(extents=(0.5, 0.5, 0.5)).export(ws.path("robot.stl"))
+    trimesh.creation.box(extents=(1.2, 0.3, 0.3)).export(ws.path("box.stl"))
+    poses = {name: f"[{x}, {y}, 1, 0, 0, 0, 1]" for name, x, y in (
+        ("s", 1.5, 1.5), ("kp", 2, 4.5), ("kd", 8.5, 3), ("p1", 3.1, 4.5), ("d", 9.6, 3))}
+    ws.write("fetch.yaml", "version: 1\nworkspace: {mesh: floor.stl, bounds: [[0, 0, 0], "
+             "[10, 10, 4]]}\ntypes:\n  box: {mesh: box.stl, grasp: [0.95, 0, 0, 0, 0, 0, 1]}\n"
+             "objects:\n  r1: {mesh: robot.stl, motion: {model: se3}}\nconfigurations:\n"
+             + "".join(f"  {name}: {pose}\n" for name, pose in poses.items()))
+    result = ws.load("domain.pddl", "fetch.pddl")
+    assert codes(result) == ["M015"]
+    assert "2D maps only" in result.diagnostics[0].message
