@@ -258,8 +258,9 @@ def test_fetch_solves_validates_and_renders(capsys, tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("planner", ["tamer", "tampest"])
 def test_held_across_the_box_does_not_pass_but_the_robot_alone_does(
-        capsys, tmp_path: Path, workspace) -> None:
+        capsys, tmp_path: Path, workspace, planner: str) -> None:
     """The failed carry is learned for the robot carrying b1 only: the robot then puts the
     box down and goes through the doorway alone."""
     ws = workspace.copy("fetch").edit("fetch.yaml", "grasp: [0.95, 0, 0]", SIDEWAYS)
@@ -267,7 +268,8 @@ def test_held_across_the_box_does_not_pass_but_the_robot_alone_does(
     ws.edit("fetch.pddl", "(= (pose r1) s)", "(= (pose r1) kp)")
     ws.edit("fetch.pddl", "(:goal (= (box-pose b1) d))", "(:goal (= (pose r1) kd))")
     status, lines, _, _ = solve(capsys, tmp_path, ws.path("domain.pddl"),
-                                ws.path("fetch.pddl"), "--motion-timeout", "2")
+                                ws.path("fetch.pddl"), "--motion-timeout", "2",
+                                "--planner", planner)
     assert status == 0, lines
     assert "(place r1 b1 kp p1)" in lines and "(move r1 kp kd)" in lines
 
