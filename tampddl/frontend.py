@@ -6,8 +6,10 @@ problems found in the domain file are checked when no other problem file is give
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tampddl.check.checker import check_domain, check_problem
 from tampddl.check.task import Task
@@ -16,6 +18,9 @@ from tampddl.input_size import check_input_size
 from tampddl.syntax import ast
 from tampddl.syntax.descent import collection_paused
 from tampddl.syntax.parser import parse_file
+
+if TYPE_CHECKING:  # annotations only: the binder imports the manifest model when it binds
+    from tampddl.manifest.model import Region
 
 
 @dataclass
@@ -29,14 +34,19 @@ class FrontEndResult:
         return any(d.is_error for d in self.diagnostics)
 
 
-def load(domain_path: Path, problem_paths: list[Path] = (), bind_maps: bool = True
-         ) -> FrontEndResult:
+DrawCount = Callable[["Region"], int]  # how many configurations to draw from a region
+
+
+def load(domain_path: Path, problem_paths: list[Path] = (), bind_maps: bool = True,
+         draw_count: DrawCount | None = None) -> FrontEndResult:
+    """``draw_count``: draw that many from each manifest region instead of its ``count``
+    (`solve` draws more when a solve is stuck; the first draws stay the same)."""
     with collection_paused():
-        return load_files(domain_path, problem_paths, bind_maps)
+        return load_files(domain_path, problem_paths, bind_maps, draw_count)
 
 
-def load_files(domain_path: Path, problem_paths: list[Path], bind_maps: bool
-               ) -> FrontEndResult:
+def load_files(domain_path: Path, problem_paths: list[Path], bind_maps: bool,
+               draw_count: DrawCount | None = None) -> FrontEndResult:
     sink = DiagnosticSink()
     result = FrontEndResult()
     if not check_input_size([Path(domain_path), *map(Path, problem_paths)], sink):
@@ -58,7 +68,7 @@ def load_files(domain_path: Path, problem_paths: list[Path], bind_maps: bool
         for problem in problems:
             task = check_problem(result.domain, problem, sink)
             if bind_maps:
-                bind_map(task, problem, sink)
+                bind_map(task, problem, sink, draw_count)
             result.tasks.append(task)
     result.diagnostics = sink.sorted()
     return result
@@ -76,13 +86,17 @@ def parsed_problems(paths: list[Path], sink: DiagnosticSink) -> list[ast.Problem
     return problems
 
 
-def bind_map(task: Task, problem: ast.Problem, sink: DiagnosticSink) -> None:
+def bind_map(task: Task, problem: ast.Problem, sink: DiagnosticSink,
+             draw_count: DrawCount | None = None) -> None:
     """Load the manifest a problem names and bind it to the task's objects."""
     if task.map_file is None or problem.map is None:
         return
     from tampddl.check.binding import bind_manifest
 
-    bind_manifest(task, problem, sink, draw=draw_region)
+    def draw_more(workspace, shapes, region: Region, count: int) -> list[tuple[float, ...]]:
+        return draw_region(workspace, shapes, region, max(count, draw_count(region)))
+
+    bind_manifest(task, problem, sink, draw=draw_region if draw_count is None else draw_more)
 
 
 def draw_region(workspace, shapes, region, count) -> list[tuple[float, ...]]:

@@ -54,6 +54,10 @@ def add_parser(commands, help_line: str) -> None:
                        "on (default: on; off: SE(3) search only; docs/motion.md)")
     solve.add_argument("--timeout", type=float, default=300.0,
                        help="wall-clock limit of the whole run in seconds (default: 300)")
+    solve.add_argument("--max-draws", type=positive_count, default=None, metavar="N",
+                       help="a manifest's regions: when a solve ends without a plan that "
+                       "more draws could give, draw twice as many and solve again, up to N "
+                       "per region (default: 4 times each region's count; docs/solving.md)")
     solve.add_argument("--motion-timeout", type=float, default=1.0,
                        help="first time limit of one motion query in seconds (default: 1)")
     solve.add_argument("--seed", type=int, default=0,
@@ -84,27 +88,23 @@ def add_parser(commands, help_line: str) -> None:
     solve.set_defaults(run=run)
 
 
+def positive_count(text: str) -> int:
+    if not text.strip().isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"not a positive whole number: {text!r}")
+    return int(text)
+
+
 def run(args: argparse.Namespace) -> int:
-    from tampddl.frontend import load
-    from tampddl.lower.up import LoweringError, lower_to_up
     from tampddl.lower.up_temporal import solve_refusal
-    from tampddl.report.formatters import format_text
 
     unwritable = outputs_problem(args)
     if unwritable:
         print(f"tampddl: {unwritable}", file=sys.stderr)
         return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
-    result = load(args.domain, [args.problem])
-    if result.diagnostics:
-        sys.stderr.write(format_text(result.diagnostics))
-    if result.has_errors or not result.tasks:
-        return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
-    task = result.tasks[0]
-    try:
-        lowered = lower_to_up(task, define_costs=True)
-    except LoweringError as error:
-        sys.stderr.write(format_text(error.sink.items))
-        return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
+    loaded = load_and_lower(args)
+    if isinstance(loaded, int):
+        return loaded
+    task, lowered = loaded
     if solve_refusal(task):
         return finish(RunReport(Outcome.UNSUPPORTED), EXIT_INPUT_ERROR,
                       f"tampddl: {solve_refusal(task)}")
@@ -112,7 +112,44 @@ def run(args: argparse.Namespace) -> int:
     args.planner = args.planner or DEFAULT_PLANNER
     algorithm = None if args.planner_cmd else parse_planner(args.planner)
     if algorithm is not None:
-        return solve_with_pddlstream(args, task, lowered, algorithm)
+        failure = pddlstream_failure(algorithm)
+        if failure:
+            return finish(RunReport(Outcome.ERROR, message=failure), EXIT_INPUT_ERROR,
+                          f"tampddl: {failure}")
+        return solve_drawing_more(args, task, lowered, lambda task, lowered:
+                                  solve_with_pddlstream(args, task, lowered, algorithm))
+    planner = chosen_planner(args, lowered, chosen)
+    if isinstance(planner, int):
+        return planner
+    return solve_drawing_more(args, task, lowered, lambda task, lowered:
+                              solve_with_engine(args, task, lowered, planner))
+
+
+def load_and_lower(args, draws: dict[str, int] | None = None, first: bool = True):
+    """The task and its lowering, or the exit code of an input error (said on stderr).
+    ``draws``: that many draws per manifest region (a later round of `draws.py`), whose
+    warnings the first round said already."""
+    from tampddl.frontend import load
+    from tampddl.lower.up import LoweringError, lower_to_up
+    from tampddl.report.formatters import format_text
+
+    draw_count = None if draws is None else (lambda region: draws[region.name])
+    result = load(args.domain, [args.problem], draw_count=draw_count)
+    if result.diagnostics and (first or result.has_errors):
+        sys.stderr.write(format_text(result.diagnostics))
+    if result.has_errors or not result.tasks:
+        return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
+    task = result.tasks[0]
+    try:
+        return task, lower_to_up(task, define_costs=True)
+    except LoweringError as error:
+        sys.stderr.write(format_text(error.sink.items))
+        return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR)
+
+
+def chosen_planner(args, lowered, chosen: bool):
+    """The task planner that takes the problem (a fallback when none was chosen), or the
+    exit code of a refusal."""
     planner, error = make_planner(args.planner, args.planner_cmd,
                                   getattr(args, "horizon", None),
                                   getattr(args, "tampest_solver", "auto"))
@@ -129,6 +166,44 @@ def run(args: argparse.Namespace) -> int:
     if refused:
         print(f"tampddl: {refused}", file=sys.stderr)
         return finish(RunReport(Outcome.UNSUPPORTED), EXIT_INPUT_ERROR)
+    return planner
+
+
+def solve_drawing_more(args, task, lowered, solve_one) -> int:
+    """Solve; while a manifest region's draws may be why no plan came and time is left,
+    draw more and solve again (`draws.py`); then the outputs of the last round."""
+    from tampddl.commands.draws import (
+        counts_phrase, draw_rounds, draws_phrase, honest_ending, stuck,
+    )
+
+    rounds = draw_rounds(task.manifest, getattr(args, "max_draws", None))
+    args.draw_record = rounds.record() if rounds is not None else {}
+    report = solve_one(task, lowered)
+    while (rounds is not None and isinstance(report, RunReport) and stuck(report)
+           and rounds.can_draw_more() and solver_budget(args) > 0):
+        asked = rounds.more()
+        print(f"tampddl: no plan with {draws_phrase(rounds.drawn)}; drawing "
+              f"{counts_phrase(asked)}", file=sys.stderr)
+        reloaded = load_and_lower(args, asked, first=False)
+        if isinstance(reloaded, int):
+            return reloaded
+        task, lowered = reloaded
+        rounds.advance(asked, task.manifest)
+        args.draw_record = rounds.record()
+        report = solve_one(task, lowered)
+    if isinstance(report, int):
+        return report
+    if rounds is not None and stuck(report):
+        report = honest_ending(report, rounds)
+        if report.proof is not None:  # said before the proof's lines, which end the output
+            print(f"tampddl: {report.message}", file=sys.stderr)
+    workspace = task.manifest.workspace if task.manifest is not None else None
+    return report_and_write(args, task, lowered, workspace, report)
+
+
+def solve_with_engine(args, task, lowered, planner) -> RunReport | int:
+    """The meta-engine or TAMPEST in a forked child: its report, or the exit code of a
+    run that ended before or without one."""
     workspace = task.manifest.workspace if task.manifest is not None else None
     budget = solver_budget(args)
     if budget <= 0:
@@ -136,7 +211,7 @@ def run(args: argparse.Namespace) -> int:
     preload_shared_modules()
     try:
         with progress.shown(args) as show:
-            report = run_in_child(lambda watch: solve_in_child(
+            return run_in_child(lambda watch: solve_in_child(
                 lowered.problem, planner, workspace, args, budget, watch), budget, show)
     except Interrupted as signal:
         code = signalled(signal.signum)
@@ -144,24 +219,25 @@ def run(args: argparse.Namespace) -> int:
               f"(exit code {code})", file=sys.stderr)
         write_statistics(args, "interrupted", signal.statistics, task=task)
         return code
-    return report_and_write(args, task, lowered, workspace, report)
 
 
-def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
+def pddlstream_failure(algorithm: str) -> str | None:
+    """Why `--planner pddlstream[:ALGORITHM]` cannot run, or None."""
+    from tampddl.solve import pddlstream_run
+
+    if algorithm and algorithm not in pddlstream_run.ALGORITHMS:
+        return (f"unknown PDDLStream algorithm `{algorithm}`; one of "
+                + ", ".join(pddlstream_run.ALGORITHMS))
+    return pddlstream_run.missing_pddlstream()
+
+
+def solve_with_pddlstream(args, task, lowered, algorithm: str) -> RunReport | int:
     """`--planner pddlstream[:ALGORITHM]`: the converted problem in a process of its own."""
     from tampddl.lower.pddlstream import lower_to_pddlstream
     from tampddl.lower.up import LoweringError
     from tampddl.report.formatters import format_text
     from tampddl.solve import pddlstream_run
 
-    failure = None
-    if algorithm and algorithm not in pddlstream_run.ALGORITHMS:
-        failure = (f"unknown PDDLStream algorithm `{algorithm}`; one of "
-                   + ", ".join(pddlstream_run.ALGORITHMS))
-    failure = failure or pddlstream_run.missing_pddlstream()
-    if failure:
-        return finish(RunReport(Outcome.ERROR, message=failure), EXIT_INPUT_ERROR,
-                      f"tampddl: {failure}")
     try:
         converted = lower_to_pddlstream(task)
     except LoweringError as error:
@@ -172,11 +248,10 @@ def solve_with_pddlstream(args, task, lowered, algorithm: str) -> int:
     workspace = task.manifest.workspace if task.manifest is not None else None
     proven = prove_no_plan(lowered.problem, workspace, args)
     if proven is not None:  # PDDLStream's own answer would be "no relaxed solution"
-        return report_and_write(args, task, lowered, workspace, proven)
-    report = pddlstream_run.run_pddlstream(converted, algorithm, solver_budget(args),
-                                           args.motion_timeout, args.seed,
-                                           getattr(args, "motion_proofs", "on"))
-    return report_and_write(args, task, lowered, workspace, report)
+        return proven
+    return pddlstream_run.run_pddlstream(converted, algorithm, solver_budget(args),
+                                         args.motion_timeout, args.seed,
+                                         getattr(args, "motion_proofs", "on"))
 
 
 def prove_no_plan(problem, workspace, args) -> RunReport | None:
@@ -305,6 +380,7 @@ def write_statistics(args, outcome: str, statistics, proof=None, task=None) -> N
     statistics.total_time = command_seconds()
     document = outputs.statistics_document(outcome, statistics, args.planner_cmd or args.planner,
                                            args.refinements, args.seed, proof)
+    document.update(getattr(args, "draw_record", {}))  # draw_rounds, draws: `draws.py`
     if args.stats_file is not None:
         outputs.write_json(args.stats_file, document)
     if getattr(args, "explain", None) is not None:
