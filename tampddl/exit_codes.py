@@ -15,7 +15,8 @@ EXIT_FINDINGS = 1  # lint: findings at or above the threshold; fmt --check: a fi
 EXIT_INPUT_ERROR = 2  # unusable input: syntax, names, manifest, files, an unsupported problem
 EXIT_INTERNAL_ERROR = 3  # a bug in tampddl or a planner's failure, never the user's input
 EXIT_UNSOLVABLE = 11  # proven: no plan exists
-EXIT_UNSOLVED_INCOMPLETE = 12  # no plan found, and the search proves nothing; validate: a
+EXIT_UNSOLVED_INCOMPLETE = 12  # no plan found, and the search proves nothing (or only for a
+# manifest region's draws so far: `commands/draws.py`); validate: a
 # motion's path not found within its time limit (not shown valid, not shown wrong either)
 EXIT_OUT_OF_MEMORY = 22
 EXIT_OUT_OF_TIME = 23
