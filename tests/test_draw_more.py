@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
 
+from tampddl.bench.draw import write_map
 from tampddl.cli import main
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -38,14 +38,10 @@ regions:
 
 @pytest.fixture
 def rooms(tmp_path: Path) -> Path:
-    walls = np.zeros((50, 100), dtype=bool)
+    walls = np.zeros((50, 100), dtype=bool)  # rows top-down, 0.1 m each
     walls[[0, -1], :] = walls[:, [0, -1]] = True
     walls[:, 49:51] = True
-    Image.fromarray(np.where(walls, 0, 255).astype(np.uint8), mode="L").save(
-        tmp_path / "rooms.png")
-    (tmp_path / "rooms.map.yaml").write_text(
-        "image: rooms.png\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
-        "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    write_map(walls, tmp_path, "rooms")
     (tmp_path / "rooms.yaml").write_text(MANIFEST)
     shutil.copy(EXAMPLES / "regions" / "domain.pddl", tmp_path / "domain.pddl")
     problem = (EXAMPLES / "regions" / "park.pddl").read_text()
