@@ -43,9 +43,6 @@ class UpMotionOracle:
     proofs: bool = True  # disconnection proofs and path reuse (motion/answer.py)
     projection: bool = True  # 3D: proofs and routes on the 2D projection (with proofs)
     answerers: dict[int, MotionAnswerer] = field(default_factory=dict)
-    # fixed-map collisions for the proofs of "no plan" checked exactly (builds the collision
-    # tables the searches use anyway) or by the proofs' disc only (lint: no tables)
-    exact_collisions: bool = True
 
     def check(self, motion: GroundMotion, time_limit: float) -> MotionOutcome:
         obstacles = tuple(Obstacle(o.name, geometry(o), configuration(c))
@@ -64,13 +61,14 @@ class UpMotionOracle:
                        carried: tuple[upm.Object, ...] = ()) -> int | None:
         """The part of the fixed map's free space `movable` (with what it `carried`) is in at
         the configuration: 0 when it collides there, a component otherwise; None when
-        nothing is proven (or the proofs are off). See `MotionAnswerer.fixed_map_part`."""
+        nothing is proven (or the proofs are off). Collisions are checked exactly: the
+        searches build the same tables (lint asks `abstraction.geometry.MapParts`, by the
+        proofs' disc). See `MotionAnswerer.fixed_map_part`."""
         if not self.proofs:
             return None
         try:
             return self.answerer(configuration_object).fixed_map_part(
-                moving_body(movable, carried), configuration(configuration_object),
-                self.exact_collisions)
+                moving_body(movable, carried), configuration(configuration_object))
         except (WorkspaceError, ValueError):
             return None  # no usable geometry: the motion checks say so themselves
 
