@@ -24,6 +24,7 @@ from tampddl.frontend import load
 from tampddl.lower.up import lower_to_up
 from tampddl.motion.bodies import carrying_body
 from tampddl.motion.types import MotionQuery
+from tampddl.solve.pddlstream_run import missing_pddlstream
 from tampddl.render import configuration_poses, plan_states, ride, riders
 
 FETCH = Path(__file__).resolve().parents[1] / "examples" / "fetch"
@@ -274,10 +275,26 @@ def test_held_across_the_box_does_not_pass_but_the_robot_alone_does(
     assert "(place r1 b1 kp p1)" in lines and "(move r1 kp kd)" in lines
 
 
-def test_pddlstream_refuses_a_carrying_path(tmp_path: Path, capsys) -> None:
+def test_pddlstream_streams_take_the_carried_box_as_an_input(tmp_path: Path) -> None:
     assert main(["convert", str(FETCH / "domain.pddl"), str(FETCH / "fetch.pddl"), "--to",
-                 "pddlstream", "-o", str(tmp_path / "ps")]) == 2
-    assert f"{FETCH / 'domain.pddl'}:27:24: L002 error" in capsys.readouterr().err
+                 "pddlstream", "-o", str(tmp_path / "ps")]) == 0
+    stream = (tmp_path / "ps" / "stream.pddl").read_text()
+    assert ":inputs (?m ?c0 ?q0 ?q1)" in stream and "(box ?c0)" in stream
+    domain = (tmp_path / "ps" / "domain.pddl").read_text()
+    assert "(motion-carry-1 ?r ?b ?from ?to ?t3)" in domain
+    assert "(not (holding ?r ?o))" in domain  # the held box is no obstacle
+    assert "'grasp': [0.95, 0.0, 0.0]" in (tmp_path / "ps" / "problem.py").read_text()
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(missing_pddlstream() is not None, reason="PDDLStream is not built")
+def test_pddlstream_carries_the_box_and_validate_accepts_it(tmp_path: Path, capsys) -> None:
+    domain, problem = FETCH / "domain.pddl", FETCH / "fetch.pddl"
+    status, lines, plan, paths = solve(capsys, tmp_path, domain, problem, "--planner",
+                                       "pddlstream", "--timeout", "240")
+    assert status == 0, lines
+    assert "(carry r1 b1 kp kd)" in lines
+    assert main(["validate", str(domain), str(problem), str(plan), str(paths)]) == 0
 
 
 @pytest.mark.slow

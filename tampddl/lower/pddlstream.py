@@ -19,8 +19,10 @@ Encodings of `(path M Q0 Q1 ... :avoid OBSTACLES)` on an action (docs/pddlstream
   `:fluents`) and plans around them where they stand; only the `adaptive`, `focused` and
   `binding` algorithms take fluent streams. It reads no `when` condition (L002).
 
-What PDDLStream cannot express is an L002 diagnostic at its source: so is a path that carries
-other movables (`:carry`).
+A path that carries other movables (`:carry (C1 ..)`) gives them to its motion stream as
+inputs after the mover, `(M C1 .. Q0 ...) -> (?t)`: the stream plans for the union body (the
+carried footprints at their grasps, `motion/bodies.py`), and a carried movable never blocks
+the path that carries it. What PDDLStream cannot express is an L002 diagnostic at its source.
 """
 
 from __future__ import annotations
@@ -62,6 +64,13 @@ class Motion:
     fluents: list[str] = field(default_factory=list)  # pose predicates (fluent encoding)
     domain: list[list] = field(default_factory=list)  # static atoms over the stream's inputs
     obstacles: list[dict] = field(default_factory=list)  # fluent encoding: how to read them
+    carried_types: list[str] = field(default_factory=list)  # stream inputs after the mover
+
+    @property
+    def inputs(self) -> list[str]:
+        """The motion stream's inputs: mover, carried movables, configurations."""
+        return ["?m", *[f"?c{i}" for i in range(len(self.carried_types))],
+                *[f"?q{i}" for i in range(self.waypoints + 1)]]
 
 
 @dataclass
@@ -369,21 +378,20 @@ class PddlStreamLowerer:
     def motion(self, action: t.Action, index: int, constraint: t.MotionConstraint,
                extra: list, motion_paths: list) -> list:
         """The preconditions of one path constraint; declares its streams."""
-        if constraint.carried:
-            self.unsupported(constraint.span, "the motion streams move one movable; a path "
-                             "that carries others (`:carry`) is solved by the UP planners only")
-        terms = [self.term(x, extra) for x in (constraint.movable, constraint.start,
-                                               *constraint.waypoints)]
+        terms = [self.term(x, extra) for x in (constraint.movable, *constraint.carried,
+                                               constraint.start, *constraint.waypoints)]
         trajectory = self.fresh("t")
         motion_paths.append(trajectory)
         stem = f"{action.name}-{index + 1}"
         movable_type = self.stream_type(self.term_type(constraint.movable), t.MOVABLE)
         conf_type = self.stream_type(self.term_type(constraint.start), t.CONFIGURATION)
-        for builtin in (movable_type, conf_type):
+        carried_types = [self.stream_type(self.term_type(c), t.MOVABLE)
+                         for c in constraint.carried]
+        for builtin in (movable_type, conf_type, *carried_types):
             self.type_preds.setdefault(builtin, self.names.take(builtin))
         motion = Motion(action.name, index, movable_type, conf_type, len(constraint.waypoints),
                         self.names.take(f"motion-{stem}"), self.names.take(f"traj-{stem}"),
-                        self.names.take(f"blocked-{stem}"))
+                        self.names.take(f"blocked-{stem}"), carried_types=carried_types)
         self.motions.append(motion)
         motion.domain = self.static_domain(action, constraint)
         pre: list = [[motion.stream, *terms, trajectory]]
@@ -405,11 +413,14 @@ class PddlStreamLowerer:
         motion stream is needed only where they hold (the maze's `(= (open-pose ?d) ?to)`
         keeps a door's motions to its open pose), so they join the stream's domain."""
         inputs = {}
-        for position, term in enumerate((constraint.movable, constraint.start,
-                                         *constraint.waypoints)):
+        terms = (constraint.movable, *constraint.carried, constraint.start,
+                 *constraint.waypoints)
+        stream_inputs = ["?m", *[f"?c{i}" for i in range(len(constraint.carried))],
+                         *[f"?q{i}" for i in range(len(constraint.waypoints) + 1)]]
+        for term, name in zip(terms, stream_inputs):
             if not isinstance(term, t.Var):
                 return []
-            inputs.setdefault(term.name, "?m" if position == 0 else f"?q{position - 1}")
+            inputs.setdefault(term.name, name)
         pre = action.precondition
         parts = pre.parts if isinstance(pre, t.AndF) else (pre,) if pre is not None else ()
         found = []
@@ -478,7 +489,8 @@ class PddlStreamLowerer:
     def fluent_obstacles(self, motion: Motion, constraint: t.MotionConstraint) -> None:
         """The fluent encoding reads each obstacle entry `(forall (?o - T) (?o (f ?o)))` or
         `(CONSTANT (f CONSTANT))` from the pose facts the stream is given."""
-        own = variable_names([constraint.movable, constraint.start, *constraint.waypoints])
+        own = variable_names([constraint.movable, *constraint.carried, constraint.start,
+                              *constraint.waypoints])
         for spec in constraint.obstacles:
             if spec.condition is not None:
                 self.unsupported(spec.span, "the fluent encoding cannot read an obstacle's "
@@ -647,7 +659,8 @@ class PddlStreamLowerer:
                 else None,
                 "mesh": f"mesh-{decl.name}{Path(geometry.mesh).suffix}" if geometry.mesh
                 else None,
-                "motion": [motion.model, motion.turning_radius] if motion else None}
+                "motion": [motion.model, motion.turning_radius] if motion else None,
+                "grasp": list(geometry.grasp) if geometry.grasp else None}
         types = {d.name: sorted(set().union(*(self.hierarchy.ancestors(x) for x in d.type)))
                  for d in self.task.all_objects.values()}
         configurations = {name: list(values) for name, values in
@@ -667,8 +680,7 @@ class PddlStreamLowerer:
                 arity = len(self.task.functions[name].parameters) + 1
                 predicates.append(f"({pred}" + "".join(f" ?a{i}" for i in range(arity)) + ")")
         for m in self.motions:
-            q = "".join(f" ?q{i}" for i in range(m.waypoints + 1))
-            predicates += [f"({m.stream} ?m{q} ?t)", f"({m.traj} ?t)"]
+            predicates += [f"({m.stream} {' '.join(m.inputs)} ?t)", f"({m.traj} ?t)"]
             predicates += [f"({test} ?t ?o ?p)" for test, _, _ in m.tests]
             if m.tests:
                 predicates.append(f"({m.blocked} ?t" + "".join(
@@ -700,12 +712,15 @@ class PddlStreamLowerer:
         for m in self.motions:
             qs = [f"?q{i}" for i in range(m.waypoints + 1)]
             domain = [f"({self.type_preds[m.movable_type]} ?m)",
+                      *[f"({self.type_preds[ty]} ?c{i})" for i, ty in
+                        enumerate(m.carried_types)],
                       *[f"({self.type_preds[m.conf_type]} {q})" for q in qs],
                       *[render(atom) for atom in m.domain]]
             fluents = f"\n    :fluents ({' '.join(m.fluents)})" if m.fluents else ""
-            lines.append(f"  (:stream {m.stream}\n    :inputs (?m {' '.join(qs)})\n"
+            inputs = " ".join(m.inputs)
+            lines.append(f"  (:stream {m.stream}\n    :inputs ({inputs})\n"
                          f"    :domain (and {' '.join(domain)}){fluents}\n    :outputs (?t)\n"
-                         f"    :certified (and ({m.traj} ?t) ({m.stream} ?m {' '.join(qs)} ?t)))")
+                         f"    :certified (and ({m.traj} ?t) ({m.stream} {inputs} ?t)))")
             for test, movable_type, conf_type in m.tests:
                 lines.append(
                     f"  (:stream {test}\n    :inputs (?t ?o ?p)\n"

@@ -44,10 +44,12 @@ COUNTS = {"motion_calls": 0, "motion_failures": 0, "motion_time": 0.0, "tests": 
 
 
 class Trajectory(NamedTuple):
-    """A stream output: the movable and its dense path (hashable, so equal paths merge)."""
+    """A stream output: the movable, what it carries and its dense path (hashable, so equal
+    paths merge)."""
 
     movable: str
     poses: tuple
+    carried: tuple = ()
 
     def __repr__(self) -> str:  # PDDLStream prints plans; a path has hundreds of poses
         return f"path({self.movable}, {len(self.poses)} poses)"
@@ -81,7 +83,16 @@ def geometry(movable: str):
     motion = MotionSpec(*spec["motion"]) if spec["motion"] else None
     footprint = tuple(map(tuple, spec["footprint"])) if spec["footprint"] else None
     mesh = HERE / spec["mesh"] if spec["mesh"] else None
-    return Geometry(footprint, mesh, motion)
+    grasp = tuple(spec["grasp"]) if spec.get("grasp") else None
+    return Geometry(footprint, mesh, motion, grasp)
+
+
+@functools.lru_cache(maxsize=None)
+def body(movable: str, carried: tuple = ()):
+    """The moving body: the mover with each carried footprint at its grasp."""
+    from tampddl.motion.bodies import carrying_body
+
+    return carrying_body(geometry(movable), tuple(geometry(c) for c in carried))
 
 
 def pose(configuration: str) -> tuple:
@@ -95,29 +106,32 @@ def obstacle(movable: str, configuration: str):
 
 
 @functools.lru_cache(maxsize=None)
-def checker(movable: str, obstacles: tuple = ()):
+def checker(movable: str, obstacles: tuple = (), carried: tuple = ()):
     from tampddl.motion.checkers import make_checker
 
-    return make_checker(workspace(), geometry(movable), [obstacle(*o) for o in obstacles])
+    return make_checker(workspace(), body(movable, carried), [obstacle(*o) for o in obstacles])
 
 
 # ---------------------------------------------------------------- stream procedures
 
 
-def plan_motion(movable: str, confs: tuple, obstacles: tuple, time_limit: float, seed: int):
+def plan_motion(movable: str, confs: tuple, obstacles: tuple, time_limit: float, seed: int,
+                carried: tuple = ()):
     from tampddl.motion.planning import plan
     from tampddl.motion.types import MotionQuery
 
-    query = MotionQuery(movable, geometry(movable), pose(confs[0]),
+    query = MotionQuery(movable, body(movable, carried), pose(confs[0]),
                         tuple(pose(c) for c in confs[1:]),
                         tuple(obstacle(*o) for o in obstacles))
     began = time.perf_counter()
-    result = plan(query, checker(movable, obstacles), time_limit=time_limit, seed=seed,
-                  simplify=True, interpolate=True)
+    result = plan(query, checker(movable, obstacles, carried), time_limit=time_limit,
+                  seed=seed, simplify=True, interpolate=True)
     COUNTS["motion_calls"] += 1
     COUNTS["motion_failures"] += not result.solved
     COUNTS["motion_time"] += time.perf_counter() - began
-    return Trajectory(movable, tuple(map(tuple, result.path))) if result.solved else None
+    if not result.solved:
+        return None
+    return Trajectory(movable, tuple(map(tuple, result.path)), carried)
 
 
 @functools.lru_cache(maxsize=None)
@@ -127,25 +141,39 @@ def prover():
     return MotionAnswerer(workspace())
 
 
-def proven_impossible(movable: str, confs: tuple) -> bool:
+def proven_impossible(movable: str, confs: tuple, carried: tuple = ()) -> bool:
     """tampddl's disconnection proof (2D maps): no path exists even on the fixed map."""
     from tampddl.motion.types import MotionQuery
 
-    query = MotionQuery(movable, geometry(movable), pose(confs[0]),
+    query = MotionQuery(movable, body(movable, carried), pose(confs[0]),
                         tuple(pose(c) for c in confs[1:]))
     return prover().prove(query) is not None
 
 
-def motion_candidates(time_limit: float, seed: int, proofs: bool):
+def split_inputs(motion: dict, inputs: tuple) -> tuple | None:
+    """(mover, carried, configurations) of a motion stream's inputs; None when the mover is
+    among the carried or one is carried twice (no such body)."""
+    count = len(motion["carried_types"])
+    movable, carried, confs = inputs[0], tuple(inputs[1:1 + count]), inputs[1 + count:]
+    if len({movable, *carried}) < 1 + count:
+        return None
+    return movable, carried, confs
+
+
+def motion_candidates(motion: dict, time_limit: float, seed: int, proofs: bool):
     """Derived encoding: paths on the fixed map alone, a new seed for each candidate; after
     a failure the time limit doubles. A motion proven impossible has no candidates."""
 
-    def candidates(movable, *confs):
-        if proofs and proven_impossible(movable, confs):
+    def candidates(*inputs):
+        split = split_inputs(motion, inputs)
+        if split is None:
+            return
+        movable, carried, confs = split
+        if proofs and proven_impossible(movable, confs, carried):
             return
         limit, attempt = time_limit, 0
         while True:
-            found = plan_motion(movable, confs, (), limit, seed + attempt)
+            found = plan_motion(movable, confs, (), limit, seed + attempt, carried)
             attempt += 1
             if found is None:
                 limit *= 2
@@ -157,15 +185,20 @@ def motion_candidates(time_limit: float, seed: int, proofs: bool):
 def fluent_motion(motion: dict, time_limit: float, seed: int):
     """Fluent encoding: one path around the obstacles where the fluents say they stand."""
 
-    def plan_around(movable, *confs, fluents=()):
-        obstacles = tuple(sorted(set(fluent_obstacles(motion, movable, fluents))))
-        found = plan_motion(movable, confs, obstacles, time_limit, seed)
+    def plan_around(*inputs, fluents=()):
+        split = split_inputs(motion, inputs)
+        if split is None:
+            return None
+        movable, carried, confs = split
+        obstacles = tuple(sorted(set(fluent_obstacles(motion, (movable, *carried),
+                                                      fluents))))
+        found = plan_motion(movable, confs, obstacles, time_limit, seed, carried)
         return None if found is None else (found,)
 
     return plan_around
 
 
-def fluent_obstacles(motion: dict, movable: str, fluents):
+def fluent_obstacles(motion: dict, moving: tuple, fluents):
     for fact in fluents:
         name, *args = fact
         for entry in motion["obstacles"]:
@@ -174,19 +207,20 @@ def fluent_obstacles(motion: dict, movable: str, fluents):
             if any(want != "?" and want != got for want, got in zip(entry["args"], args)):
                 continue
             who = entry["movable"] or args[entry["movable_slot"]]
-            if who != movable and set(entry["types"]) <= set(TYPES.get(who, ())):
+            if who not in moving and set(entry["types"]) <= set(TYPES.get(who, ())):
                 yield (who, args[-1])
 
 
 def clear_of(trajectory: Trajectory, movable: str, configuration: str) -> bool:
-    """The path is clear of `movable` at `configuration` (a movable never blocks itself)."""
-    if movable == trajectory.movable:
+    """The path is clear of `movable` at `configuration` (a movable never blocks itself,
+    nor the path that carries it)."""
+    if movable == trajectory.movable or movable in trajectory.carried:
         return True
     from tampddl.motion.answer import is_clear
 
     began = time.perf_counter()
-    clear = is_clear(checker(trajectory.movable, ((movable, configuration),)),
-                     list(trajectory.poses))
+    clear = is_clear(checker(trajectory.movable, ((movable, configuration),),
+                             trajectory.carried), list(trajectory.poses))
     COUNTS["tests"] += 1
     COUNTS["test_time"] += time.perf_counter() - began
     return clear
@@ -201,8 +235,8 @@ def stream_map(args):
             streams[motion["stream"]] = from_fn(
                 fluent_motion(motion, args.motion_timeout, args.seed))
         else:
-            streams[motion["stream"]] = from_gen_fn(
-                motion_candidates(args.motion_timeout, args.seed, args.motion_proofs == "on"))
+            streams[motion["stream"]] = from_gen_fn(motion_candidates(
+                motion, args.motion_timeout, args.seed, args.motion_proofs == "on"))
         for test, _, _ in motion["tests"]:
             streams[test] = from_test(clear_of)
     return streams
