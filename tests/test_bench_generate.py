@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BENCHMARKS = ROOT.parent / "shared" / "reference-data" / "tampest-2024" / "benchmarks"
 needs_reference = pytest.mark.skipif(not BENCHMARKS.is_dir(),
                                      reason=f"reference data not found at {BENCHMARKS}")
-DOMAINS = ["doors", "maze", "delivery", "rovers"]
+DOMAINS = ["doors", "maze", "delivery", "rovers", "fetch"]
 
 
 def generate(folder: Path, domain: str, *extra: str) -> int:
@@ -59,7 +59,8 @@ def test_same_seed_same_bytes_other_seed_other_choices(small_grid, tmp_path: Pat
     assert mismatch == [] and errors == [] and len(match) == len(names)
     assert generate(tmp_path / "seed1", domain, "--seed", "1") == 0
     assert (tmp_path / "seed1" / "index.tsv").read_text() != (folder / "index.tsv").read_text() \
-        or domain == "doors"  # the small Doors grid's extras depend on the seed, its index not
+        or domain in ("doors", "fetch")  # Doors' extras depend on the seed, its index not;
+    # nothing in Fetch is random
     if domain == "doors":
         assert (tmp_path / "seed1" / "doors-1-5-5.yaml").read_text() != \
             (folder / "doors-1-5-5.yaml").read_text()
@@ -90,6 +91,38 @@ def test_paper_grids_have_the_papers_sizes() -> None:
     assert len(maze.GRIDS["paper"]) == 100
     assert len(rovers.GRIDS["paper"]) == 25
     assert len(delivery.SETUPS) == 50  # the published grid's parcel setups
+
+
+def test_fetch_grid_spans_the_sizes_and_every_pose_is_clear(tmp_path: Path) -> None:
+    """Every robot configuration is free of the walls and of every box and chair where they
+    start and where they go; every box and chair pose is free of the walls."""
+    from tampddl.bench import fetch
+    from tampddl.frontend import load
+    from tampddl.motion.checkers import make_checker
+    from tampddl.motion.types import Obstacle
+
+    sizes = fetch.GRIDS["paper"]
+    assert len(sizes) == 32 and {b for b, _, _ in sizes} == {1, 2, 3, 4}
+    assert {r for _, r, _ in sizes} == {2, 3, 4} and {c for _, _, c in sizes} == {0, 1, 2}
+    domain, problem = fetch.write_instance(tmp_path, 4, 3, 2)
+    task = load(domain, [problem]).tasks[0]
+    manifest = task.manifest
+    conf = {name: tuple(values) for name, values in manifest.configurations.items()}
+    things = [(f"b{j}", "box", c) for j in range(4) for c in (f"p{j}", f"d{j}")] + \
+        [(f"h{i}", "chair", c) for i in range(2) for c in (f"c{i}", f"cd{i}")]
+    obstacles = [Obstacle(f"{n}@{c}", manifest.geometry_for(n, [ty]), conf[c])
+                 for n, ty, c in things]
+    robot = make_checker(manifest.workspace, manifest.geometry_for("r1", ["robot"]), obstacles)
+    for name in [n for n in conf if n.startswith(("s", "k"))]:
+        assert robot.check(conf[name]).free, (name, robot.check(conf[name]))
+    for name, ty, c in things:
+        alone = make_checker(manifest.workspace, manifest.geometry_for(name, [ty]))
+        assert not alone.check(conf[c]).fixed, (name, c)
+
+
+def test_a_small_fetch_instance_solves_and_validates(tmp_path: Path) -> None:
+    assert generate(tmp_path, "fetch") == 0
+    solve_and_validate(tmp_path, "fetch-1b-2r-0c", "tampest")
 
 
 def test_a_small_doors_instance_solves_and_validates(tmp_path: Path) -> None:

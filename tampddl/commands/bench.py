@@ -14,8 +14,8 @@ from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS
 
 def run(args: argparse.Namespace) -> int:
     if args.dim not in DIMENSIONS[args.domain]:
-        print(f"tampddl: {args.domain} is 2D only (as in the paper); --dim 3d is for maze, "
-              "delivery and rovers", file=sys.stderr)
+        print(f"tampddl: {args.domain} is 2D only; --dim 3d is for maze, delivery and rovers",
+              file=sys.stderr)
         return EXIT_INPUT_ERROR
     problem = folder_problem(args.output)
     if problem:
@@ -43,12 +43,13 @@ def add_parser(commands, help_line: str) -> None:
     bench = commands.add_parser("bench", help=help_line)
     actions = bench.add_subparsers(dest="bench_command", required=True, metavar="ACTION")
     gen = actions.add_parser("generate", help="write a grid of instances to a folder")
-    gen.add_argument("domain", choices=["doors", "maze", "delivery", "rovers"],
-                     help="the benchmark domain to generate")
+    gen.add_argument("domain", choices=["doors", "maze", "delivery", "rovers", "fetch"],
+                     help="the benchmark domain to generate (fetch: carrying, not in the paper)")
     gen.add_argument("--dim", choices=["2d", "3d"], default="2d",
                      help="2d: PNG maps; 3d: STL meshes and SE(3) poses (not for doors)")
     gen.add_argument("--grid", choices=["paper", "small"], default="paper",
-                     help="paper: the paper's instance grid; small: a few quick instances")
+                     help="paper: the paper's instance grid (fetch's full grid); small: a few quick "
+                     "instances")
     gen.add_argument("--seed", type=int, default=0,
                      help="seeds the random choices (extra poses, closed doors, targets)")
     gen.add_argument("-o", "--output", type=Path, required=True, help="output folder")
