@@ -98,6 +98,7 @@ CODES: dict[str, CodeInfo] = {
     "M013": CodeInfo(E, "region gives fewer collision-free configurations than asked"),
     "M014": CodeInfo(E, "region names something it cannot draw for"),
     "M015": CodeInfo(E, "carried movable without a usable grasp"),
+    "M016": CodeInfo(E, "movable of a timed motion without a speed limit"),
     # geometry
     "G001": CodeInfo(W, "configuration overlaps fixed obstacles"),
     "G002": CodeInfo(W, "configuration leaves the map"),

@@ -432,6 +432,10 @@ BY_CODE: dict[str, Case] = {
                  edit(DOMAIN, "(?r - robot ?from ?to - robot-conf)",
                       "(?r - robot ?e - door ?from ?to - robot-conf)")
                  + edit(DOMAIN, PATH_FORM, "(path ?r ?from ?to :carry (?e))")),
+    # a timed motion's movable without max_speed
+    "M016": Case("M016", PROBLEM, 5, 13, durative(
+        ":condition (over all (path ?r ?c ?c)) :effect (at end (visited ?c))",
+        duration="(= ?duration (motion-time))")),
     # geometry
     "G001": Case("G001", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [16.3, 26, 0]")),
     "G002": Case("G002", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [-5, 26, 0]")),

@@ -23,7 +23,8 @@ def geometry(obj: upm.Object) -> Geometry:
     parameters = dict(obj.parameters or {})
     model = parameters.get("motion_model") or obj.motion_model.name.lower().replace(
         "reedsshepp", "reeds-shepp")
-    motion = MotionSpec(model, parameters.get("turning_radius"))
+    motion = MotionSpec(model, parameters.get("turning_radius"), parameters.get("max_speed"),
+                        parameters.get("max_turn_rate"))
     footprint = tuple(tuple(map(float, p)) for p in obj.footprint) if obj.footprint else None
     mesh = Path(obj.model) if obj.model else None
     grasp = parameters.get("grasp")

@@ -167,6 +167,24 @@ class Binder:
                            "the motion planner needs its `motion` model: add e.g. `motion: "
                            "{model: se2}` (or reeds-shepp/dubins with `turning_radius`) under "
                            f"`objects: {decl.name}:` or {where} in the map manifest")
+        self.speed_limit(decl, geometry)
+
+    def timed_moving_types(self) -> list[tuple[t.TypeExpr, str]]:
+        """(movable's type, action) of every path of a durative action whose duration is
+        `(motion-time)`: its time comes from the movable's speed limit."""
+        return [(term_type(constraint.movable), action.name)
+                for action in self.task.actions.values()
+                if isinstance(action, t.DurativeAction) and action.motion_time_bound
+                for constraint in action.motion]
+
+    def speed_limit(self, decl: t.ObjectDecl, geometry: Geometry) -> None:
+        actions = sorted({name for kind, name in self.timed_moving_types()
+                          if self.hierarchy.fits(decl.type, kind)})
+        if actions and geometry.motion is not None and geometry.motion.max_speed is None:
+            self.at_object(decl, "M016", f"movable `{decl.name}` moves in "
+                           f"{', '.join(f'`{a}`' for a in actions)}, whose duration is "
+                           "`(motion-time)`, so it needs a top speed: add e.g. `max_speed: 0.5` "
+                           f"(m/s) to its `motion` under `objects: {decl.name}:` or its type")
 
     def type_chain(self, decl: t.ObjectDecl) -> list[str]:
         return self.hierarchy.most_specific_first(decl.type[0])

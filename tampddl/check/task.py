@@ -320,20 +320,32 @@ class ContinuousEffect:
     span: Span | None = field(default=None, compare=False)
 
 
+MOTION_TIME = "motion-time"
+
+
+@dataclass(slots=True, unsafe_hash=True)
+class MotionTime:
+    """`(motion-time)` in a duration: the time the action's motion takes along its path at
+    the movable's speed limits (the manifest's `max_speed`, `max_turn_rate`), the longest
+    when the action has several."""
+
+    span: Span | None = field(default=None, compare=False)
+
+
 @dataclass(slots=True, unsafe_hash=True)
 class DurationBound:
     """One comparison of `:duration`: `?duration OP value`."""
 
     op: str  # = <= >= < >
-    value: NumExpr
+    value: NumExpr | MotionTime
     span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(slots=True, unsafe_hash=True)
 class DurativeAction:
     """A PDDL 2.1 durative action. `?duration` in its conditions and effects is a numeric
-    `Var` named DURATION. It has no motion constraints (refused, U004); `continuous`
-    are its effects over the whole duration."""
+    `Var` named DURATION. `motion` are its `(over all (path ...))` conditions: each motion
+    happens over the whole interval; `continuous` are its effects over the whole duration."""
 
     name: str
     parameters: tuple[Var, ...]
@@ -354,6 +366,11 @@ class DurativeAction:
     def effect(self) -> Effect | None:
         """Every effect at once, for analyses that do not depend on time."""
         return AndEff(tuple(e.effect for e in self.effects)) if self.effects else None
+
+    @property
+    def motion_time_bound(self) -> str | None:
+        """`=` or `>=` when the duration is bound by `(motion-time)`, else None."""
+        return next((b.op for b in self.duration if isinstance(b.value, MotionTime)), None)
 
 
 @dataclass(slots=True, unsafe_hash=True)

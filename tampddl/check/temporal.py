@@ -7,8 +7,11 @@ or `(over all φ)`, an effect `(at start e)` or `(at end e)`, each possibly unde
 read in the order UP's PDDLReader reads them (breadth first), so the lowering adds them in
 the same order. A continuous effect, `(increase f (* #t RATE))` directly under `:effect`,
 changes f over the whole duration (UP's reader takes these forms: `#t`, `(* #t RATE)`,
-`(* RATE #t)`). Motion constraints in durative actions are refused (U004): not supported
-yet.
+`(* RATE #t)`). A motion constraint stands in an `over all` condition, at the top of it or
+under its `and`: the motion happens over the action's whole interval (at one instant a
+motion cannot happen, so `at start` and `at end` paths are U004). `(motion-time)` in the
+duration, `(= ?duration (motion-time))` or `(>= ?duration (motion-time))`, is the time the
+motion takes at the movable's speed limits.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from tampddl.syntax import ast
 
 DURATION_OPS = ("=", "<=", ">=", "<", ">")
 DURATION_FORMS = ("`(= ?duration VALUE)`, or bounds `(>= ?duration LOW)` and "
-                  "`(<= ?duration HIGH)` in an `and`")
+                  "`(<= ?duration HIGH)` in an `and`; VALUE or LOW may be `(motion-time)`")
 CONDITION_TIMES = "`(at start ...)`, `(at end ...)` or `(over all ...)`"
 EFFECT_TIMES = "`(at start ...)` or `(at end ...)`"
 
@@ -39,6 +42,7 @@ class DurativeChecker:
 
     def check(self, node: ast.DurativeAction) -> t.DurativeAction:
         self.continuous: list[t.ContinuousEffect] = []
+        self.motion: list[t.MotionConstraint] = []
         self.features.use("durative-actions", node.span)
         parameters = self.resolver.variables(node.parameters, "parameter")
         scope: Scope = {v.name: v for v in parameters}
@@ -46,9 +50,18 @@ class DurativeChecker:
         timed_scope = {**scope, t.DURATION: t.Var(t.DURATION, (t.NUMBER,))}
         conditions = self.conditions(node.condition, timed_scope)
         effects = self.effects(node.effect, timed_scope)
+        self.check_motion_time(node, duration)
         return t.DurativeAction(node.name.key, parameters, duration, conditions, effects,
-                                node.span, node.name.span,
+                                node.span, node.name.span, motion=tuple(self.motion),
                                 continuous=tuple(self.continuous))
+
+    def check_motion_time(self, node: ast.DurativeAction,
+                          duration: tuple[t.DurationBound, ...]) -> None:
+        timed = next((b for b in duration if isinstance(b.value, t.MotionTime)), None)
+        if timed is not None and not self.motion:
+            self.error(timed.value.span, "D004", "`(motion-time)` is the time of the "
+                       f"action's motion, and `{node.name.text}` has none: add an "
+                       "`(over all (path ...))` condition")
 
     # ------------------------------------------------------------ duration
 
@@ -69,8 +82,18 @@ class DurativeChecker:
             return None
         if part.op != "=":
             self.features.use("duration-inequalities", part.span)
+        if is_motion_time(part.right):
+            return self.motion_time_bound(part)
         value = self.resolver.numeric(part.right, scope)
         return None if value is None else t.DurationBound(part.op, value, part.span)
+
+    def motion_time_bound(self, part: ast.Comparison) -> t.DurationBound | None:
+        if part.right.args or part.op not in ("=", ">="):
+            self.error(part.span, "D004", "the motion's time bounds a duration as "
+                       "`(= ?duration (motion-time))` or `(>= ?duration (motion-time))`")
+            return None
+        self.features.use("motion-constraints", part.span)
+        return t.DurationBound(part.op, t.MotionTime(part.right.span), part.span)
 
     def check_bounds(self, bounds: list[t.DurationBound]) -> None:
         """One `=`, or at most one lower and one upper bound."""
@@ -99,7 +122,8 @@ class DurativeChecker:
                 queue.append((node.body, self.resolver.extend(scope, bound),
                               variables + bound))
             elif isinstance(node, ast.Timed):
-                formula = self.resolver.formula(self.without_paths(node.part), scope)
+                part = self.without_paths(node, scope, variables)
+                formula = self.resolver.formula(part, scope) if part is not None else None
                 if formula is not None:
                     found.append(t.TimedCondition(node.when, forall(variables, formula),
                                                   node.span))
@@ -109,19 +133,29 @@ class DurativeChecker:
                 self.resolver.formula(node, scope)  # still report what is wrong inside
         return tuple(found)
 
-    def without_paths(self, node):
-        """The formula without its `path` conjuncts, each reported (U004)."""
+    def without_paths(self, timed: ast.Timed, scope: Scope, variables: tuple):
+        """The condition without its `path` conjuncts (None when nothing else is left): an
+        `over all` path outside any `forall` is one of the action's motions, any other is
+        reported (U004)."""
+        node = timed.part
         parts = node.parts if isinstance(node, ast.And) else (node,)
         kept = []
         for part in parts:
-            if self.is_path(part):
-                self.error(part.span, "U004", "motion constraints (`path`) in durative actions "
-                           "are not supported yet; move the motion to an instantaneous "
-                           "`:action`")
-            else:
+            if not self.is_path(part):
                 kept.append(part)
+            elif timed.when != t.OVER_ALL:
+                self.error(part.span, "U004", "a motion takes time, so in a durative action "
+                           "it happens over the whole interval: write `(over all (path ...))`"
+                           f", not at {timed.when}")
+            elif variables:
+                self.error(part.span, "U004", "a `path` under `forall` is not supported; "
+                           "give the motion its own `(over all (path ...))` condition")
+            elif (constraint := self.resolver.motion(part, scope)) is not None:
+                self.motion.append(constraint)
         if len(kept) == len(parts):
             return node
+        if not kept:
+            return None
         return kept[0] if len(kept) == 1 and not isinstance(node, ast.And) else \
             ast.And(tuple(kept), node.span)
 
@@ -210,6 +244,10 @@ class DurativeChecker:
         span = node.atom.span if isinstance(node, ast.AddEffect) else node.span
         self.error(span, "D002", f"an effect of a durative action needs a time: {EFFECT_TIMES}")
         self.resolver.effect(node, scope)  # still report what is wrong inside
+
+
+def is_motion_time(node) -> bool:
+    return isinstance(node, ast.FunctionTerm) and node.name.key == t.MOTION_TIME
 
 
 def changes_over_time(node: ast.NumericEffect) -> bool:

@@ -26,7 +26,7 @@ from tampddl.check import task as t
 from tampddl.check.checker import with_article
 from tampddl.check.types import TypeHierarchy
 from tampddl.diagnostics import DiagnosticSink
-from tampddl.lower.up_temporal import add_timed_literals, lower_durative
+from tampddl.lower.up_temporal import DurativeMotionAction, add_timed_literals, lower_durative
 
 MOTION_MODELS = {
     "reeds-shepp": tamp.MotionModels.REEDSSHEPP,
@@ -401,8 +401,9 @@ class UpLowerer:
         motion = getattr(geometry, "motion", None)
         model_name = getattr(motion, "model", None) or "se2"
         parameters = {"motion_model": model_name}
-        if getattr(motion, "turning_radius", None) is not None:
-            parameters["turning_radius"] = motion.turning_radius
+        for limit in ("turning_radius", "max_speed", "max_turn_rate"):
+            if getattr(motion, limit, None) is not None:
+                parameters[limit] = getattr(motion, limit)
         if getattr(geometry, "grasp", None) is not None:
             parameters["grasp"] = tuple(geometry.grasp)  # where a `:carry` holds it
         footprint = getattr(geometry, "footprint", None)
@@ -524,7 +525,7 @@ class UpLowerer:
         signature = OrderedDict((v.name.lstrip("?"), self.type_of(v.type, v.span))
                                 for v in parameters)
         if isinstance(action, t.DurativeAction):
-            kind = upm.DurativeAction
+            kind = DurativeMotionAction if action.motion else upm.DurativeAction
         else:
             kind = tamp.InstantaneousMotionAction if action.motion else upm.InstantaneousAction
         up_action = kind(name, signature, self.env)
@@ -532,6 +533,8 @@ class UpLowerer:
         env.update({n: self.em.ObjectExp(self.out.objects[o.name]) for n, o in fixed.items()})
         if isinstance(action, t.DurativeAction):
             lower_durative(self, action, up_action, env)
+            for constraint in action.motion:
+                up_action.add_motion_constraint(self.waypoints(constraint, env, fixed))
         else:
             self.instantaneous_parts(action, up_action, env, fixed)
         self.out.actions[name] = up_action

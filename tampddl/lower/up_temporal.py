@@ -6,6 +6,11 @@ and tests/test_temporal.py compare them): `(over all φ)` is a condition on the 
 where the bound is strict. Beyond the reader: a missing lower bound is 0 (a duration is
 never negative), and `?duration` inside a condition or effect is replaced by the fixed
 duration (UP 1.3 has no expression for it, so with an interval it cannot be lowered).
+
+A durative action with motions, `(over all (path ...))`, is a `DurativeMotionAction`: UP's
+DurativeAction with the motion constraints beside it, as UP's InstantaneousMotionAction has
+them. When its duration is `(motion-time)` the UP duration is only a placeholder (fixed 0):
+the temporal engines read `motion_time_bound` and give each ground motion its time.
 """
 
 from __future__ import annotations
@@ -17,6 +22,30 @@ import unified_planning.model as upm
 from tampddl.check import task as t
 
 EFFECT_TIMINGS = {t.START: upm.StartTiming, t.END: upm.EndTiming}
+
+
+class DurativeMotionAction(upm.DurativeAction):
+    """A durative action whose motions (UP `Waypoints`) happen over its whole interval;
+    `motion_time_bound` is `=` or `>=` when `(motion-time)` bounds its duration."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._motion_constraints: list = []
+        self.motion_time_bound: str | None = None
+
+    @property
+    def motion_constraints(self) -> list:
+        return self._motion_constraints
+
+    def add_motion_constraint(self, constraint) -> None:
+        self._motion_constraints.append(constraint)
+
+    def clone(self) -> "DurativeMotionAction":
+        copy = super().clone()  # UP's DurativeAction, then given the motion parts
+        copy.__class__ = DurativeMotionAction
+        copy._motion_constraints = list(self._motion_constraints)
+        copy.motion_time_bound = self.motion_time_bound
+        return copy
 
 
 def condition_interval(when: str):
@@ -47,7 +76,10 @@ def lower_durative(lowerer, action: t.DurativeAction, up_action: upm.DurativeAct
                    env: dict) -> None:
     """Duration, conditions and effects of one copy of `action` (`lowerer`: UpLowerer)."""
     fixed = fixed_duration(action)
-    if fixed is not None:
+    if action.motion_time_bound is not None:
+        set_motion_time(lowerer, action, up_action)
+        fixed = None
+    elif fixed is not None:
         up_action.set_fixed_duration(lowerer.term(fixed, env))
     else:
         set_interval(lowerer, action, up_action, env)
@@ -69,6 +101,16 @@ def lower_durative(lowerer, action: t.DurativeAction, up_action: upm.DurativeAct
                else up_action.add_decrease_continuous_effect)
         add(upm.ClosedTimeInterval(upm.StartTiming(), upm.EndTiming()),
             lowerer.term(change.fluent, timed_env), lowerer.term(change.rate, timed_env))
+
+
+def set_motion_time(lowerer, action: t.DurativeAction, up_action) -> None:
+    """A placeholder duration; the engines give each ground motion its own."""
+    others = [b for b in action.duration if not isinstance(b.value, t.MotionTime)]
+    if others:
+        lowerer.unsupported(others[0].span, "a duration bound by `(motion-time)` takes no "
+                            "other bound yet")
+    up_action.set_fixed_duration(0)
+    up_action.motion_time_bound = action.motion_time_bound
 
 
 def fixed_duration(action: t.DurativeAction) -> t.NumExpr | None:

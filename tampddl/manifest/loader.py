@@ -510,6 +510,10 @@ def _bounds(value: Any) -> Bounds3 | None:
 def _motion(value: Any) -> MotionSpec | None:
     if not isinstance(value, dict) or value.get("model") not in MOTION_MODELS:
         return None
-    radius = value.get("turning_radius")
-    valid_radius = _is_number(radius) and radius > 0
-    return MotionSpec(str(value["model"]), float(radius) if valid_radius else None)
+    radius, speed, turn = (_positive(value.get(k)) for k in
+                           ("turning_radius", "max_speed", "max_turn_rate"))
+    return MotionSpec(str(value["model"]), radius, speed, turn)
+
+
+def _positive(value: Any) -> float | None:
+    return float(value) if _is_number(value) and value > 0 else None

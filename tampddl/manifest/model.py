@@ -20,10 +20,13 @@ Bounds3 = tuple[tuple[float, float, float], tuple[float, float, float]]
 
 @dataclass(frozen=True)
 class MotionSpec:
-    """How a movable moves: one of MOTION_MODELS; turning_radius for the car-like ones."""
+    """How a movable moves: one of MOTION_MODELS; turning_radius for the car-like ones; the
+    speed limits (m/s, rad/s) that give a durative action's motion its time."""
 
     model: str
     turning_radius: float | None = None
+    max_speed: float | None = None
+    max_turn_rate: float | None = None
 
     @property
     def dimension(self) -> int:
