@@ -48,12 +48,18 @@ class MotionChecker:
               refinements: Refinements) -> PlanCheck:
         """Every motion of `plan` (over `abstract`'s actions), in order; each new explanation
         is added to `refinements` and returned in `PlanCheck.new`."""
-        paths: dict[int, list[list[Pose]]] = {}
-        failed, new = False, []
         with timed(self.stats, "simulation_time"):
             motions = ground_motions(self.problem, abstract, plan)
         self.stats.last_plan = [f"({a.action.name}{''.join(f' {p}' for p in a.actual_parameters)})"
                                 for a in plan.actions]
+        return self.check_motions(motions, refinements, plan)
+
+    def check_motions(self, motions: list[GroundMotion], refinements: Refinements,
+                      plan=None) -> PlanCheck:
+        """The ground motions of one plan, in order (see `check`); the result when every
+        one has a path holds `plan` and the paths by step."""
+        paths: dict[int, list[list[Pose]]] = {}
+        failed, new = False, []
         self.stats.last_failure = ""
         self.stats.last_motions = [motion_names(m) for m in motions]
         for k, motion in enumerate(motions):

@@ -100,6 +100,13 @@ class Statistics:
     # and when new proven refinements arrive
     no_plan_checks: int = 0
     no_plan_check_time: float = 0.0
+    # temporal plans (`temporal.py`): durations learned from planned paths, pairs of
+    # motions kept apart in time, the space-time checks and their time, the plan's makespan
+    durations_learned: int = 0
+    exclusions_learned: int = 0
+    spacetime_checks: int = 0
+    spacetime_time: float = 0.0
+    makespan: float | None = None
     total_time: float = 0.0
     # every query answered by the motion layer (not the cache), in order: [how, seconds]
     motion_answers: list[list] = field(default_factory=list)
@@ -152,6 +159,9 @@ class SolveResult:
     statistics: Statistics = field(default_factory=Statistics)
     message: str = ""
     proof: NoPlanProof | None = None  # why no plan exists, when that is proven
+    # a temporal plan: (start, duration) of each step, and each path's time at each pose
+    schedule: list[tuple[float, float]] = field(default_factory=list)
+    times: dict[int, list[list[float]]] = field(default_factory=dict)
 
 
 class Budget:
@@ -181,3 +191,5 @@ class RunReport:
     solver_pid: int | None = None  # the child, whose process group was killed at the end
     metric: float | None = None  # the plan's value of the problem's metric, if it has one
     proof: NoPlanProof | None = None  # why no plan exists, when that is proven
+    schedule: list[tuple[float, float]] = field(default_factory=list)  # temporal plans
+    times: dict[int, list[list[float]]] = field(default_factory=dict)
