@@ -141,6 +141,10 @@ class NoPlanProver:
                  abstraction: Abstraction | None = None):
         """`geometry` answers `fixed_map_part(movable, configuration[, carried])` (the solve's motion
         oracle, or `geometry.MapParts`); without that method, only the task decides."""
+        from tampddl.abstraction.temporal import instantaneous_view, is_temporal
+
+        if is_temporal(problem):  # proven on a relaxation that every timed plan fits
+            problem, abstraction = instantaneous_view(problem), None
         self.problem, self.geometry = problem, geometry
         self._abstraction = abstraction if abstraction is not None and \
             abstraction.ground is not None else None

@@ -285,3 +285,46 @@ def add_effect(target, timing, effect, put) -> None:
         target.add_decrease_effect(*head, *arguments)
     else:
         target.add_effect(*head, *arguments)
+
+
+def is_temporal(problem: upm.Problem) -> bool:
+    return bool(problem.timed_effects) or any(isinstance(a, upm.DurativeAction)
+                                              for a in problem.actions)
+
+
+def instantaneous_view(problem: upm.Problem) -> upm.Problem:
+    """A relaxation of a temporal problem for the proofs that no plan exists: each durative
+    action as one instantaneous action with its at-start conditions, its motions and every
+    effect it has, and each timed initial literal as an action that may happen at any time.
+    Every plan of the problem is then, in its happenings' order, a plan of this one, so a
+    goal this one cannot reach the problem cannot either."""
+    from unified_planning.model.tamp import InstantaneousMotionAction
+
+    view = problem.clone()
+    view.clear_actions()
+    view._timed_effects = {}
+    for action in problem.actions:
+        if not isinstance(action, upm.DurativeAction):
+            view.add_action(action)
+            continue
+        parameters = OrderedDict((p.name, p.type) for p in action.parameters)
+        kind = InstantaneousMotionAction if motion_constraints(action) else \
+            upm.InstantaneousAction
+        flat = kind(action.name, parameters, action.environment)
+        for interval, conditions in action.conditions.items():
+            if interval.lower == upm.StartTiming() and interval.upper == upm.StartTiming():
+                for condition in conditions:
+                    flat.add_precondition(condition)
+        for effects in action.effects.values():
+            for effect in effects:
+                add_effect(flat, None, effect, lambda e: e)
+        for constraint in motion_constraints(action):
+            flat.add_motion_constraint(constraint)
+        view.add_action(flat)
+    for number, (timing, effects) in enumerate(problem.timed_effects.items()):
+        literal = upm.InstantaneousAction(f"timed_literal_{number}", OrderedDict(),
+                                          problem.environment)
+        for effect in effects:
+            add_effect(literal, None, effect, lambda e: e)
+        view.add_action(literal)
+    return view

@@ -106,7 +106,6 @@ def paragraph(text: str, first: str = "", rest: str = "") -> None:
 def print_fits(domain: Path, problem: Path) -> int:
     from tampddl.frontend import load
     from tampddl.lower.up import LoweringError, lower_to_up
-    from tampddl.lower.up_temporal import solve_refusal
     from tampddl.report.formatters import format_text
     from tampddl.solve.planners import PlannerKinds, default_choice, fits
 
@@ -136,10 +135,6 @@ def print_fits(domain: Path, problem: Path) -> int:
         for each in absent:
             paragraph(f"{each.planner.name}: {each.missing}", "  ", "    ")
     print()
-    refused = solve_refusal(task)
-    if refused:
-        paragraph(f"`solve` refuses it: {refused}")
-        return EXIT_SUCCESS
     chosen, why = default_choice(kinds)
     if chosen is None:
         paragraph(f"`solve` without --planner refuses it: {why}")

@@ -95,8 +95,6 @@ def positive_count(text: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tampddl.lower.up_temporal import solve_refusal
-
     unwritable = outputs_problem(args)
     if unwritable:
         print(f"tampddl: {unwritable}", file=sys.stderr)
@@ -105,9 +103,6 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(loaded, int):
         return loaded
     task, lowered = loaded
-    if solve_refusal(task):
-        return finish(RunReport(Outcome.UNSUPPORTED), EXIT_INPUT_ERROR,
-                      f"tampddl: {solve_refusal(task)}")
     chosen = args.planner is not None
     args.planner = args.planner or DEFAULT_PLANNER
     algorithm = None if args.planner_cmd else parse_planner(args.planner)
@@ -340,7 +335,7 @@ def solve_in_child(problem, planner, workspace, args, budget: float, watch) -> R
     steps = [(a.action.name, tuple(str(p) for p in a.actual_parameters))
              for a in result.plan.actions] if result.plan is not None else []
     return RunReport(result.outcome, steps, result.paths, result.statistics, result.message,
-                     proof=result.proof)
+                     proof=result.proof, schedule=result.schedule, times=result.times)
 
 
 def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
@@ -350,7 +345,8 @@ def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
     code = report.outcome.exit_code
     problem = lowered.problem
     if report.outcome is Outcome.SOLVED:
-        validation = validate(problem, report.steps, report.paths, workspace)
+        validation = validate(problem, report.steps, report.paths, workspace,
+                              schedule=report.schedule, times=report.times)
         if not validation.valid:
             for line in validation.problems:
                 print(f"tampddl: the plan found does not validate: {line}", file=sys.stderr)
@@ -360,7 +356,7 @@ def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
         report.metric = plan_metric(problem, report.steps)
         # from here on the task's own actions and arguments (UP's may be renamed copies)
         report.steps = [lowered.task_step(name, args) for name, args in report.steps]
-        for line in plan_files.plan_lines(report.steps, report.metric):
+        for line in plan_lines(report):
             print(line)
         write_files(args, task, report)
     elif getattr(args, "explain", None) is not None:
@@ -404,11 +400,30 @@ def explain_run(target: Path, task, document: dict) -> None:
             print(f"tampddl: --explain {target}: {error}", file=sys.stderr)
 
 
+def plan_lines(report: RunReport) -> list[str]:
+    """The plan as Fast Downward writes it, or in the IPC temporal format when timed."""
+    if report.schedule:
+        return plan_files.timed_plan_lines(timed_steps(report))
+    return plan_files.plan_lines(report.steps, report.metric)
+
+
+def timed_steps(report: RunReport) -> plan_files.TimedSteps:
+    return [plan_files.TimedStep(start, name, args, duration)
+            for (name, args), (start, duration) in zip(report.steps, report.schedule)]
+
+
 def write_files(args, task, report: RunReport) -> None:
     if args.plan_file is not None:
-        plan_files.write_plan(args.plan_file, report.steps, report.metric)
+        if report.schedule:
+            plan_files.write_timed_plan(args.plan_file, timed_steps(report))
+        else:
+            plan_files.write_plan(args.plan_file, report.steps, report.metric)
     if args.paths_file is not None:
-        plan_files.write_paths(args.paths_file, report.steps, report.paths)
+        if report.schedule:
+            plan_files.write_timed_paths(args.paths_file, timed_steps(report), report.paths,
+                                         report.times)
+        else:
+            plan_files.write_paths(args.paths_file, report.steps, report.paths)
     if args.render is not None:
         from tampddl.render import render_problem
 
@@ -428,6 +443,8 @@ def finish(report: RunReport, code: int, reason: str = "") -> int:
     print(summary)
     if report.outcome is Outcome.SOLVED:
         print(f"Plan length: {len(report.steps)} step(s).")
+        if stats.makespan is not None:
+            print(f"Makespan: {stats.makespan:.3f}s")
         print(f"Plan cost: {len(report.steps) if report.metric is None else report.metric}")
     if not solved_nothing:  # an input refused before any solving has no figures: zero
         # counts would only hide the diagnostics above them

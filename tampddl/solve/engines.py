@@ -18,8 +18,17 @@ def run_engine(problem: upm.Problem, planner, oracle: MotionOracle, timeout: flo
                watch: Callable[[Statistics], None] | None = None) -> SolveResult:
     """Solve with the engine `planner` belongs to; `watch`, when given, is handed the
     statistics the engine updates as it goes, before it starts."""
+    from tampddl.abstraction.temporal import is_temporal
     from tampddl.solve.tampest import TampestPlanner
 
+    if is_temporal(problem):
+        from tampddl.solve.temporal import temporal_meta_solve
+
+        statistics = Statistics()
+        if watch is not None:
+            watch(statistics)
+        return temporal_meta_solve(problem, planner, oracle, timeout, motion_timeout,
+                                   statistics)
     if isinstance(planner, TampestPlanner):
         from tampddl.solve.tampest.search import TampestStatistics, tampest_solve
 

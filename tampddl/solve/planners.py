@@ -200,12 +200,20 @@ def refusal(planner, kinds: PlannerKinds) -> str | None:
     planners that can; None when it can (or is not a UP planner)."""
     from tampddl.solve.task_planner import TaskPlanner
 
+    if kinds.temporal and not isinstance(planner, TaskPlanner):
+        return (f"{getattr(planner, 'name', 'this planner')} plans sequentially and this "
+                "problem needs a temporal planner (durative actions, timed initial "
+                f"literals); planners that can: {', '.join(kinds.temporal_planners())}")
     if not isinstance(planner, TaskPlanner):
         return None
     missing = kinds.missing(planner.name)
     if not missing:
         return None
     able = [name for name in sorted(installed_short_names()) if not kinds.missing(name)]
+    if kinds.temporal and TIME_FEATURES & set(missing):
+        return (f"{planner.name} is a sequential planner and this problem needs a temporal "
+                "one (durative actions, timed initial literals); planners that can: "
+                + (", ".join(able) or "none installed"))
     made = " (made by compiling its object fluents away, too many to compile away in turn)" \
         if "CONDITIONAL_EFFECTS" in missing and kinds.conditional_effects_made() else ""
     return (f"{planner.name} cannot take this problem: it does not support "
@@ -241,7 +249,10 @@ def default_choice(kinds: PlannerKinds) -> tuple[str | None, str]:
     return None, refused
 
 
-TEMPORAL = "`solve` takes no temporal problems yet"
+SEQUENTIAL = "plans sequentially; the problem needs a temporal planner"
+TIME_FEATURES = {"CONTINUOUS_TIME", "DISCRETE_TIME", "INTERMEDIATE_CONDITIONS_AND_EFFECTS",
+                 "TIMED_EFFECTS", "TIMED_GOALS", "DURATION_INEQUALITIES",
+                 "STATIC_FLUENTS_IN_DURATIONS", "FLUENTS_IN_DURATIONS"}
 EXTERNAL_FIT = "up to the binary: it is given the grounded problem as plain PDDL"
 
 
@@ -259,22 +270,19 @@ class Fit:
 def fits(task, kinds: PlannerKinds) -> list[Fit]:
     """For each planner, whether it takes `task` (checked; `kinds` of its UP problem lowered
     with `define_costs=True`, as `solve` lowers it) and why not: not installed, a UP
-    feature its engine lacks, a temporal task (which `solve` refuses whatever the planner),
-    what PDDLStream's conversion cannot express."""
-    from tampddl.lower.up_temporal import solve_refusal
-
-    known = None if solve_refusal(task) is not None else kinds
-    return [fit(planner, known, task) for planner in PLANNERS]
+    feature its engine lacks, a temporal task for a sequential engine, what PDDLStream's
+    conversion cannot express."""
+    return [fit(planner, kinds, task) for planner in PLANNERS]
 
 
-def fit(planner: Planner, kinds: PlannerKinds | None, task) -> Fit:
+def fit(planner: Planner, kinds: PlannerKinds, task) -> Fit:
     if planner.runs == EXTERNAL:
-        return Fit(planner, False, (TEMPORAL,)) if kinds is None else \
+        return Fit(planner, False, (SEQUENTIAL,)) if kinds.temporal else \
             Fit(planner, None, note=EXTERNAL_FIT)
     why = []
     missing = planner.missing()
-    if kinds is None:
-        why.append(TEMPORAL)
+    if kinds.temporal and planner.runs == TAMPEST:
+        why.append(SEQUENTIAL)
     elif planner.runs == PDDLSTREAM:
         why.extend(pddlstream_limits(task))
     elif engine_installed(planner.engine):
@@ -285,7 +293,7 @@ def fit(planner: Planner, kinds: PlannerKinds | None, task) -> Fit:
                        + ("" if planner.runs == UP else
                           " (`solve` does not check this before it runs it)"))
     note = ""
-    if not why and not missing and kinds is not None and planner.engine is not None:
+    if not why and not missing and planner.engine is not None:
         from unified_planning.environment import get_environment
         from unified_planning.model.problem_kind import FEATURES
 
@@ -299,6 +307,20 @@ def fit(planner: Planner, kinds: PlannerKinds | None, task) -> Fit:
             note = (f"its engine does not declare {', '.join(sorted(lacking))}; `solve` "
                     "runs it all the same")
     return Fit(planner, not why and not missing, tuple(why), missing, note)
+
+
+def temporal_abstract(problem):
+    """The temporal task planner's first problem; the problem itself when the temporal
+    meta-engine refuses it (it says why when it runs)."""
+    from tampddl.abstraction.problem import Refinements
+    from tampddl.abstraction.temporal import (Durations, Exclusions, TemporalAbstraction,
+                                              TemporalRefusal)
+
+    try:
+        return TemporalAbstraction(problem).for_planner(Refinements(), Durations(),
+                                                        Exclusions())[0]
+    except TemporalRefusal:
+        return problem
 
 
 def pddlstream_limits(task) -> list[str]:
@@ -332,11 +354,23 @@ class PlannerKinds:
         self._without_conditional = None
 
     @property
+    def temporal(self) -> bool:
+        from tampddl.abstraction.temporal import is_temporal
+
+        return is_temporal(self.problem)
+
+    def temporal_planners(self) -> list[str]:
+        return [name for name in sorted(installed_short_names()) if not self.missing(name)]
+
+    @property
     def abstract(self):
         if self._abstract is None:
             from tampddl.abstraction.problem import Refinements, abstract_problem
 
-            self._abstract = abstract_problem(self.problem, Refinements())
+            if self.temporal:
+                self._abstract = temporal_abstract(self.problem)
+            else:
+                self._abstract = abstract_problem(self.problem, Refinements())
         return self._abstract
 
     def compiled(self):

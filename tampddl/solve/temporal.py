@@ -30,7 +30,8 @@ from unified_planning.model.walkers import StateEvaluator
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import SequentialSimulator
 
-from tampddl.abstraction.geometry import configuration, geometry, moving_body
+from tampddl.abstraction.carried import carried_of
+from tampddl.abstraction.geometry import configuration, moving_body
 from tampddl.abstraction.problem import Refinements, motion_constraints
 from tampddl.abstraction.refinements import GroundExplanation
 from tampddl.abstraction.simulate import GroundMotion, PlanInvalid, ground_step
@@ -182,27 +183,11 @@ class TemporalMetaSolver:
         if not motion_constraints(action):
             return []
         moving = {name for j, other in enumerate(steps) if j != k and other.overlaps(step)
-                  for name in self.moved_by(other)}
+                  for name in moved_by(self.problem, other)}
         found = ground_step(k, action, step.instance, state, self.timeline.evaluator,
                             self.problem.object)
         return [replace(m, obstacles=tuple(o for o in m.obstacles if o[0].name not in moving))
                 for m in found]
-
-    def moved_by(self, step: Scheduled) -> set[str]:
-        """The movables a step's motions move (the movable and what it carries), by name,
-        as far as its arguments say."""
-        names = set()
-        binding = dict(zip((p.name for p in step.instance.action.parameters),
-                           step.instance.actual_parameters))
-        for constraint in motion_constraints(step.instance.action):
-            for expression in (constraint.movable, *getattr(constraint, "carried", ())):
-                promoted = self.problem.environment.expression_manager.auto_promote(
-                    expression)[0]
-                if promoted.is_parameter_exp():
-                    names.add(str(binding[promoted.parameter().name]))
-                elif promoted.is_object_exp():
-                    names.add(promoted.object().name)
-        return names
 
     def learn_durations(self, steps: list[Scheduled], paths: dict) -> bool:
         """Each timed step's duration from its paths; True when one grew."""
@@ -310,6 +295,23 @@ class TemporalMetaSolver:
         plan = SequentialPlan([s.instance for s in steps], self.problem.environment)
         return SolveResult(Outcome.SOLVED, plan, paths,
                            schedule=[(s.start, s.duration) for s in steps], times=times)
+
+
+def moved_by(problem: upm.Problem, step: Scheduled) -> set[str]:
+    """The movables a step's motions move (the movable and what it carries), by name, as
+    far as its arguments say."""
+    names = set()
+    binding = dict(zip((p.name for p in step.instance.action.parameters),
+                       step.instance.actual_parameters))
+    em = problem.environment.expression_manager
+    for constraint in motion_constraints(step.instance.action):
+        for expression in (constraint.movable, *carried_of(constraint)):
+            promoted = em.auto_promote(expression)[0]
+            if promoted.is_parameter_exp():
+                names.add(str(binding[promoted.parameter().name]))
+            elif promoted.is_object_exp():
+                names.add(promoted.object().name)
+    return names
 
 
 def words(instance: ActionInstance) -> str:
