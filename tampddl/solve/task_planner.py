@@ -160,9 +160,16 @@ def expressions(problem: upm.Problem, actions: list) -> list:
     """Every expression of the goals, the kept actions and the metrics."""
     found = list(problem.goals)
     for action in actions:
-        found += getattr(action, "preconditions", [])
-        for effect in getattr(action, "effects", []):
+        if isinstance(action, upm.DurativeAction):  # conditions and effects by time
+            conditions = [c for group in action.conditions.values() for c in group]
+            effects = [e for group in action.effects.values() for e in group]
+        else:
+            conditions, effects = getattr(action, "preconditions", []), \
+                getattr(action, "effects", [])
+        found += conditions
+        for effect in effects:
             found += [effect.fluent, effect.value, effect.condition]
+    found += [e.fluent for group in problem.timed_effects.values() for e in group]
     for metric in problem.quality_metrics:
         found += list(getattr(metric, "costs", {}).values())
         found += [e for e in [getattr(metric, "expression", None)] if e is not None]
@@ -195,6 +202,9 @@ def rebuilt(problem: upm.Problem, dead_fluents: set, actions: list) -> upm.Probl
             copy.set_initial_value(fluent_expression, value)
     for goal in problem.goals:
         copy.add_goal(goal)
+    for timing, effects in problem.timed_effects.items():
+        for effect in effects:
+            copy.add_timed_effect(timing, effect.fluent, effect.value, effect.condition)
     for metric in problem.quality_metrics:
         if isinstance(metric, MinimizeActionCosts):  # its costs name the actions left out too
             metric = MinimizeActionCosts({a: c for a, c in metric.costs.items() if a in actions},
