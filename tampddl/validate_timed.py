@@ -19,6 +19,8 @@ at-end conditions hold where they are due, and the goal at the end. Then, for ea
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import unified_planning.model as upm
 from unified_planning.plans import ActionInstance
 
@@ -91,8 +93,10 @@ def check_paths(problem, scheduled, states, timeline, paths, workspace, back,
     for k, step in enumerate(scheduled):
         if not motion_constraints(step.instance.action):
             continue
-        motions = ground_step(k, step.instance.action, step.instance, states.before[k],
-                              timeline.evaluator, problem.object)
+        moving = moving_meanwhile(problem, scheduled, k)
+        motions = [replace(m, obstacles=tuple(o for o in m.obstacles if o[0].name not in moving))
+                   for m in ground_step(k, step.instance.action, step.instance,
+                                        states.before[k], timeline.evaluator, problem.object)]
         given = paths.get(back[k], [])
         for index, motion in enumerate(motions):
             where = describe(motion).replace(f"step {k + 1}", f"step {back[k] + 1}", 1)
@@ -136,8 +140,7 @@ def check_moving_in(problem, scheduled, k, index, motion, body, states, timeline
                     report) -> None:
     """Obstacles that stand in the path's way at some moment after the step started."""
     step = scheduled[k]
-    moving = {name for j, other in enumerate(scheduled) if j != k and other.overlaps(step)
-              for name in moved_by(problem, other)}
+    moving = moving_meanwhile(problem, scheduled, k)
     for moment, until, state in states.within(step.start, step.end):
         later = ground_step(k, step.instance.action, step.instance, state,
                             timeline.evaluator, problem.object)[index]
@@ -150,6 +153,13 @@ def check_moving_in(problem, scheduled, k, index, motion, body, states, timeline
                 report.problems.append(f"{where}: at {hit:.3f} it meets {obstacle.name}, "
                                        f"which stands at {conf.name} from {moment:.3f}")
                 return
+
+
+def moving_meanwhile(problem, scheduled: list[Scheduled], k: int) -> set[str]:
+    """The movables other steps move while step k runs: where they are is their own path's
+    business, checked in space-time, not an obstacle where the state says they stand."""
+    return {name for j, other in enumerate(scheduled) if j != k and other.overlaps(scheduled[k])
+            for name in moved_by(problem, other)}
 
 
 def check_bodies_apart(scheduled, bodies: dict, back, report: Validation) -> None:

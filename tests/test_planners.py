@@ -293,10 +293,21 @@ def test_the_default_named_is_the_one_solve_runs(capsys, tmp_path: Path) -> None
     assert "solving with fast-downward instead" in capsys.readouterr().err
 
 
-def test_a_temporal_problem_fits_no_planner_as_solve_refuses_it(capsys, tmp_path: Path) -> None:
-    table, out = fits(capsys, write(tmp_path, SHOP, SHOP_PROBLEM))
-    assert all(cells[0] == "no" for cells in table.values())
-    assert "`solve` refuses it: temporal problems" in out
+def test_a_temporal_problem_fits_the_temporal_planners_only(capsys) -> None:
+    timed = Path(__file__).resolve().parents[1] / "examples" / "timed"
+    table, out = fits(capsys, [str(timed / "domain.pddl"), str(timed / "hold-door.pddl")])
+    assert table["tamer"][0] == "yes"
+    for name in ("fast-downward", "enhsp", "tampest", "external"):
+        assert " ".join(table[name]) == "no " + planners.SEQUENTIAL, name
+    assert "`solve` without --planner runs tamer" in out
+
+
+def test_a_temporal_problem_without_motion_is_solved_by_tamer(capsys, tmp_path: Path) -> None:
+    files = write(tmp_path, SHOP, SHOP_PROBLEM)
+    table, out = fits(capsys, files)
+    assert table["tamer"][0] == "yes" and table["fast-downward"][0] == "no"
+    assert main(["solve", *files]) == 0
+    assert "0.000: (sell) [2.000]" in capsys.readouterr().out
 
 
 def test_bad_input_exits_2_with_a_diagnostic(capsys, tmp_path: Path) -> None:

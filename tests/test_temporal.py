@@ -226,17 +226,21 @@ def test_convert_to_pddlstream_says_it_has_no_durative_actions(tmp_path, capsys)
         capsys.readouterr().err
 
 
-@pytest.mark.parametrize("command", ["solve", "validate"])
-def test_solve_and_validate_refuse_in_one_line(tmp_path, capsys, command):
+def test_solve_says_in_one_line_what_no_temporal_planner_takes(tmp_path, capsys):
+    domain, problem = write(tmp_path)
+    assert main(["solve", str(domain), str(problem)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        "tampddl: tamer cannot take this problem: it does not support FORALL_EFFECTS, "
+        "UNIVERSAL_CONDITIONS; no installed planner can"]
+
+
+def test_validate_refuses_a_sequential_plan_file_for_a_temporal_problem(tmp_path, capsys):
     domain, problem = write(tmp_path)
     plan = tmp_path / "plan.txt"
     plan.write_text("(open-shop)\n", encoding="utf-8")
-    args = [str(domain), str(problem)] + ([str(plan)] if command == "validate" else [])
-    assert main([command, *args]) == 2
-    err = capsys.readouterr().err
-    assert err.splitlines() == ["tampddl: temporal problems (durative actions, timed initial "
-                                "literals) are not solved yet; `convert --to up` lowers them "
-                                "for UP's temporal planners"]
+    assert main(["validate", str(domain), str(problem), str(plan)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        f"tampddl: {plan}: a sequential plan file for a temporal problem"]
 
 
 # ------------------------------------------------------------------ UP's own temporal files

@@ -46,7 +46,6 @@ def run(args: argparse.Namespace) -> int:
     input."""
     from tampddl.frontend import load
     from tampddl.lower.up import LoweringError, lower_to_up
-    from tampddl.lower.up_temporal import solve_refusal
     from tampddl.report.formatters import format_text
     from tampddl.validate import validate
 
@@ -55,9 +54,10 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write(format_text(result.diagnostics))
     if result.has_errors or not result.tasks:
         return EXIT_INPUT_ERROR
+    task = result.tasks[0]
     try:
-        lowered = lower_to_up(result.tasks[0], define_costs=True)
-        steps = plan_files.read_plan(args.plan)
+        lowered = lower_to_up(task, define_costs=True)
+        steps, schedule = read_plan(args.plan, task.is_temporal)
         paths = plan_files.read_paths(args.paths) if args.paths else None
     except LoweringError as error:
         sys.stderr.write(format_text(error.sink.items))
@@ -65,13 +65,11 @@ def run(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as error:
         print(f"tampddl: {error}", file=sys.stderr)
         return EXIT_INPUT_ERROR
-    task = result.tasks[0]
-    if solve_refusal(task):
-        print(f"tampddl: {solve_refusal(task)}", file=sys.stderr)
-        return EXIT_INPUT_ERROR
     workspace = task.manifest.workspace if task.manifest is not None else None
-    planning = None if paths is not None else motion_planning(lowered.problem, workspace, args)
-    report = validate(lowered.problem, steps, paths, workspace, lowered.up_step, planning)
+    planning = None if paths is not None or schedule else \
+        motion_planning(lowered.problem, workspace, args)
+    report = validate(lowered.problem, steps, paths, workspace, lowered.up_step, planning,
+                      schedule=schedule)
     for line in report.problems:
         print(f"invalid: {line}")
     for line in report.unshown:
@@ -80,6 +78,19 @@ def run(args: argparse.Namespace) -> int:
     if report.problems:
         return EXIT_FINDINGS
     return EXIT_SUCCESS if report.valid else EXIT_UNSOLVED_INCOMPLETE
+
+
+def read_plan(path: Path, temporal: bool):
+    """(steps, schedule): a sequential plan file, or an IPC temporal one with the (start,
+    duration) of each step; ValueError when the file's kind is not the problem's."""
+    timed = plan_files.is_timed_plan_file(path)
+    if timed != temporal:
+        raise ValueError(f"{path}: a {'temporal' if timed else 'sequential'} plan file for a "
+                         f"{'temporal' if temporal else 'sequential'} problem")
+    if not timed:
+        return plan_files.read_plan(path), []
+    steps = plan_files.read_timed_plan(path)
+    return ([(s.name, s.args) for s in steps], [(s.start, s.duration) for s in steps])
 
 
 def motion_planning(problem, workspace, args: argparse.Namespace):

@@ -165,12 +165,3 @@ def add_timed_literals(lowerer) -> None:
         target = lowerer.formula(timed.value.target, {})
         lowerer.out.problem.add_timed_effect(upm.GlobalStartTiming(delay), target,
                                              lowerer.em.Bool(timed.value.value))
-
-
-def solve_refusal(task: t.Task) -> str | None:
-    """Why `solve` (and `validate`) cannot take the task yet; None when they can. Not an
-    input error: the task is valid, lints clean and converts."""
-    if not task.is_temporal:
-        return None
-    return ("temporal problems (durative actions, timed initial literals) are not solved "
-            "yet; `convert --to up` lowers them for UP's temporal planners")

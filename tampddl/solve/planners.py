@@ -288,7 +288,9 @@ def fit(planner: Planner, kinds: PlannerKinds, task) -> Fit:
     elif engine_installed(planner.engine):
         lacks = (kinds.missing(planner.engine) if planner.runs == UP
                  else kinds.missing_as_given(planner.engine))
-        if lacks:
+        if kinds.temporal and TIME_FEATURES & set(lacks):
+            why.append(SEQUENTIAL)
+        elif lacks:
             why.append(f"does not support {', '.join(lacks)}"
                        + ("" if planner.runs == UP else
                           " (`solve` does not check this before it runs it)"))

@@ -98,8 +98,15 @@ CONDITIONAL_COPIES_LIMIT = 4096
 
 def conditional_copies(problem: upm.Problem) -> int:
     """How many subsets of conditional effects removing them would try."""
-    return sum(2 ** sum(1 for effect in action.effects if effect.is_conditional())
+    return sum(2 ** sum(1 for effect in effects_of(action) if effect.is_conditional())
                for action in problem.actions)
+
+
+def effects_of(action) -> list:
+    """An action's effects; a durative action's at every time."""
+    if isinstance(action, upm.DurativeAction):
+        return [e for group in action.effects.values() for e in group]
+    return list(getattr(action, "effects", []))
 
 
 def compiled_with(problem: upm.Problem, kind: CompilationKind):
@@ -160,14 +167,11 @@ def expressions(problem: upm.Problem, actions: list) -> list:
     """Every expression of the goals, the kept actions and the metrics."""
     found = list(problem.goals)
     for action in actions:
-        if isinstance(action, upm.DurativeAction):  # conditions and effects by time
-            conditions = [c for group in action.conditions.values() for c in group]
-            effects = [e for group in action.effects.values() for e in group]
+        if isinstance(action, upm.DurativeAction):  # conditions by time
+            found += [c for group in action.conditions.values() for c in group]
         else:
-            conditions, effects = getattr(action, "preconditions", []), \
-                getattr(action, "effects", [])
-        found += conditions
-        for effect in effects:
+            found += getattr(action, "preconditions", [])
+        for effect in effects_of(action):
             found += [effect.fluent, effect.value, effect.condition]
     found += [e.fluent for group in problem.timed_effects.values() for e in group]
     for metric in problem.quality_metrics:
