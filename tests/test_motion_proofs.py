@@ -181,6 +181,19 @@ def test_a_closed_gap_is_proven_in_milliseconds_and_ompl_agrees() -> None:
     assert not searched.solved
 
 
+def test_a_separation_names_the_obstacle_of_its_own_query() -> None:
+    """Two movables of one shape at one pose: the second query's proof must name its own
+    obstacle (a cached placement once answered with the first one's name, and the
+    refinement then lost its obstacle: proven "impossible" even with the way clear)."""
+    workspace = MapWorkspace(None, None, corridor(12))
+    answerer = MotionAnswerer(workspace, seed=1)
+    for name in ("d0", "d1"):
+        door = Obstacle(name, DOOR, (10.0, 5.0, 0.0))
+        answer = answerer.answer(query(obstacles=[door]), 5.0)
+        assert answer.how == PROOF
+        assert [o.name for o in answer.result.proof.omega] == [name]
+
+
 @pytest.mark.slow
 def test_proven_queries_are_never_solved_by_a_long_search() -> None:
     rng = np.random.default_rng(5)

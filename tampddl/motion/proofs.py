@@ -214,8 +214,10 @@ class DiscProver:
         return None
 
     def regions(self, obstacles: Sequence[Obstacle]) -> Regions:
-        """The regions of one placement (cached: many queries share a placement)."""
-        key = tuple((footprint_of(o.geometry), o.pose) for o in obstacles)
+        """The regions of one placement (cached: many queries share a placement). The key
+        holds the obstacles' names: a separation names its obstacles, and two movables of
+        one shape at one pose must not answer for each other."""
+        key = tuple((o.name, footprint_of(o.geometry), o.pose) for o in obstacles)
         found = self._regions.get(key)
         if found is None:
             if len(self._regions) >= PLACEMENTS_KEPT:
