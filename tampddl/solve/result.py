@@ -104,6 +104,7 @@ class Statistics:
     # motions kept apart in time, the space-time checks and their time, the plan's makespan
     durations_learned: int = 0
     exclusions_learned: int = 0
+    schedule_repairs: int = 0  # plans re-timed so that motions at once keep apart
     spacetime_checks: int = 0
     spacetime_time: float = 0.0
     makespan: float | None = None

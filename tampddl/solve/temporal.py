@@ -45,6 +45,11 @@ from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, Outcome, S
 from tampddl.solve.task_planner import SOLVED, TaskPlanner
 
 
+REPAIRS = 8  # re-timings tried on one task plan before its meeting motions are excluded
+DELAYS = 16  # delays tried per re-timing, evenly up to the other motion's end
+SEPARATION = 0.01  # seconds between an end and a start (the planner's ε)
+
+
 @dataclass
 class Scheduled:
     """One step of a temporal plan, over the problem's own actions."""
@@ -149,7 +154,9 @@ class TemporalMetaSolver:
 
     # ------------------------------------------------------------ Algorithm 2, timed
 
-    def check(self, steps: list[Scheduled]) -> SolveResult | None:
+    def check(self, steps: list[Scheduled], repairs: int = REPAIRS,
+              trial: bool = False) -> SolveResult | None:
+        """The plan checked; None after learning (or, in a `trial`, when it fails)."""
         began = time.monotonic()
         states = self.timeline.run(steps)
         self.stats.simulation_time += time.monotonic() - began
@@ -160,7 +167,7 @@ class TemporalMetaSolver:
         if checked.result is not None and checked.result.outcome is not Outcome.SOLVED:
             return checked.result
         if checked.result is None:
-            if not checked.new:
+            if not checked.new and not trial:
                 self.restart()
             return None
         paths = checked.result.paths
@@ -168,12 +175,55 @@ class TemporalMetaSolver:
             return None  # the schedule was made with durations now known to be too short
         bodies = self.timed_bodies(steps, motions, paths)
         began = time.monotonic()
-        new = self.obstacles_that_move_in(steps, motions, bodies, states) \
-            + self.bodies_that_meet(steps, motions, bodies)
+        moved_in = self.obstacles_that_move_in(steps, motions, bodies, states)
+        meeting = self.meeting(steps, bodies)
+        delayed = self.delayed(steps, bodies, meeting[0]) if meeting and not moved_in \
+            and repairs > 0 else []
         self.stats.spacetime_time += time.monotonic() - began
-        if new:
+        for schedule in delayed:
+            repaired = self.try_schedule(schedule, repairs - 1)
+            if repaired is not None:
+                return repaired
+        if moved_in or meeting:
+            self.exclude(steps, bodies, meeting)
             return None
-        return self.solved(steps, paths, bodies, motions)
+        solved = self.solved(steps, paths, bodies, motions)
+        return solved if trial else self.compressed(solved)
+
+    def compressed(self, solved: SolveResult) -> SolveResult:
+        """The plan with each step, in start order, moved to the earliest happening before
+        it at which the whole plan still checks (the task planner orders what only its
+        refinements' conservative view kept apart); a move that then meets another is
+        delayed just enough (`delayed`)."""
+        best = solved
+        k = 0
+        while k < len(best.schedule) and not self.budget.expired:
+            steps = scheduled_of(best)
+            step = steps[k]
+            for moment in sorted({0.0} | {s.end + SEPARATION for s in steps}
+                                 | {s.start + SEPARATION for s in steps}):
+                if moment >= step.start - SEPARATION / 2:
+                    break
+                trial = sorted([replace(step, start=moment) if s is step else s
+                                for s in steps], key=lambda s: s.start)
+                found = self.try_schedule(trial, REPAIRS)
+                if found is not None and makespan(found) <= makespan(best) + 1e-9:
+                    best = found
+                    break
+            k += 1
+        self.stats.makespan = makespan(best)
+        return best
+
+    def try_schedule(self, steps: list[Scheduled], repairs: int) -> SolveResult | None:
+        """The solved result of a re-timed plan, or None when it does not hold."""
+        try:
+            result = self.check(steps, repairs, trial=True)
+        except PlanInvalid:
+            return None
+        if result is not None and result.outcome is Outcome.SOLVED:
+            self.stats.schedule_repairs += 1
+            return result
+        return None
 
     def ground(self, steps: list[Scheduled], k: int, state) -> list[GroundMotion]:
         """Step k's motions in the state where it starts, without the movables that other
@@ -267,25 +317,49 @@ class TemporalMetaSolver:
                         self.stats.learned.append(explanation.words() + ", during the motion")
         return new
 
-    def bodies_that_meet(self, steps, motions, bodies) -> list:
-        """Pairs of motions at once whose bodies meet: their actions may not overlap."""
-        new = []
+    def meeting(self, steps, bodies) -> list[tuple[tuple[int, int], tuple[int, int]]]:
+        """Pairs of motions at once whose bodies meet."""
+        found = []
         keys = sorted(bodies)
         for i, first in enumerate(keys):
             for second in keys[i + 1:]:
-                a, b = steps[first[0]], steps[second[0]]
-                if first[0] == second[0] or not a.overlaps(b):
+                if first[0] == second[0] or not steps[first[0]].overlaps(steps[second[0]]):
                     continue
                 self.stats.spacetime_checks += 1
-                if first_contact(bodies[first], bodies[second]) is None:
-                    continue
-                if self.exclusions.add(key_of(a.instance), key_of(b.instance)):
-                    new.append((first, second))
-                    self.stats.exclusions_learned += 1
-                    self.stats.learned.append(
-                        f"{words(a.instance)} and {words(b.instance)} may not overlap in time "
-                        f"({bodies[first].name} and {bodies[second].name} would meet)")
-        return new
+                if first_contact(bodies[first], bodies[second]) is not None:
+                    found.append((first, second))
+        return found
+
+    def delayed(self, steps: list[Scheduled], bodies, pair) -> list[list[Scheduled]]:
+        """The plan re-timed so that the later of two meeting motions starts late enough
+        not to meet the other, by the least of DELAYS fractions of the other's remaining
+        time that clears them: that step alone, and then with every step after it."""
+        first, second = sorted(pair, key=lambda key: steps[key[0]].start)
+        early, late = steps[first[0]], steps[second[0]]
+        span = early.end - late.start + SEPARATION
+        for k in range(1, DELAYS + 1):
+            delay = span * k / DELAYS
+            moved = bodies[second]
+            later = TimedBody(moved.name, moved.footprint, moved.poses,
+                              [t + delay for t in moved.times])
+            self.stats.spacetime_checks += 1
+            if first_contact(bodies[first], later) is None:
+                alone = [replace(s, start=s.start + delay) if s is late else s for s in steps]
+                after = [replace(s, start=s.start + delay)
+                         if s is late or s.start > late.start else s for s in steps]
+                return [sorted(alone, key=lambda s: s.start),
+                        sorted(after, key=lambda s: s.start)]
+        return []
+
+    def exclude(self, steps, bodies, meeting) -> None:
+        """Each meeting pair's ground actions may not overlap in time from now on."""
+        for first, second in meeting:
+            a, b = steps[first[0]], steps[second[0]]
+            if self.exclusions.add(key_of(a.instance), key_of(b.instance)):
+                self.stats.exclusions_learned += 1
+                self.stats.learned.append(
+                    f"{words(a.instance)} and {words(b.instance)} may not overlap in time "
+                    f"({bodies[first].name} and {bodies[second].name} would meet)")
 
     def solved(self, steps, paths, bodies, motions) -> SolveResult:
         times: dict[int, list[list[float]]] = {}
@@ -295,6 +369,15 @@ class TemporalMetaSolver:
         plan = SequentialPlan([s.instance for s in steps], self.problem.environment)
         return SolveResult(Outcome.SOLVED, plan, paths,
                            schedule=[(s.start, s.duration) for s in steps], times=times)
+
+
+def scheduled_of(result: SolveResult) -> list[Scheduled]:
+    return [Scheduled(start, instance, duration) for instance, (start, duration)
+            in zip(result.plan.actions, result.schedule)]
+
+
+def makespan(result: SolveResult) -> float:
+    return max((start + duration for start, duration in result.schedule), default=0.0)
 
 
 def moved_by(problem: upm.Problem, step: Scheduled) -> set[str]:
