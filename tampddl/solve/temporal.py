@@ -200,10 +200,13 @@ class TemporalMetaSolver:
         while k < len(best.schedule) and not self.budget.expired:
             steps = scheduled_of(best)
             step = steps[k]
+            others = [t for s in steps if s is not step for t in (s.start, s.end)]
             for moment in sorted({0.0} | {s.end + SEPARATION for s in steps}
                                  | {s.start + SEPARATION for s in steps}):
                 if moment >= step.start - SEPARATION / 2:
                     break
+                if any(abs(moment - t) < SEPARATION / 2 for t in others):
+                    continue  # happenings at one instant: PDDL 2.1 separates them by ε
                 trial = sorted([replace(step, start=moment) if s is step else s
                                 for s in steps], key=lambda s: s.start)
                 found = self.try_schedule(trial, REPAIRS)
