@@ -27,6 +27,7 @@ WALL = (60, 60, 60)
 HEADING = (0, 0, 0)  # black and short, with a head: never mistaken for a path's coloured line
 HEADING_LENGTH = 0.6  # metres
 REGION = (128, 128, 0)  # olive: no movable's or path's colour
+CLEAR_MARK = ("clear", "in no motion's way", HEADING)  # the legend of `draw_frame`'s `clear`
 PATH_WIDTH = 3
 FRAMES_PER_PATH = 12  # a GIF's in-between frames per path: smooth enough, files stay small
 MOTION_FRAME_MS, STATE_FRAME_MS = 120, 900
@@ -140,7 +141,13 @@ def configuration_poses(task: t.Task, state: dict[str, str]) -> dict[str, tuple]
             if conf in configurations}
 
 
-def draw_frame(task: t.Task, placed: dict[str, tuple], paths, text: str) -> Image.Image:
+def draw_frame(task: t.Task, placed: dict[str, tuple], paths, text: str,
+               clear: frozenset[str] = frozenset(),
+               extra: Sequence[tuple[str, str, tuple]] = ()) -> Image.Image:
+    """One picture; `clear` are movables that stand where they are but are in no motion's
+    way (a conditional obstacle whose condition is false: an open door), drawn in outline
+    (`CLEAR_MARK` says so in the legend); `extra` adds entries to the legend
+    (`with_legend`)."""
     workspace = getattr(task.manifest, "workspace", None)
     if isinstance(workspace, MeshWorkspace):
         frame, image = mesh_background(workspace)
@@ -153,14 +160,14 @@ def draw_frame(task: t.Task, placed: dict[str, tuple], paths, text: str) -> Imag
     labels = Labels(draw)
     colours = movable_colours(placed)
     regions = draw_regions(draw, frame, task, labels)
-    draw_movables(draw, frame, task, placed, colours, labels)
+    draw_movables(draw, frame, task, placed, colours, labels, clear)
     if paths:
         draw_paths(draw, frame, paths)
     draw_configurations(draw, frame, task, labels)
     if text:
         draw_caption(draw, text)
-    return with_legend(image, colours, bool(paths),
-                       [("region", "region", REGION)] if regions else [])
+    marks = [("region", "region", REGION)] if regions else []
+    return with_legend(image, colours, bool(paths), marks + list(extra))
 
 
 def draw_regions(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
@@ -298,7 +305,8 @@ def movable_colours(placed: dict[str, tuple]) -> dict[str, tuple[int, int, int]]
 
 
 def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
-                  placed: dict[str, tuple], colours, labels: "Labels") -> None:
+                  placed: dict[str, tuple], colours, labels: "Labels",
+                  clear: frozenset[str] = frozenset()) -> None:
     for movable, pose in sorted(placed.items()):
         geometry = movable_geometry(task, movable)
         if geometry is None:
@@ -311,7 +319,10 @@ def draw_movables(draw: ImageDraw.ImageDraw, frame: Frame, task: t.Task,
             continue
         colour = colours[movable]
         polygon = [frame.point(x, y) for x, y in outline]
-        draw.polygon(polygon, fill=colour + (150,), outline=colour + (255,))
+        if movable in clear:  # outline only: it is there, but nothing has to avoid it
+            draw.polygon(polygon, fill=colour + (25,), outline=colour + (255,), width=1)
+        else:
+            draw.polygon(polygon, fill=colour + (150,), outline=colour + (255,))
         pose = planar(pose)
         heading_mark(draw, frame, pose)
         labels.put(frame.point(pose[0], pose[1]), movable, colour)
@@ -445,6 +456,8 @@ def legend_mark(draw: ImageDraw.ImageDraw, kind: str, x: float, y: float, colour
         arrow_head(draw, (x, y), (x + 18, y), HEADING + (255,))
     elif kind == "configuration":
         draw.ellipse([x + 6, y - 3, x + 12, y + 3], fill=(0, 0, 0))
+    elif kind == "clear":
+        draw.rectangle([x, y - 6, x + 18, y + 6], outline=tuple(colour), width=1)
     elif kind == "region":
         draw.rectangle([x, y - 6, x + 18, y + 6], fill=colour + (40,), outline=colour, width=2)
     elif kind == "swatch":
