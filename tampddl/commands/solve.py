@@ -74,7 +74,11 @@ def add_parser(commands, help_line: str) -> None:
     solve.add_argument("--stats-file", type=Path, help="write statistics (JSON)")
     solve.add_argument("--render", type=Path,
                        help="write a picture of the plan with its paths: FILE.png (where it "
-                       "ends) or FILE.gif (step by step, along the paths)")
+                       "ends) or FILE.gif (step by step, along the paths; a temporal plan "
+                       "on its clock, a frame every 0.5 s of plan time)")
+    solve.add_argument("--gantt", type=Path, metavar="FILE.png",
+                       help="a temporal problem: write the plan's Gantt chart, a row per "
+                       "movable moved, the makespan marked")
     solve.add_argument("--explain", type=Path, nargs="?", const=STANDARD_ERROR, metavar="FILE",
                        help="after the run, whatever its outcome, say on standard error why it "
                        "ended so: the proof that no plan exists; or what the run learned, the "
@@ -103,6 +107,10 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(loaded, int):
         return loaded
     task, lowered = loaded
+    if getattr(args, "gantt", None) is not None and not task.is_temporal:
+        reason = (f"tampddl: --gantt {args.gantt}: {args.problem} is not a temporal problem; "
+                  "its plans are sequential, without times to chart")
+        return finish(RunReport(Outcome.ERROR, message="input error"), EXIT_INPUT_ERROR, reason)
     chosen = args.planner is not None
     args.planner = args.planner or DEFAULT_PLANNER
     algorithm = None if args.planner_cmd else parse_planner(args.planner)
@@ -292,7 +300,7 @@ def preload_shared_modules() -> None:
     import tampddl.validate  # noqa: F401
 
 
-OUTPUT_OPTIONS = ("plan_file", "paths_file", "stats_file", "render", "explain")
+OUTPUT_OPTIONS = ("plan_file", "paths_file", "stats_file", "render", "gantt", "explain")
 STANDARD_ERROR = Path("-")  # --explain without FILE: the words only, on standard error
 EXPLAIN_SUFFIXES = (".png", ".json")
 
@@ -303,6 +311,9 @@ def outputs_problem(args) -> str | None:
     if explain not in (None, STANDARD_ERROR) and explain.suffix.lower() not in EXPLAIN_SUFFIXES:
         return (f"--explain {explain}: writes FILE.png or FILE.json (without FILE, the words "
                 "on standard error)")
+    gantt = getattr(args, "gantt", None)
+    if gantt is not None and gantt.suffix.lower() != ".png":
+        return f"--gantt {gantt}: the chart is written as FILE.png"
     seen: dict[Path, str] = {}
     for option in OUTPUT_OPTIONS:
         path, flag = getattr(args, option, None), "--" + option.replace("_", "-")
@@ -424,7 +435,29 @@ def write_files(args, task, report: RunReport) -> None:
                                          report.times)
         else:
             plan_files.write_paths(args.paths_file, report.steps, report.paths)
-    if args.render is not None:
+    if args.render is not None or getattr(args, "gantt", None) is not None:
+        write_pictures(args, task, report)  # imports the drawing only when asked
+
+
+def write_pictures(args, task, report: RunReport) -> None:
+    """`--render` and `--gantt`: a temporal plan on its clock, a sequential one by step."""
+    from tampddl.render import RenderError
+
+    try:
+        draw_pictures(args, task, report)
+    except RenderError as error:
+        print(f"tampddl: {error}", file=sys.stderr)
+
+
+def draw_pictures(args, task, report: RunReport) -> None:
+    if report.schedule:
+        from tampddl.render_timed import draw_plan_gantt, render_timed
+
+        if args.render is not None:
+            render_timed(task, args.render, timed_steps(report), report.paths, report.times)
+        if getattr(args, "gantt", None) is not None:
+            draw_plan_gantt(task, timed_steps(report), args.gantt)
+    elif args.render is not None:
         from tampddl.render import render_problem
 
         render_problem(task, args.render, report.steps, report.paths)
