@@ -71,9 +71,10 @@ def read_paths(path: Path) -> Paths:
 #
 # The IPC temporal format: `START: (action arg ...) [DURATION]` per line, then
 # `; makespan = M`; the timed paths JSON is the paths JSON with, per step, its `start` and
-# one list of absolute times per path (one time per pose).
+# one list of times per path (one time per pose, from the step's start, as `solve` writes
+# them).
 
-Times = dict[int, list[list[float]]]  # 0-based step -> per path, one absolute time per pose
+Times = dict[int, list[list[float]]]  # 0-based step -> per path, a time per pose from its start
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _TIMED_LINE = re.compile(rf"({_NUMBER})\s*:\s*\(([^()]*)\)\s*(?:\[\s*({_NUMBER})\s*\])?")
