@@ -57,16 +57,10 @@ class MotionPlanning:
 
 
 def validate(problem: upm.Problem, steps, paths: dict[int, list[list[Pose]]] | None,
-             workspace, to_up=None, planning: MotionPlanning | None = None,
-             schedule: list[tuple[float, float]] | None = None, times=None) -> Validation:
+             workspace, to_up=None, planning: MotionPlanning | None = None) -> Validation:
     """`steps` over UP's actions, or over the task's with `to_up` (see `plan_from_steps`).
     Without `paths`, the motions are planned with `planning`; without either, they are not
-    shown valid. A temporal plan comes with its `schedule`, (start, duration) per step
-    (`validate_timed.py`; its paths are timed by the schedule, so `times` are not read)."""
-    if schedule:
-        from tampddl.validate_timed import validate_timed
-
-        return validate_timed(problem, steps, schedule, paths, workspace, to_up)
+    shown valid. A temporal plan is `validate_timed.py`'s."""
     report = Validation()
     abstract = abstract_problem(problem, Refinements())
     try:

@@ -352,12 +352,14 @@ def solve_in_child(problem, planner, workspace, args, budget: float, watch) -> R
 def report_and_write(args, task, lowered, workspace, report: RunReport) -> int:
     from tampddl.solve.metric import plan_metric
     from tampddl.validate import validate
+    from tampddl.validate_timed import validate_timed
 
     code = report.outcome.exit_code
     problem = lowered.problem
     if report.outcome is Outcome.SOLVED:
-        validation = validate(problem, report.steps, report.paths, workspace,
-                              schedule=report.schedule, times=report.times)
+        validation = validate_timed(problem, report.steps, report.schedule, report.paths,
+                                    workspace) if report.schedule else \
+            validate(problem, report.steps, report.paths, workspace)
         if not validation.valid:
             for line in validation.problems:
                 print(f"tampddl: the plan found does not validate: {line}", file=sys.stderr)

@@ -48,6 +48,7 @@ def run(args: argparse.Namespace) -> int:
     from tampddl.lower.up import LoweringError, lower_to_up
     from tampddl.report.formatters import format_text
     from tampddl.validate import validate
+    from tampddl.validate_timed import validate_timed
 
     result = load(args.domain, [args.problem])
     if result.diagnostics:
@@ -68,8 +69,9 @@ def run(args: argparse.Namespace) -> int:
     workspace = task.manifest.workspace if task.manifest is not None else None
     planning = None if paths is not None or schedule else \
         motion_planning(lowered.problem, workspace, args)
-    report = validate(lowered.problem, steps, paths, workspace, lowered.up_step, planning,
-                      schedule=schedule)
+    report = validate_timed(lowered.problem, steps, schedule, paths, workspace,
+                            lowered.up_step) if schedule else \
+        validate(lowered.problem, steps, paths, workspace, lowered.up_step, planning)
     for line in report.problems:
         print(f"invalid: {line}")
     for line in report.unshown:
