@@ -78,11 +78,11 @@ def fits(capsys, files: list[str]) -> tuple[dict[str, list[str]], str]:
 
 def test_the_registry_names_every_planner_once_with_the_default_and_fallbacks() -> None:
     names = [p.name for p in planners.PLANNERS]
-    assert names == ["tamer", "enhsp", "enhsp-any", "enhsp-opt", "fast-downward",
+    assert names == ["tamer", "kairos", "enhsp", "enhsp-any", "enhsp-opt", "fast-downward",
                      "fast-downward-opt", "tampest", "pddlstream", "external"]
     assert planners.DEFAULT_PLANNER in names
     assert set(planners.FALLBACK_PLANNERS) <= planners.SHORT_NAMES
-    assert planners.SHORT_NAMES == {"tamer", "enhsp", "enhsp-any", "enhsp-opt",
+    assert planners.SHORT_NAMES == {"tamer", "kairos", "enhsp", "enhsp-any", "enhsp-opt",
                                     "fast-downward", "fast-downward-opt"}
     with pytest.raises(dataclasses.FrozenInstanceError):
         planners.planner("tamer").optimal = True

@@ -25,12 +25,14 @@ def solve(capsys, tmp_path: Path, problem: str, *options: str):
     return status, captured.out.splitlines(), captured.err, plan, paths
 
 
-@pytest.fixture(scope="module")
-def hold_door(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("hold-door")
+@pytest.fixture(scope="module", params=["tamer", "kairos"])
+def hold_door(tmp_path_factory, request):
+    """hold-door solved by each temporal planner."""
+    folder = tmp_path_factory.mktemp(f"hold-door-{request.param}")
     plan, paths = folder / "plan", folder / "paths.json"
     status = main(["solve", str(DOMAIN), str(TIMED / "hold-door.pddl"), "--plan-file",
-                   str(plan), "--paths-file", str(paths), "--timeout", "120"])
+                   str(plan), "--paths-file", str(paths), "--timeout", "120", "--planner",
+                   request.param])
     assert status == 0
     return plan, paths
 
@@ -82,9 +84,9 @@ def test_validate_rejects_a_move_shorter_than_its_path(hold_door, tmp_path, caps
 def test_validate_rejects_a_robot_in_the_doorway_after_the_door_closed(hold_door, tmp_path,
                                                                        capsys) -> None:
     plan, paths = hold_door
-    late = edited(plan, tmp_path / "late", "r2", start=30.0)  # the door shuts at 34.01
+    late = edited(plan, tmp_path / "late", "r2", start=30.0)  # the door shuts at about 34
     assert validate("hold-door", late, paths) == 1
-    assert "it meets d0, which stands at c0 from 34.010" in capsys.readouterr().out
+    assert "it meets d0, which stands at c0 from 34.0" in capsys.readouterr().out
 
 
 def straight(x0: float, x1: float) -> list[tuple[float, float, float]]:

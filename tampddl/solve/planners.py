@@ -7,7 +7,7 @@ What a planner takes comes from its UP engine's `supported_kind()` where the eng
 installed, never from a list written here; PDDLStream has no UP engine, and its limits are
 those of `tampddl.lower.pddlstream` (docs/pddlstream.md). Whether a planner proves
 unsolvability is what its engine returns on a problem without plans: Fast Downward (both
-configurations) and ENHSP (all three) return UNSOLVABLE_PROVEN, which the meta-engine turns
+configurations), ENHSP (all three) and Kairos return UNSOLVABLE_PROVEN, which the meta-engine turns
 into exit code 11; Tamer returns UNSOLVABLE_INCOMPLETELY, TAMPEST's horizon is a bound,
 PDDLStream's "no plan" and an external planner's missing plan file are not proofs.
 
@@ -108,6 +108,9 @@ PLANNERS = (
     Planner("tamer", "Tamer: heuristic search on h_add (up-tamer); ignores action costs", UP,
             proves_unsolvable=False, optimal=False, install="pip install up-tamer",
             engine="tamer"),
+    Planner("kairos", "Kairos: temporal and numeric planning (up-kairos)", UP,
+            proves_unsolvable=True, optimal=False, install="pip install up-kairos",
+            engine="kairos"),
     Planner("enhsp", "ENHSP: numeric heuristic search, GBFS on h_add (Java)", UP,
             proves_unsolvable=True, optimal=False, install=ENHSP_INSTALL, engine="enhsp",
             needs_java=True),

@@ -40,6 +40,16 @@ def register(environment=None) -> None:
         factory.add_engine("tampest", __name__, "TampestEngine")
 
 
+def register_kairos(environment=None) -> None:
+    """Kairos, a temporal planner, registers itself only when asked (`up_kairos.register`);
+    absent, the registry says how to install it."""
+    try:
+        import up_kairos
+    except ImportError:
+        return
+    up_kairos.register(up.environment.get_environment(environment))
+
+
 class TampMetaEngine(MetaEngine, OneshotPlannerMixin):
     """Algorithms 1 and 2 over the wrapped engine; options through `params`."""
 
