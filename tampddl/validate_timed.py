@@ -15,6 +15,9 @@ at-end conditions hold where they are due, and the goal at the end. Then, for ea
   constant speed along the path's own timing);
 - every two motions that overlap in time keep their bodies apart (`motion/spacetime.py`:
   sound, to a margin of 2 cm).
+
+The task part is also checked by UP's own validator of time-triggered plans, on the problem
+without its motions and with each ground motion lasting what the plan says.
 """
 
 from __future__ import annotations
@@ -27,7 +30,9 @@ from unified_planning.plans import ActionInstance
 from tampddl.abstraction.geometry import configuration, moving_body
 from tampddl.abstraction.problem import motion_constraints
 from tampddl.abstraction.simulate import PlanInvalid, ground_step
-from tampddl.abstraction.temporal import TemporalAbstraction, TemporalRefusal, speed_limits
+from tampddl.abstraction.problem import Refinements
+from tampddl.abstraction.temporal import (Durations, Exclusions, TemporalAbstraction,
+                                          TemporalRefusal, key_of, speed_limits)
 from tampddl.lower.plans import plan_from_steps
 from tampddl.motion.spacetime import TimedBody, contact_with_static, first_contact
 from tampddl.motion.timing import TOLERANCE, path_time, pose_times, retime
@@ -54,12 +59,38 @@ def validate_timed(problem: upm.Problem, steps, schedule: list[tuple[float, floa
         return report
     back = {new: old for new, old in enumerate(order)}  # sorted position → step in the file
     check_over_all(problem, scheduled, states, timeline, back, report)
+    cross_check(problem, scheduled, report)
     if paths is None:
         report.unshown.append("a timed plan is checked with its paths file only")
         return report
     bodies = check_paths(problem, scheduled, states, timeline, paths, workspace, back, report)
     check_bodies_apart(scheduled, bodies, back, report)
     return report
+
+
+def cross_check(problem: upm.Problem, scheduled: list[Scheduled], report: Validation) -> None:
+    """UP's validator of time-triggered plans on the task part."""
+    from fractions import Fraction
+
+    from unified_planning.engines import ValidationResultStatus
+    from unified_planning.plans import TimeTriggeredPlan
+    from unified_planning.shortcuts import PlanValidator
+
+    abstraction = TemporalAbstraction(problem)
+    abstraction.bounds = {}  # each motion lasts what the plan says (checked above)
+    durations = Durations({key_of(s.instance): s.duration for s in scheduled
+                           if getattr(s.instance.action, "motion_time_bound", None)})
+    abstract, _ = abstraction.for_planner(Refinements(), durations, Exclusions())
+    plan = TimeTriggeredPlan([
+        (Fraction(s.start), ActionInstance(abstract.action(s.instance.action.name),
+                                           s.instance.actual_parameters), Fraction(s.duration))
+        for s in scheduled], problem.environment)
+    with PlanValidator(name="up_time_triggered_validator") as validator:
+        checked = validator.validate(abstract, plan)
+    if checked.status != ValidationResultStatus.VALID:
+        reason = getattr(checked, "reason", None) or checked.status.name.lower()
+        report.problems.append(f"task plan: UP's validator of timed plans rejects it "
+                               f"({reason})")
 
 
 def check_over_all(problem, scheduled, states, timeline, back, report: Validation) -> None:

@@ -143,3 +143,32 @@ def test_motion_time_needs_a_motion_and_a_top_speed(tmp_path: Path, capsys) -> N
     assert main(["lint", str(tmp_path / "domain.pddl"), str(tmp_path / "hold-door.pddl")]) == 1
     assert "M016 error: movable `r1` moves in `move`, whose duration is `(motion-time)`" in \
         capsys.readouterr().out
+
+
+def test_ups_validator_of_timed_plans_checks_the_task_part_too() -> None:
+    from unified_planning.plans import ActionInstance
+
+    from tampddl.frontend import load
+    from tampddl.lower.up import lower_to_up
+    from tampddl.solve.temporal import Scheduled
+    from tampddl.validate import Validation
+    from tampddl.validate_timed import cross_check
+
+    task = load(DOMAIN, [TIMED / "hold-door.pddl"]).tasks[0]
+    problem = lower_to_up(task, define_costs=True).problem
+    move, hold = problem.action("move"), problem.action("hold")
+    r1, r2, d0, s1, b0, s2, g2 = (problem.object(n) for n in
+                                  ("r1", "r2", "d0", "s1", "b0", "s2", "g2"))
+
+    def report(*steps: Scheduled) -> list[str]:
+        found = Validation()
+        cross_check(problem, list(steps), found)
+        return found.problems
+
+    assert report(Scheduled(0.0, ActionInstance(move, (r1, s1, b0)), 4.0),
+                  Scheduled(4.01, ActionInstance(hold, (r1, d0)), 30.0),
+                  Scheduled(4.02, ActionInstance(move, (r2, s2, g2)), 15.678)) == []
+    # r1 holds the button before it stands there
+    (problem_found,) = report(Scheduled(0.0, ActionInstance(hold, (r1, d0)), 30.0),
+                              Scheduled(0.01, ActionInstance(move, (r2, s2, g2)), 15.678))
+    assert problem_found.startswith("task plan: UP's validator of timed plans rejects it")
