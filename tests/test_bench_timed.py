@@ -63,7 +63,7 @@ def test_validate_wants_a_timed_plan_for_a_temporal_problem(tmp_path: Path, caps
     plan = tmp_path / "plan.txt"
     plan.write_text("(move r1 s1 g1)\n", encoding="utf-8")
     assert main(["validate", str(domain), str(problem), str(plan)]) == 2
-    assert "the problem is temporal, so its plan is timed" in capsys.readouterr().err
+    assert "a sequential plan file for a temporal problem" in capsys.readouterr().err
 
 
 @pytest.mark.slow
