@@ -95,7 +95,7 @@ class MetaSolver:
                     self.refinements))
             elif planned.status == Status.UNSOLVABLE_INCOMPLETELY and self.refinements.all_proven:
                 # more motion time would change nothing, but this planner proves nothing
-                proven = self.prove_no_plan()
+                proven = self.prove_no_plan(last=True)
                 if proven is not None:
                     return proven
                 return SolveResult(Outcome.UNSOLVED, message=f"{self.planner.name} found no "
@@ -128,8 +128,8 @@ class MetaSolver:
             return self.prove_no_plan()  # the new facts may close the last way
         return checked.result
 
-    def prove_no_plan(self) -> SolveResult | None:
+    def prove_no_plan(self, last: bool = False) -> SolveResult | None:
         """Unsolvable when the map and the proven refinements leave the goal unreachable
         whatever the planner (`no_plan.py`)."""
         return no_plan_result(self.no_plan, self.stats, self.refinements,
-                              time.monotonic() - self.started)
+                              time.monotonic() - self.started, last)

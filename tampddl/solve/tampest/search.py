@@ -195,7 +195,7 @@ class Tampest:
             return SolveResult(Outcome.UNSOLVED, message=f"no plan of at most {self.h_max} "
                                "steps exists, even ignoring motion (raise --horizon)")
         if learned.all_proven:  # more motion time would change nothing: not a proof either
-            proven = self.prove_no_plan()
+            proven = self.prove_no_plan(last=True)
             if proven is not None:
                 return proven
             return SolveResult(Outcome.UNSOLVED, message=f"no plan of at most {self.h_max} "
@@ -203,11 +203,11 @@ class Tampest:
                                "map (raise --horizon)")
         return None
 
-    def prove_no_plan(self) -> SolveResult | None:
+    def prove_no_plan(self, last: bool = False) -> SolveResult | None:
         """Unsolvable when the map and the proven refinements leave the goal unreachable
         whatever the horizon (`no_plan.py`)."""
         return no_plan_result(self.no_plan, self.stats, self.proven,
-                              time.monotonic() - self.started)
+                              time.monotonic() - self.started, last)
 
     def check(self, steps: Steps, h: int, last: bool) -> bool:
         """Whether the goal is reachable at this horizon. Below the largest horizon, a
