@@ -45,6 +45,17 @@ def call_outcome(planned) -> str:
     return CALL_OUTCOMES.get(planned.status, planned.status.name.lower().replace("_", " "))
 
 
+def planner_failure(name: str, planned) -> SolveResult | None:
+    """How the run ends when a task-planner call failed outright (the problem unsupported,
+    an error, out of memory); None for every other answer."""
+    if planned.status == Status.UNSUPPORTED_PROBLEM:
+        return SolveResult(Outcome.UNSUPPORTED, message=f"{name} does not support this problem")
+    if planned.status in (Status.INTERNAL_ERROR, Status.MEMOUT):
+        return SolveResult(Outcome.ERROR, message=f"{name}: "
+                           f"{getattr(planned, 'message', '') or planned.status.name}")
+    return None
+
+
 def meta_solve(problem: upm.Problem, planner: TaskPlanner, motion: MotionOracle,
                timeout: float | None = None, motion_timeout: float = 1.0,
                statistics: Statistics | None = None) -> SolveResult:
@@ -103,12 +114,8 @@ class MetaSolver:
                                    "and it does not prove that none exists")
             elif planned.status == Status.TIMEOUT:
                 break
-            elif planned.status == Status.UNSUPPORTED_PROBLEM:
-                return SolveResult(Outcome.UNSUPPORTED, message=f"{self.planner.name} does not "
-                                   "support this problem")
-            elif planned.status in (Status.INTERNAL_ERROR, Status.MEMOUT):
-                return SolveResult(Outcome.ERROR, message=f"{self.planner.name}: "
-                                   f"{getattr(planned, 'message', '') or planned.status.name}")
+            elif (failed := planner_failure(self.planner.name, planned)) is not None:
+                return failed
             else:
                 self.restart()
         return SolveResult(Outcome.TIMEOUT, message=TIME_RAN_OUT)

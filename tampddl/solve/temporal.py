@@ -35,10 +35,11 @@ from tampddl.abstraction.geometry import configuration, moving_body
 from tampddl.abstraction.problem import Refinements, motion_constraints
 from tampddl.abstraction.refinements import GroundExplanation
 from tampddl.abstraction.simulate import GroundMotion, PlanInvalid, ground_step
-from tampddl.abstraction.temporal import (Durations, Exclusions, GroundKey, TemporalAbstraction,
+from tampddl.abstraction.temporal import (Durations, Exclusions, TemporalAbstraction,
                                           TemporalRefusal, key_of, speed_limits)
 from tampddl.motion.spacetime import TimedBody, contact_with_static, first_contact
 from tampddl.motion.timing import path_time, pose_times, retime
+from tampddl.solve.meta import planner_failure
 from tampddl.solve.motion_check import MotionChecker
 from tampddl.solve.result import (TIME_RAN_OUT, Budget, MotionOracle, Outcome, SolveResult,
                                   Statistics)
@@ -117,12 +118,8 @@ class TemporalMetaSolver:
                        if self.refinements.explanations else "")))
             elif planned.status == Status.TIMEOUT:
                 break
-            elif planned.status == Status.UNSUPPORTED_PROBLEM:
-                return SolveResult(Outcome.UNSUPPORTED, message=f"{self.planner.name} does "
-                                   "not support this temporal problem")
-            elif planned.status in (Status.INTERNAL_ERROR, Status.MEMOUT):
-                return SolveResult(Outcome.ERROR, message=f"{self.planner.name}: "
-                                   f"{planned.message or planned.status.name}")
+            elif (failed := planner_failure(self.planner.name, planned)) is not None:
+                return failed
             else:
                 self.restart()
         return SolveResult(Outcome.TIMEOUT, message=TIME_RAN_OUT)
