@@ -51,5 +51,18 @@ def check_input_size(paths: list[Path], sink: DiagnosticSink) -> bool:
     return False
 
 
+def exceeded_input_limit(size: int) -> int | None:
+    """The limit on one input file's bytes when `size` is above it, else None: what the
+    memory available allows at MEMORY_PER_BYTE (a file needing less than ALWAYS_AVAILABLE
+    is never refused, and /proc/meminfo is not read for it). Checked on every file before it
+    is read (`sources.read_input_bytes`), so gigabytes are refused instead of read."""
+    if size * MEMORY_PER_BYTE <= ALWAYS_AVAILABLE:
+        return None
+    available = available_memory()
+    if available is None or size * MEMORY_PER_BYTE <= available:
+        return None
+    return available // MEMORY_PER_BYTE
+
+
 def mb(size: int) -> str:
     return f"{size / 1e9:.1f} GB" if size >= 1e9 else f"{size / 1e6:.1f} MB"

@@ -11,6 +11,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from tampddl.sources import read_input_text
+
 Steps = list[tuple[str, tuple[str, ...]]]  # [("move", ("r1", "s", "g")), ...]
 Paths = dict[int, list[list[tuple[float, ...]]]]  # 0-based step -> the step's paths
 
@@ -45,7 +47,7 @@ def write_paths(path: Path, steps: Steps, paths: Paths) -> None:
 def read_plan(path: Path) -> Steps:
     """An IPC plan file: `(action arg ...)` lines; `;` comments and blank lines skipped."""
     steps = []
-    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+    for number, line in enumerate(read_input_text(path, "utf-8").splitlines(), 1):
         line = line.split(";", 1)[0].strip()
         if not line:
             continue
@@ -58,7 +60,7 @@ def read_plan(path: Path) -> Steps:
 
 def read_paths(path: Path) -> Paths:
     """The paths JSON of `paths_document`, back to 0-based steps."""
-    document = json.loads(path.read_text(encoding="utf-8"))
+    document = json.loads(read_input_text(path, "utf-8"))
     try:
         return {int(step) - 1: [[tuple(map(float, pose)) for pose in p] for p in entry["paths"]]
                 for step, entry in document.items()}
@@ -126,7 +128,7 @@ def read_timed_plan(path: Path) -> TimedSteps:
     `;` comments and blank lines skipped, names lowered. ValueError (file:line) on any other
     line, a step without its duration, or a negative time or duration."""
     steps = []
-    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+    for number, line in enumerate(read_input_text(path, "utf-8").splitlines(), 1):
         line = line.split(";", 1)[0].strip()
         if line:
             steps.append(_timed_step(line, f"{path}:{number}"))
@@ -151,7 +153,7 @@ def _timed_step(line: str, where: str) -> TimedStep:
 def is_timed_plan_file(path: Path) -> bool:
     """Whether a plan file is timed: its first line that is not blank or a comment starts
     with `TIME:` (a sequential plan's lines start with `(`)."""
-    for line in path.read_text(encoding="utf-8").splitlines():
+    for line in read_input_text(path, "utf-8").splitlines():
         line = line.split(";", 1)[0]
         if line.strip():
             return _TIMED_PREFIX.match(line) is not None
@@ -184,7 +186,7 @@ def read_timed_paths(path: Path) -> tuple[Paths, Times]:
     """A timed paths JSON back to 0-based steps: (paths, times). ValueError when a step has
     no times, or its times do not match its poses in count, or are negative or decreasing."""
     paths = read_paths(path)
-    document = json.loads(path.read_text(encoding="utf-8"))
+    document = json.loads(read_input_text(path, "utf-8"))
     times: Times = {}
     for step, poses in paths.items():
         entry = document[str(step + 1)]

@@ -150,10 +150,13 @@ def load_refinements(path, problem: upm.Problem, sink) -> list[GroundExplanation
     import json
 
     from tampddl.diagnostics import Span
+    from tampddl.sources import InputRefused, read_input_text
 
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(read_input_text(path, "utf-8"))
         return explanations_from_json(data, problem)
+    except InputRefused as refused:
+        sink.add(path, None, "X002", f"cannot read the refinements file: {refused.reason}")
     except OSError as error:
         sink.add(path, None, "X002", f"cannot read the refinements file: {error.strerror}")
     except json.JSONDecodeError as error:

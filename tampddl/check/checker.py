@@ -14,6 +14,7 @@ from tampddl.check.resolve import Resolver, Scope, term_type
 from tampddl.check.temporal import DurativeChecker
 from tampddl.check.types import TypeHierarchy, describe
 from tampddl.diagnostics import DiagnosticSink, Span
+from tampddl.sources import resolved
 from tampddl.syntax import ast
 
 MOTION = ":motion-constraints"
@@ -432,7 +433,7 @@ class ProblemChecker:
                 self.error(self.problem.name.span, "P006", "the domain has motion constraints, "
                            "so the problem needs `(:map \"FILE.yaml\")`")
             return None
-        return str((Path(self.file).parent / ref.path).resolve())
+        return str(resolved(Path(self.file).parent / ref.path))
 
 
 def total_time(node, resolver: Resolver) -> t.FluentTerm | None:

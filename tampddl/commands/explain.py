@@ -11,6 +11,7 @@ from pathlib import Path
 from tampddl.commands.common import report_to_stderr
 from tampddl.exit_codes import EXIT_INPUT_ERROR, EXIT_SUCCESS, EXIT_UNSOLVABLE
 from tampddl.processes import command_seconds
+from tampddl.sources import InputRefused, read_input_text
 
 UNDECIDED = "the map and the task alone do not decide it: no proof that no plan exists " \
             "(solve searches for one)"
@@ -80,7 +81,9 @@ def picture_problem(picture: Path | None, force: bool) -> str | None:
 def read_statistics(path: Path) -> dict | str:
     """The statistics document, or why it cannot be read."""
     try:
-        document = json.loads(path.read_text(encoding="utf-8"))
+        document = json.loads(read_input_text(path, "utf-8"))
+    except InputRefused as refused:
+        return str(refused)
     except OSError as error:
         return f"{path}: cannot be read ({error.strerror or error})"
     except UnicodeDecodeError:

@@ -18,7 +18,7 @@ from tampddl.check.task import Task
 from tampddl.codes import Severity
 from tampddl.diagnostics import Diagnostic, Span
 from tampddl.frontend import load, lowering_diagnostics
-from tampddl.sources import editor_buffers
+from tampddl.sources import editor_buffers, read_input_text
 
 DOMAIN_DEFINITION = re.compile(r"\(\s*define\s*\(\s*domain\s+([^\s()]+)", re.I)
 PROBLEM_DOMAIN = re.compile(r"\(\s*:domain\s+([^\s()]+)", re.I)
@@ -144,7 +144,7 @@ def pddl_files(folder: Path, buffers: dict[Path, str]) -> list[tuple[Path, str]]
 
 def read_or_empty(path: Path) -> str:
     try:
-        return path.read_text(encoding="utf-8-sig")
+        return read_input_text(path)
     except (OSError, UnicodeDecodeError):
         return ""
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.manifest.yaml_nodes import parse_yaml
-from tampddl.sources import buffered_text, editor_buffers
+from tampddl.sources import buffered_text, editor_buffers, read_input_text
 from tampddl.syntax import ast
 from tampddl.syntax.descent import collection_paused
 from tampddl.syntax.parser import parse_file
@@ -292,7 +292,7 @@ class Indexer:
         text = buffered_text(path)
         if text is None:
             try:
-                text = path.read_text(encoding="utf-8-sig")
+                text = read_input_text(path)
             except (OSError, UnicodeDecodeError):
                 return
         document = parse_yaml(text, str(path), DiagnosticSink())

@@ -20,7 +20,7 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from tampddl.diagnostics import DiagnosticSink, Note, Span
-from tampddl.sources import buffered_text
+from tampddl.sources import InputRefused, buffered_text, read_input_bytes
 
 NodePath = tuple[Union[str, int], ...]
 
@@ -106,7 +106,8 @@ def read_yaml_file(
     referenced_from: tuple[str, Span | None] | None = None,
     what: str = "file",
 ) -> YamlDocument | None:
-    """Read and compose ``path``; reports M003 (missing), X001 (unreadable) or M001.
+    """Read and compose ``path``; reports M003 (missing), X001 (not a regular file, or
+    unreadable), X003 (too large) or M001.
 
     A missing file is reported at ``referenced_from`` (file, span) when given, so the
     user sees the line that names it.
@@ -116,9 +117,12 @@ def read_yaml_file(
     if buffered is not None:
         return parse_yaml(buffered, str(path), sink)
     try:
-        data = path.read_bytes()
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
+        data = read_input_bytes(path)
+    except (FileNotFoundError, NotADirectoryError):
         sink.add(where_file, where_span, "M003", f"{what} '{path}' not found")
+        return None
+    except InputRefused as refused:
+        sink.add(where_file, where_span, refused.code, f"{what}: {refused}")
         return None
     except OSError as error:
         sink.add(where_file, where_span, "X001", f"cannot read {what} '{path}': {error.strerror}")

@@ -12,6 +12,7 @@ from typing import Callable, Iterable
 from tampddl import __version__
 from tampddl.codes import CODES, Severity
 from tampddl.diagnostics import Diagnostic
+from tampddl.sources import read_input_text
 
 
 class SourceCache:
@@ -23,7 +24,7 @@ class SourceCache:
     def line(self, file: str, number: int) -> str | None:
         if file not in self._lines:
             try:
-                self._lines[file] = Path(file).read_text(encoding="utf-8").splitlines()
+                self._lines[file] = read_input_text(file, "utf-8").splitlines()
             except (OSError, UnicodeDecodeError):
                 self._lines[file] = None
         lines = self._lines[file]

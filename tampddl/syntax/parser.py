@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tampddl.diagnostics import DiagnosticSink, Span
-from tampddl.sources import buffered_text
+from tampddl.sources import InputRefused, buffered_text, read_input_text
 from tampddl.syntax import ast, descent
 from tampddl.syntax.scan import form_head, scan_code
 from tampddl.syntax.unsupported import cut_unsupported, may_need_cut
@@ -67,9 +67,11 @@ def read_source(path: Path, sink: DiagnosticSink) -> str | None:
     if buffered is not None:
         return buffered
     try:
-        return path.read_text(encoding="utf-8-sig")  # editors on Windows write a BOM
-    except FileNotFoundError:
+        return read_input_text(path)  # utf-8-sig: editors on Windows write a BOM
+    except (FileNotFoundError, NotADirectoryError):
         sink.add(path, None, "X001", f"no such file: {path}")
+    except InputRefused as refused:
+        sink.add(path, None, refused.code, str(refused))
     except (OSError, UnicodeDecodeError) as error:
         sink.add(path, None, "X001", f"cannot read {path}: {error}")
     return None
