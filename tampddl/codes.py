@@ -99,6 +99,8 @@ CODES: dict[str, CodeInfo] = {
     "M014": CodeInfo(E, "region names something it cannot draw for"),
     "M015": CodeInfo(E, "carried movable without a usable grasp"),
     "M016": CodeInfo(E, "movable of a timed motion without a speed limit"),
+    "M017": CodeInfo(E, "number outside its physical range"),
+    "M018": CodeInfo(E, "degenerate shape"),
     # geometry
     "G001": CodeInfo(W, "configuration overlaps fixed obstacles"),
     "G002": CodeInfo(W, "configuration leaves the map"),

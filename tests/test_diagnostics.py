@@ -436,6 +436,11 @@ BY_CODE: dict[str, Case] = {
     "M016": Case("M016", PROBLEM, 5, 13, durative(
         ":condition (over all (path ?r ?c ?c)) :effect (at end (visited ?c))",
         duration="(= ?duration (motion-time))")),
+    # a turning radius of a nanometre: half a 0.1 m cell at least
+    "M017": Case("M017", MANIFEST, 10, 50, edit(MANIFEST, "turning_radius: 2.0", "turning_radius: 1e-9")),
+    # a footprint with no area
+    "M018": Case("M018", MANIFEST, 9, 16, edit(
+        MANIFEST, "[[-1, -0.5], [1, -0.5], [1, 0.5], [-1, 0.5]]", "[[0, 0], [0, 0], [0, 0]]")),
     # geometry
     "G001": Case("G001", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [16.3, 26, 0]")),
     "G002": Case("G002", MANIFEST, 13, 3, edit(MANIFEST, "g:  [26, 26, 1.5708]", "g:  [-5, 26, 0]")),

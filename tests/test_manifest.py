@@ -62,10 +62,24 @@ mode: {mode}
 """
 
 WHITE, BLACK = 255, 0
+BLANK = [[WHITE, WHITE], [WHITE, WHITE]]  # the smallest map there is: 2 x 2 free cells
 
 # The smallest mesh a mesh loader accepts: one triangle in ASCII STL.
 TRIANGLE_STL = ("solid t\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n"
                 "   vertex 1 0 0\n   vertex 0 1 0\n  endloop\n endfacet\nendsolid t\n")
+
+
+def solid_stl(corners: list[tuple[int, int, int]], faces: list[tuple[int, int, int]]) -> str:
+    """An ASCII STL of the given triangles (normals left to the reader)."""
+    facets = "".join(" facet normal 0 0 0\n  outer loop\n" + "".join(
+        f"   vertex {' '.join(map(str, corners[i]))}\n" for i in face) +
+        "  endloop\n endfacet\n" for face in faces)
+    return f"solid s\n{facets}endsolid s\n"
+
+
+# a unit tetrahedron, closed: a movable's mesh needs a volume (M018)
+TETRAHEDRON_STL = solid_stl([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)],
+                            [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)])
 
 
 # -- helpers -------------------------------------------------------------------------------
@@ -251,7 +265,7 @@ def test_unsafe_tags_are_rejected_not_run(tmp_path: Path) -> None:
 
 
 def test_unknown_key_points_at_the_key(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     body = "objects:\n  r1:\n    footprnt: [[0, 0], [1, 0], [0, 1]]\n"
     manifest, sink = load(manifest_with_map(tmp_path, body))
     assert found(sink) == [("p.yaml", "M002", Span(5, 5, 5, 13))]
@@ -260,7 +274,7 @@ def test_unknown_key_points_at_the_key(tmp_path: Path) -> None:
 
 
 def test_unknown_top_level_key(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     manifest, sink = load(manifest_with_map(tmp_path, "objcts: {}\n"))
     assert found(sink) == [("p.yaml", "M002", Span(3, 1, 3, 7))]
 
@@ -280,34 +294,34 @@ def test_unknown_top_level_key(tmp_path: Path) -> None:
          "turning-radius", "two-point-footprint", "one-coordinate-point"],
 )
 def test_wrong_type_or_shape_is_m002_at_the_value(tmp_path: Path, body: str, span: Span) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     _, sink = load(manifest_with_map(tmp_path, body))
     assert found(sink) == [("p.yaml", "M002", span)]
 
 
 def test_footprint_and_mesh_together_is_m002_at_the_object(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
-    write(tmp_path / "r.stl", TRIANGLE_STL)
+    write_map(tmp_path, BLANK)
+    write(tmp_path / "r.stl", TETRAHEDRON_STL)
     body = "objects:\n  r: {mesh: r.stl, footprint: [[0, 0], [1, 0], [0, 1]]}\n  q: [1]\n"
     _, sink = load(manifest_with_map(tmp_path, body))
     assert found(sink) == [("p.yaml", "M002", Span(4, 3, 4, 4)), ("p.yaml", "M002", Span(5, 6, 5, 9))]
 
 
 def test_non_finite_coordinates_are_m002(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     manifest, sink = load(manifest_with_map(tmp_path, "configurations:\n  s: [.inf, 0, 0]\n"))
     assert found(sink) == [("p.yaml", "M002", Span(4, 6, 4, 18))]
     assert manifest is not None and "s" not in manifest.configurations
 
 
 def test_car_models_need_a_turning_radius(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     _, sink = load(manifest_with_map(tmp_path, "objects:\n  r:\n    motion: {model: dubins}\n"))
     assert found(sink) == [("p.yaml", "M002", Span(5, 5, 5, 11))]  # the 'motion' key
 
 
 def test_duplicate_key_is_m002_at_the_second_key(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     body = "configurations:\n  s: [0, 0, 0]\n  g: [1, 1, 0]\n  s: [2, 2, 0]\n"
     manifest, sink = load(manifest_with_map(tmp_path, body))
     assert found(sink) == [("p.yaml", "M002", Span(6, 3, 6, 4))]
@@ -316,7 +330,7 @@ def test_duplicate_key_is_m002_at_the_second_key(tmp_path: Path) -> None:
 
 
 def test_all_schema_errors_are_reported_not_just_the_first(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     body = "objects:\n  r: {mesh: 3, motoin: {}}\nconfigurations:\n  s: [a, 0, 0]\n"
     _, sink = load(manifest_with_map(tmp_path, body))
     assert [d.code for d in sink.items] == ["M002"] * 3
@@ -337,7 +351,7 @@ def test_workspace_of_no_known_form(tmp_path: Path) -> None:
 
 
 def test_wrong_version(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     _, sink = load(write(tmp_path / "p.yaml", "version: 2\nworkspace: {map: m.map.yaml}\n"))
     assert found(sink) == [("p.yaml", "M002", Span(1, 10, 1, 11))]
 
@@ -370,14 +384,14 @@ def test_missing_map_file_is_m003_at_the_map_node(tmp_path: Path) -> None:
 
 
 def test_missing_image_is_m003_at_the_image_node(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     (tmp_path / "m.png").unlink()
     _, sink = load(manifest_with_map(tmp_path))
     assert found(sink) == [("m.map.yaml", "M003", Span(1, 8, 1, 13))]
 
 
 def test_garbage_png_is_m004(tmp_path: Path) -> None:
-    write_map(tmp_path, [[WHITE]])
+    write_map(tmp_path, BLANK)
     (tmp_path / "m.png").write_bytes(b"\x89PNG this is not really an image")
     manifest, sink = load(manifest_with_map(tmp_path))
     assert found(sink) == [("m.map.yaml", "M004", Span(1, 8, 1, 13))]
@@ -386,7 +400,7 @@ def test_garbage_png_is_m004(tmp_path: Path) -> None:
 
 def test_inline_map_keys_relative_to_the_manifest(tmp_path: Path) -> None:
     (tmp_path / "maps").mkdir()
-    draw(tmp_path / "maps" / "i.png", [[BLACK, WHITE]])
+    draw(tmp_path / "maps" / "i.png", [[BLACK, WHITE]] * 2)
     text = (
         "version: 1\n"
         "workspace:\n"
@@ -400,7 +414,7 @@ def test_inline_map_keys_relative_to_the_manifest(tmp_path: Path) -> None:
     manifest, sink = load(write(tmp_path / "p.yaml", text))
     assert sink.items == []
     grid = grid_of(manifest)
-    assert grid.resolution == 0.5 and grid.bounds == ((-1.0, 0.0), (0.0, 0.5))
+    assert grid.resolution == 0.5 and grid.bounds == ((-1.0, 0.0), (0.0, 1.0))
     assert not grid.is_free_point(-0.9, 0.1) and grid.is_free_point(-0.1, 0.1)
 
 
@@ -414,7 +428,7 @@ def test_inline_missing_image_is_m003_in_the_manifest(tmp_path: Path) -> None:
 
 
 def test_inline_bad_metadata_is_m009_and_unknown_inline_key_m002(tmp_path: Path) -> None:
-    draw(tmp_path / "i.png", [[WHITE]])
+    draw(tmp_path / "i.png", BLANK)
     text = (
         "version: 1\nworkspace: {image: i.png, resolution: 1, origin: [0, 0, 0],"
         " negate: 0, occupied_thresh: 0.65, free_thresh: 0.2, mode: fancy, colour: red}\n"
@@ -448,13 +462,13 @@ def test_inline_bad_metadata_is_m009_and_unknown_inline_key_m002(tmp_path: Path)
 def test_bad_map_metadata_is_m009_at_the_value(
     tmp_path: Path, change: dict[str, object], span: Span
 ) -> None:
-    write_map(tmp_path, [[WHITE]], **change)  # type: ignore[arg-type]
+    write_map(tmp_path, BLANK, **change)  # type: ignore[arg-type]
     _, sink = load(manifest_with_map(tmp_path))
     assert found(sink) == [("m.map.yaml", "M009", span)]
 
 
 def test_map_yaml_missing_a_required_key_is_m009(tmp_path: Path) -> None:
-    draw(tmp_path / "m.png", [[WHITE]])
+    draw(tmp_path / "m.png", BLANK)
     write(tmp_path / "m.map.yaml", "image: m.png\nresolution: 1\norigin: [0, 0, 0]\n")
     _, sink = load(manifest_with_map(tmp_path))
     assert [c for _, c, _ in found(sink)] == ["M009"] * 3  # negate, occupied_thresh, free_thresh
@@ -556,9 +570,9 @@ def test_origin_is_the_lower_left_pixel(tmp_path: Path) -> None:
 
 
 def test_negate_swaps_black_and_white(tmp_path: Path) -> None:
-    grid = load_grid(tmp_path, [[BLACK, WHITE]], negate=1)
+    grid = load_grid(tmp_path, [[BLACK, WHITE]] * 2, negate=1)
     assert grid.is_free_point(0.5, 0.5) and not grid.is_free_point(1.5, 0.5)
-    assert grid.cells.tolist() == [[0, 100]]
+    assert grid.cells.tolist() == [[0, 100]] * 2
 
 
 @pytest.mark.parametrize(
@@ -575,35 +589,36 @@ def test_negate_swaps_black_and_white(tmp_path: Path) -> None:
 def test_thresholds_are_strict(
     tmp_path: Path, shade: int, occupied: float, free: float, value: int
 ) -> None:
-    grid = load_grid(tmp_path, [[shade]], occupied=occupied, free=free)
-    assert grid.cells.tolist() == [[value]]
+    grid = load_grid(tmp_path, [[shade] * 2] * 2, occupied=occupied, free=free)
+    assert grid.cells.tolist() == [[value] * 2] * 2
 
 
 def test_trinary_unknown_cells_are_obstacles(tmp_path: Path) -> None:
-    grid = load_grid(tmp_path, [[BLACK, 128, WHITE]])
-    assert grid.cells.tolist() == [[100, -1, 0]]
-    assert grid.unknown.tolist() == [[False, True, False]]
-    assert grid.occupied.tolist() == [[True, True, False]]
+    grid = load_grid(tmp_path, [[BLACK, 128, WHITE]] * 2)
+    assert grid.cells.tolist() == [[100, -1, 0]] * 2
+    assert grid.unknown.tolist() == [[False, True, False]] * 2
+    assert grid.occupied.tolist() == [[True, True, False]] * 2
     assert not grid.is_free_point(1.5, 0.5)
-    assert grid.occupied_world_boxes() == [(0.0, 0.0, 2.0, 1.0)]
+    assert grid.occupied_world_boxes() == [(0.0, 0.0, 2.0, 2.0)]
 
 
 def test_colour_pixels_use_the_mean_of_the_channels(tmp_path: Path) -> None:
     # Yellow: mean 170 -> p = 1/3 -> unknown (a luminance conversion would call it free).
-    draw(tmp_path / "m.png", [[[255, 255, 0], [255, 0, 0], [255, 255, 255]]], mode="RGB")
+    draw(tmp_path / "m.png", [[[255, 255, 0], [255, 0, 0], [255, 255, 255]]] * 2, mode="RGB")
     write(tmp_path / "m.map.yaml", ROS_MAP.format(
         image="m.png", resolution=1, origin="[0, 0, 0]", negate=0,
         occupied=0.65, free=0.196, mode="trinary"))
     manifest, sink = load(manifest_with_map(tmp_path))
     assert sink.items == []
-    assert grid_of(manifest).cells.tolist() == [[-1, 100, 0]]
+    assert grid_of(manifest).cells.tolist() == [[-1, 100, 0]] * 2
 
 
 def test_scale_and_raw_modes(tmp_path: Path) -> None:
-    scale = load_grid(tmp_path, [[BLACK, 128, WHITE]], mode="scale", occupied=0.9, free=0.1)
-    assert scale.cells.tolist() == [[100, int(99 * ((127 / 255) - 0.1) / 0.8), 0]]
-    raw = load_grid(tmp_path, [[0, 42, 200]], mode="raw")
-    assert raw.cells.tolist() == [[0, 42, -1]]
+    scale = load_grid(tmp_path, [[BLACK, 128, WHITE]] * 2, mode="scale", occupied=0.9,
+                      free=0.1)
+    assert scale.cells.tolist() == [[100, int(99 * ((127 / 255) - 0.1) / 0.8), 0]] * 2
+    raw = load_grid(tmp_path, [[0, 42, 200]] * 2, mode="raw")
+    assert raw.cells.tolist() == [[0, 42, -1]] * 2
 
 
 def test_rows_are_flipped_so_row_zero_is_the_bottom(tmp_path: Path) -> None:

@@ -59,7 +59,7 @@ class Binder:
 
     def run(self) -> None:
         self.unknown_entries()
-        if self.draw is not None:
+        if self.draw is not None:  # a region's checks run; its draws wait for sound numbers
             for region in self.manifest.regions.values():
                 self.region(region)
         moving, carried = self.moving_types(), self.carried_types()
@@ -134,8 +134,8 @@ class Binder:
 
     def grasp_holds_on(self, decl: t.ObjectDecl, geometry: Geometry) -> None:
         """Each carrier that may carry `decl` must touch it at its grasp (M015)."""
-        if geometry.footprint is None:
-            return
+        if geometry.footprint is None or not self.manifest.ok:
+            return  # shapely cannot place what the manifest's errors name
         for carrier in sorted(self.carriers_of(decl), key=lambda d: d.name):
             own = self.manifest.geometry_for(carrier.name, self.type_chain(carrier))
             if own is not None and own.footprint is not None and \
@@ -222,6 +222,8 @@ class Binder:
         if shapes is None or predicate is False or not self.region_fits_type(region) \
                 or not self.region_fits_workspace(region):
             return
+        if not self.manifest.ok:
+            return  # the sampler would meet the numbers reported (NaN, 1e308, no area)
         try:
             poses = self.draw(self.manifest.workspace, shapes, region, region.count)
         except ValueError:  # a shape or the workspace did not load: reported already
@@ -311,8 +313,8 @@ class Binder:
     def geometry_warnings(self) -> None:
         """One G001/G002 per configuration, naming every movable it fits badly."""
         grid = self.manifest.workspace.grid
-        if grid is None:
-            return
+        if grid is None or not self.manifest.ok:
+            return  # only sound numbers can be placed on the map
         found: dict[tuple[str, str], list[str]] = {}
         for conf_name, movable in self.placements():
             values = self.manifest.configurations.get(conf_name)

@@ -1,7 +1,8 @@
 """Load a map manifest: YAML with positions, schema check, ROS map / mesh workspace, model.
 
 ``load_manifest`` never raises on bad input: every problem becomes a diagnostic (M001-M004,
-M009-M011) in the sink, and the function returns None only when nothing is usable.
+M009-M011; M017-M018 from `physical.py`) in the sink, and the function returns None only
+when nothing is usable.
 """
 
 from __future__ import annotations
@@ -29,7 +30,9 @@ from tampddl.manifest.model import (
     Region,
     Workspace,
 )
+from tampddl.manifest.physical import check_physical
 from tampddl.manifest.rosmap import (
+    MAX_COORDINATE,
     ROS_KEYS,
     load_map_yaml,
     load_occupancy_grid,
@@ -43,6 +46,7 @@ from tampddl.manifest.yaml_nodes import (
     read_yaml_file,
     where_in,
 )
+from tampddl.sources import InputRefused, check_input_file
 
 QUATERNION_TOLERANCE = 1e-3
 
@@ -200,6 +204,7 @@ def load_manifest(
     if not isinstance(document.value, dict):
         return None
     manifest = _Builder(document, path, sink).build()
+    check_physical(manifest, sink)
     manifest.ok = _error_count(sink) == errors_before
     return manifest
 
@@ -274,7 +279,15 @@ class _Builder:
         if not isinstance(mesh, str) or not mesh or bounds is None:
             return None
         (x0, y0, z0), (x1, y1, z1) = bounds
-        if not (x0 < x1 and y0 < y1 and z0 < z1):
+        if not all(abs(v) <= MAX_COORDINATE for v in (x0, y0, z0, x1, y1, z1)):
+            self.sink.add(
+                self.document.file,
+                self.document.span_of(("workspace", "bounds")),
+                "M009",
+                f"workspace bounds must be finite numbers within {MAX_COORDINATE:g} m of "
+                "the frame's zero",
+            )
+        elif not (x0 < x1 and y0 < y1 and z0 < z1):
             self.sink.add(
                 self.document.file,
                 self.document.span_of(("workspace", "bounds")),
@@ -453,10 +466,16 @@ def _checked_mesh(path: Path, file: str, span: Span | None, sink: DiagnosticSink
     """The mesh at ``path`` read by `read_mesh`, with M003 if the file is missing and M010
     if trimesh is installed and cannot load it.
 
-    Returns the trimesh object, None when trimesh is not installed, or False after an error.
+    Returns the trimesh object, None when trimesh is not installed, or False after an error
+    (X001 or X003 when the path is not a regular file of a readable size).
     """
-    if not path.is_file():
+    try:
+        check_input_file(path)  # trimesh opens the file itself (and any it names)
+    except (FileNotFoundError, NotADirectoryError):
         sink.add(file, span, "M003", f"mesh '{path}' not found")
+        return False
+    except InputRefused as refused:
+        sink.add(file, span, refused.code, f"mesh: {refused}")
         return False
     try:
         importlib.import_module("trimesh")

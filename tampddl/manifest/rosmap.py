@@ -20,6 +20,7 @@ alpha channel (ROS 1 averages alpha in trinary mode), and raw values above 100 b
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import warnings
@@ -35,6 +36,7 @@ from PIL import Image
 
 from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.manifest.yaml_nodes import NodePath, YamlDocument, read_yaml_file
+from tampddl.sources import InputRefused, read_input_bytes
 
 MODES = ("trinary", "scale", "raw")
 REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
@@ -47,6 +49,15 @@ FREE, OCCUPIED, UNKNOWN = 0, 100, -1  # nav_msgs/OccupancyGrid cell values
 # pixels is a 5000 x 5000 map, 250 m square at 5 cm a pixel. The variable raises or lowers it.
 MAX_MAP_PIXELS = 25_000_000
 MAX_MAP_PIXELS_VARIABLE = "TAMPDDL_MAX_MAP_PIXELS"
+# The physical range of a map (M009): a pixel of at least a millimetre (finer maps make
+# every footprint millions of cells wide) and at most a kilometre, and an origin within
+# 10,000 km of the frame's zero (UTM northings reach 1e7 m; beyond that, sums overflow or
+# lose every digit of a centimetre).
+MIN_RESOLUTION, MAX_RESOLUTION = 0.001, 1000.0
+MAX_COORDINATE = 1e7
+# A map has cells to either side of every cell: the motion layer's coarse map and its
+# components take minima over neighbourhoods, which a 1-pixel-wide image does not have.
+MIN_MAP_SIDE = 2
 
 Box = tuple[float, float, float, float]  # (xmin, ymin, xmax, ymax) in metres
 
@@ -291,13 +302,19 @@ def read_image(path: Path, max_pixels: int | None = None
                ) -> tuple[np.ndarray, np.ndarray | None]:
     """The mean of the colour channels (float, 0..255) and the alpha channel, rows top-down.
 
-    Raises ImageTooLarge before decoding an image of more than `max_pixels` pixels, and
-    whatever Pillow raises for a file it cannot decode.
+    Raises InputRefused for a path that is not a regular file of a readable size,
+    ImageTooLarge before decoding an image of more than `max_pixels` pixels, ImageTooSmall
+    for one narrower than MIN_MAP_SIDE, and whatever Pillow raises for a file it cannot
+    decode.
     """
-    with quiet_pillow(), Image.open(path) as image:
+    data = io.BytesIO(read_input_bytes(path))
+    with quiet_pillow(), Image.open(data) as image:
         width, height = image.size  # from the header: nothing is decoded yet
         if max_pixels is not None and width * height > max_pixels:
             raise ImageTooLarge(width, height, max_pixels)
+        if min(width, height) < MIN_MAP_SIDE:
+            raise ImageTooSmall(f"{width} x {height} pixels; a map needs at least "
+                                f"{MIN_MAP_SIDE} x {MIN_MAP_SIDE}")
         image.load()
         return _shade_and_alpha(image)
 
@@ -306,6 +323,10 @@ class ImageTooLarge(Exception):
     def __init__(self, width: int, height: int, limit: int) -> None:
         super().__init__(f"{width} x {height} pixels, more than {limit}")
         self.width, self.height, self.limit = width, height, limit
+
+
+class ImageTooSmall(ValueError):
+    """An image with fewer pixels across than a map needs (MIN_MAP_SIDE)."""
 
 
 def _shade_and_alpha(image: Image.Image) -> tuple[np.ndarray, np.ndarray | None]:
@@ -329,12 +350,21 @@ def _shade_and_alpha(image: Image.Image) -> tuple[np.ndarray, np.ndarray | None]
 def load_occupancy_grid(
     meta: MapMetadata, file: str, image_span: Span | None, sink: DiagnosticSink
 ) -> OccupancyGrid | None:
-    """Read ``meta.image``: M003 if it is missing, M004 if it cannot be decoded."""
-    if not meta.image.is_file():
-        sink.add(file, image_span, "M003", f"map image '{meta.image}' not found")
-        return None
+    """Read ``meta.image``: M003 if it is missing, X001/X003 if it is not a regular file
+    or too large, M012 if it has too many pixels, M004 if it cannot be decoded or has fewer
+    than MIN_MAP_SIDE pixels across."""
     try:
         shade, alpha = read_image(meta.image, max_map_pixels())
+    except (FileNotFoundError, NotADirectoryError):
+        sink.add(file, image_span, "M003", f"map image '{meta.image}' not found")
+        return None
+    except InputRefused as refused:
+        sink.add(file, image_span, refused.code, f"map image: {refused}")
+        return None
+    except ImageTooSmall as small:
+        sink.add(file, image_span, "M004", f"map image '{meta.image}' is {small}: give an "
+                 "image of the whole map, or a smaller resolution")
+        return None
     except ImageTooLarge as big:
         sink.add(file, image_span, "M012", f"map image '{meta.image}' is {big.width} x "
                  f"{big.height} pixels, more than the limit of {big.limit:,}; set "
@@ -428,6 +458,10 @@ class _MetadataReader:
             self._shape(("resolution",), "resolution must be a number of metres per pixel")
         elif not (math.isfinite(resolution) and resolution > 0):
             self._bad(("resolution",), f"resolution must be positive, got {resolution}")
+        elif not MIN_RESOLUTION <= resolution <= MAX_RESOLUTION:
+            self._bad(("resolution",), f"resolution must be between {MIN_RESOLUTION} and "
+                      f"{MAX_RESOLUTION:g} m per pixel, got {resolution}; scale the image "
+                      "instead")
         return float(resolution) if _is_number(resolution) else 0.0
 
     def _origin(self) -> tuple[float, float, float]:
@@ -437,6 +471,9 @@ class _MetadataReader:
             return (0.0, 0.0, 0.0)
         if not all(math.isfinite(v) for v in origin):
             self._bad(("origin",), "origin must be finite numbers")
+        elif not all(abs(v) <= MAX_COORDINATE for v in origin[:2]):
+            self._bad(("origin",), f"origin must lie within {MAX_COORDINATE:g} m of the "
+                      f"frame's zero in x and y, got [{origin[0]}, {origin[1]}]")
         elif origin[2] != 0:
             self._bad(("origin", 2), f"rotated maps are not supported yet (origin yaw {origin[2]})")
         return float(origin[0]), float(origin[1]), float(origin[2])
