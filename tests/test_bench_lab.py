@@ -55,12 +55,24 @@ def test_slurm_variant_writes_its_job_files(tmp_path: Path) -> None:
         assert done.returncode == 0, done.stderr[-2000:]
         start = (jobs / f"{name}-02-start").read_text()
         assert "#SBATCH --partition=p" in start and "#SBATCH --array=1-1" in start
+        # one run of 60 s + Lab's 30 s + 10 s to start, 5 minutes spare: 7 minutes
+        assert "#SBATCH --time=0-00:07:00" in start
+        # A step job builds this experiment again, so it must be given the same options.
+        parse = (jobs / f"{name}-03-parse").read_text().splitlines()[-1]
+        assert parse.endswith(f"--name {name} parse") and "--domains doors" in parse
         assert "would submit" in done.stdout
     finally:
         import shutil
 
         for path in LAB.glob(f"experiments/{name}*"):
             shutil.rmtree(path, ignore_errors=True)
+
+
+def test_our_options_are_argv_without_labs() -> None:
+    from experiment import our_options  # benchmarks/lab/experiment.py
+
+    argv = ["--name", "build", "--slurm", "build", "--all"]
+    assert our_options(argv, ["build", "--all"]) == ["--name", "build", "--slurm"]
 
 
 def test_3d_domains_are_campaign_domains(tmp_path: Path) -> None:

@@ -13,12 +13,15 @@ Our options come first; what remains goes to Lab (step names, or --all). docs/be
 from __future__ import annotations
 
 import argparse
+import math
 import os
+import shlex
 import subprocess
 import sys
 from pathlib import Path
 
-from lab.environments import LocalEnvironment, SlurmEnvironment
+from lab import tools
+from lab.environments import LocalEnvironment, SlurmEnvironment, is_run_step
 from lab.experiment import Experiment
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -56,10 +59,30 @@ def options(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument("--slurm", action="store_true", help="Lab's Slurm environment")
     parser.add_argument("--partition", help="Slurm partition (with --slurm)")
     parser.add_argument("--qos", default="normal", help="Slurm quality of service")
+    parser.add_argument("--slurm-time", help="Slurm's --time per job and array task (default: "
+                        "its runs × (time limit + 30 s), plus 5 minutes)")
+    parser.add_argument("--max-tasks", type=int, default=1000,
+                        help="array tasks per job at most (below the cluster's MaxArraySize); "
+                        "Lab puts ceil(runs / N) runs in each task")
     parser.add_argument("--slurm-dry-run", action="store_true",
                         help="with --slurm: write the job files, submit nothing")
     parser.add_argument("--name", help="experiment folder name (default: campaign or full)")
     return parser.parse_known_args(argv)
+
+
+def our_options(argv: list[str], rest: list[str]) -> list[str]:
+    """argv without what goes to Lab (`rest`, a subsequence of it): the options the Slurm step
+    jobs must be given again to build the same experiment. Matched from the end, where Lab's
+    steps are, so that an option's value equal to a step name (`--name build`) stays ours."""
+    lab_args = iter(reversed(rest))
+    pending = next(lab_args, None)
+    ours = []
+    for arg in reversed(argv):
+        if arg == pending:
+            pending = next(lab_args, None)
+        else:
+            ours.append(arg)
+    return ours[::-1]
 
 
 def instances(domain: str, grid: str, seed: int) -> list[tuple[Path, Path]]:
@@ -97,10 +120,38 @@ def algorithms(opts: argparse.Namespace) -> dict[str, list[str]]:
 
 
 class Cluster(SlurmEnvironment):
-    """Lab's generic Slurm environment; MAX_TASKS is the cluster's MaxArraySize - 1 (a common
-    default; lower it if your slurm.conf says less)."""
+    """Lab's generic Slurm environment, its step jobs (build, parse, ...) given our options
+    again: Lab's own step job calls the script with the step name alone, which would build the
+    default campaign instead of this one. MAX_TASKS is at most the cluster's MaxArraySize - 1
+    (`--max-tasks`)."""
 
     MAX_TASKS = 1000
+
+    def __init__(self, argv: list[str], run_seconds: int, max_tasks: int, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.argv = argv  # our options, as given
+        self.run_seconds = run_seconds  # what one run may take; 0 when --slurm-time is given
+        self.MAX_TASKS = max_tasks
+
+    def _get_step_job_body(self, step) -> str:
+        command = [tools.get_python_executable(), str(Path(__file__).resolve()), *self.argv,
+                   step.name]
+        return f"cd {shlex.quote(os.getcwd())}\n{shlex.join(command)}\n"
+
+    def _get_job_params(self, step, is_last: bool) -> dict:
+        params = super()._get_job_params(step, is_last)
+        if self.run_seconds:
+            # A run-array task holds its runs; a step job (build, parse, ...) gets one run's
+            # worth and the spare minutes, which reading every run's folder stays within.
+            runs = self._get_num_runs_per_task() if is_run_step(step) else 1
+            params["time_limit_per_task"] = slurm_time(runs * self.run_seconds + 300)
+        return params
+
+
+def slurm_time(seconds: int) -> str:
+    """Seconds as Slurm's --time, minutes rounded up (D-HH:MM:SS has no seconds fraction)."""
+    minutes = math.ceil(seconds / 60)
+    return f"{minutes // 1440}-{minutes // 60 % 24:02d}:{minutes % 60:02d}:00"
 
 
 class JobFilesOnly(Cluster):
@@ -111,19 +162,24 @@ class JobFilesOnly(Cluster):
         return str(int(dependency or 0) + 1)
 
 
-def environment(opts: argparse.Namespace):
+def environment(opts: argparse.Namespace, argv: list[str], limit: int):
     if opts.slurm:
         kind = JobFilesOnly if opts.slurm_dry_run else Cluster
-        return kind(partition=opts.partition, qos=opts.qos,
+        # A run's Lab limit is limit + 30 s (see build); its Python starts in a few seconds.
+        return kind(argv, 0 if opts.slurm_time else limit + 40, opts.max_tasks,
+                    partition=opts.partition, qos=opts.qos,
+                    time_limit_per_task=opts.slurm_time,
                     memory_per_cpu=f"{opts.memory_limit}M",
-                                export=["PATH", "PDDLSTREAM_HOME"])
+                    export=["PATH", "PYTHONPATH", "PDDLSTREAM_HOME"])
     return LocalEnvironment(processes=opts.processes or os.cpu_count())
 
 
-def build(opts: argparse.Namespace) -> Experiment:
+def build(opts: argparse.Namespace, argv: list[str] = ()) -> Experiment:
+    """The experiment; `argv` are our options as given, for the Slurm step jobs."""
     limit = opts.time_limit or (1800 if opts.full else 60)
     name = opts.name or ("full" if opts.full else "campaign")
-    exp = Experiment(path=str(HERE / "experiments" / name), environment=environment(opts))
+    exp = Experiment(path=str(HERE / "experiments" / name),
+                     environment=environment(opts, list(argv), limit))
     exp.add_parser(make_parser())
     grid = "paper" if opts.full else "small"
     for spec in opts.domains.split(","):
@@ -170,8 +226,9 @@ def make_paper(eval_dir: str, out: Path, limit: int) -> None:
 
 def main() -> None:
     opts, rest = options(sys.argv[1:])
+    ours = our_options(sys.argv[1:], rest)
     sys.argv = [sys.argv[0], *rest]
-    build(opts).run_steps()
+    build(opts, ours).run_steps()
 
 
 if __name__ == "__main__":
