@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-slow bench lint-examples clean pddlstream paper docs
+.PHONY: demo test test-slow test-slurm bench lint-examples clean pddlstream paper docs
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +20,12 @@ test: $(STAMP)
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -m slow
+
+# The campaign's Slurm path for real (docs/benchmarks.md): a one-node Slurm on this machine
+# (installed from apt when missing, root only), 8 runs submitted with experiment.py --slurm,
+# the same 8 run locally, outcomes compared. The daemons it started are stopped on any exit.
+test-slurm: $(STAMP)
+	$(BIN)/python benchmarks/lab/slurm_check.py
 
 # The documentation site (mkdocs.yml over docs/) into site/; the docs extra installs MkDocs.
 DOCS_STAMP := $(VENV)/.installed-docs
