@@ -28,9 +28,10 @@ import slurm_localhost  # noqa: E402  (benchmarks/lab/slurm_localhost.py)
 
 HERE = Path(__file__).resolve().parent
 NAME = "slurm-check"
-# A Doors and a Delivery instance × the 4 solvers, refinements all: 8 runs of a few seconds,
-# solved but one: Fast Downward refuses Delivery, an unsolved run that does not hang on time.
-CAMPAIGN = ["--domains", "doors:1,delivery:1", "--planners", "meta-tamer,meta-enhsp,meta-fd,tampest",
+# The first 2 Doors instances × the 4 solvers, refinements all: 8 runs of 5-25 s even on a
+# loaded machine, far from the limit, so that their outcomes do not hang on the load.
+# (Delivery's runs, a few seconds alone, came within a second of 60 s at load 7.)
+CAMPAIGN = ["--domains", "doors:2", "--planners", "meta-tamer,meta-enhsp,meta-fd,tampest",
             "--refinements", "all", "--time-limit", "60"]
 SLURM = ["--slurm", "--partition", "debug", "--qos", "normal", "--memory-limit", "8192",
          "--slurm-time", "00:15:00"]
