@@ -26,7 +26,7 @@ import up_fast_downward
 from tampddl.frontend import load
 from tampddl.lower.up import lower_to_up
 from tampddl.lsp.analysis import analyse
-from tampddl.syntax.parser import pddl_parser
+from tampddl.syntax.lark_tree import pddl_parser
 
 DEFAULT_CORPUS = Path(__file__).resolve().parents[1] / ".." / "shared" / "reference-data" / \
     "pddl-corpus"
