@@ -44,6 +44,14 @@ def clip(text: str, limit: int) -> str:
     return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
+class Suggestion(NamedTuple):
+    """Replace the text at `span` with `replacement`: a quick fix an editor can apply
+    (made by `tampddl.suggestions.did_you_mean`)."""
+
+    replacement: str
+    span: Span
+
+
 @dataclass(frozen=True)
 class Note:
     message: str
@@ -59,6 +67,7 @@ class Diagnostic:
     severity: Severity
     message: str
     notes: tuple[Note, ...] = ()
+    suggestions: tuple[Suggestion, ...] = ()  # the closest names first
 
     @property
     def is_error(self) -> bool:
@@ -83,10 +92,11 @@ class DiagnosticSink:
         message: str,
         severity: Severity | None = None,
         notes: tuple[Note, ...] = (),
+        suggestions: tuple[Suggestion, ...] = (),
     ) -> Diagnostic:
         diagnostic = Diagnostic(
             str(file), span, code, severity or default_severity(code),
-            clip(message, MAX_MESSAGE), notes,
+            clip(message, MAX_MESSAGE), notes, suggestions,
         )
         self.items.append(diagnostic)
         return diagnostic

@@ -14,6 +14,7 @@ from tampddl.check.resolve import Resolver, Scope, term_type
 from tampddl.check.temporal import DurativeChecker
 from tampddl.check.types import TypeHierarchy, describe
 from tampddl.diagnostics import DiagnosticSink, Span
+from tampddl.suggestions import did_you_mean
 from tampddl.syntax import ast
 
 MOTION = ":motion-constraints"
@@ -256,7 +257,9 @@ def requirements(items: tuple[ast.Requirement, ...], file: str,
     declared: set[str] = set()
     for item in items:
         if item.key not in KNOWN:
-            sink.add(file, item.span, "R002", f"unknown requirement `{item.text}`")
+            tail, suggestions = did_you_mean(item.text, item.span, sorted(KNOWN))
+            sink.add(file, item.span, "R002", f"unknown requirement `{item.text}`{tail}",
+                     suggestions=suggestions)
         declared.add(item.key)
     return declared
 

@@ -8,14 +8,20 @@ an unresolvable node becomes None and its parents skip their own checks.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Iterable
 
 from tampddl.check import task as t
 from tampddl.check.requirements import FeatureLog
 from tampddl.check.types import TypeHierarchy, describe
 from tampddl.diagnostics import DiagnosticSink, Note, Span
+from tampddl.suggestions import did_you_mean
 from tampddl.syntax import ast
 
 Scope = dict[str, t.Var]
+
+# Declared names compared with unknown ones, per file, for "did you mean" (a few seconds at
+# most): a broken large problem can have thousands of unknown names and 100k objects.
+SUGGESTION_BUDGET = 100_000
 
 
 @dataclass
@@ -32,19 +38,32 @@ class Resolver:
     bound_inside: frozenset[str] = frozenset()
     context: str = "domain"  # shown in "undefined object" messages
     unknown_uses: dict = field(default_factory=dict)  # (code, name) -> (index, spans)
+    compared: int = 0  # declared names compared for suggestions (SUGGESTION_BUDGET)
 
     def error(self, span: Span | None, code: str, message: str) -> None:
         self.sink.add(self.file, span, code, message)
 
-    def unknown(self, name: ast.Name, code: str, message: str) -> None:
+    def unknown(self, name: ast.Name, code: str, message: str,
+                candidates: Iterable[str] = ()) -> None:
         """An unknown name is reported at its first use only, as compilers do; `finish`
-        counts the other places in a note (`a b - robt` is one place)."""
+        counts the other places in a note (`a b - robt` is one place). The message ends
+        with the closest `candidates` (the names of its kind in scope), if any is close."""
         key = (code, name.key)
         if key in self.unknown_uses:
             self.unknown_uses[key][1].add(name.span)
             return
+        candidates = self.within_budget(candidates)
         self.unknown_uses[key] = (len(self.sink.items), {name.span})
-        self.error(name.span, code, message)
+        tail, suggestions = did_you_mean(name.text, name.span, candidates)
+        self.sink.add(self.file, name.span, code, message + tail, suggestions=suggestions)
+
+    def within_budget(self, candidates: Iterable[str]) -> Iterable[str]:
+        """`candidates`, or none once the file's comparisons would pass the budget."""
+        count = len(candidates) if hasattr(candidates, "__len__") else 0
+        if self.compared + count > SUGGESTION_BUDGET:
+            return ()
+        self.compared += count
+        return candidates
 
     def finish(self) -> None:
         for index, spans in self.unknown_uses.values():
@@ -69,7 +88,8 @@ class Resolver:
             if name.key in self.hierarchy:
                 names.append(name.key)
             else:
-                self.unknown(name, "N004", f"undeclared type `{name.text}`")
+                self.unknown(name, "N004", f"undeclared type `{name.text}`",
+                             self.hierarchy.types)
                 names.append(t.UNKNOWN)
         return tuple(dict.fromkeys(names))
 
@@ -90,21 +110,23 @@ class Resolver:
 
     # ------------------------------------------------------------ terms
 
-    def unbound(self, node: ast.Variable) -> None:
+    def unbound(self, node: ast.Variable, scope: Scope) -> None:
         if node.name.key in self.bound_inside:
             self.error(node.span, "P009", f"`{node.name.text}` is bound by a `forall` inside "
                        "this `when`; an obstacle's condition sees only the action's "
                        "parameters and the variables of the `forall`s around it")
         else:
-            self.error(node.span, "N006", f"variable `{node.name.text}` is not bound here"
-                       + duration_hint(node.name.key))
+            tail, suggestions = did_you_mean(node.name.text, node.span, scope)
+            self.sink.add(self.file, node.span, "N006", f"variable `{node.name.text}` is "
+                          f"not bound here{duration_hint(node.name.key)}{tail}",
+                          suggestions=suggestions)
 
     def term(self, node, scope: Scope) -> t.Term | None:
         """A term denoting an object: variable, constant, or object fluent application."""
         if isinstance(node, ast.Variable):
             var = scope.get(node.name.key)
             if var is None:
-                self.unbound(node)
+                self.unbound(node, scope)
                 return None
             return t.Var(var.name, var.type, node.span)  # located where it is used
         if isinstance(node, ast.Constant):
@@ -124,7 +146,7 @@ class Resolver:
         if decl is None:
             hint = (" (problem objects cannot be used in a domain; declare it in "
                     "`:constants`)" if self.context == "domain" else "")
-            self.unknown(name, "N003", f"undefined object `{name.text}`{hint}")
+            self.unknown(name, "N003", f"undefined object `{name.text}`{hint}", self.objects)
             return None
         return decl.term
 
@@ -132,7 +154,8 @@ class Resolver:
         function = self.functions.get(node.name.key)
         if function is None:
             hint = " (it is a predicate)" if node.name.key in self.predicates else ""
-            self.unknown(node.name, "N002", f"unknown function `{node.name.text}`{hint}")
+            self.unknown(node.name, "N002", f"unknown function `{node.name.text}`{hint}",
+                         self.functions)
             return None
         self.features.use("object-fluents" if not function.is_numeric else "numeric-fluents",
                           node.span, function.name)
@@ -266,7 +289,8 @@ class Resolver:
                 hint = f" (`{head.text}` is a function: compare it with `=`)"
             else:
                 hint = ""
-            self.unknown(head, "N001", f"unknown predicate `{head.text}`{hint}")
+            self.unknown(head, "N001", f"unknown predicate `{head.text}`{hint}",
+                         self.predicates)
             for arg in node.args:
                 self.term(arg, scope)
             return None

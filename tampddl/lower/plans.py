@@ -7,6 +7,8 @@ from __future__ import annotations
 import unified_planning.model as upm
 from unified_planning.plans import ActionInstance, SequentialPlan
 
+from tampddl.suggestions import hint
+
 
 def plan_from_steps(problem: upm.Problem, steps, to_up=None) -> SequentialPlan:
     """Names to UP: `[("move", ("r1", "s", "g")), ...]`; ValueError saying which step is
@@ -20,17 +22,20 @@ def plan_from_steps(problem: upm.Problem, steps, to_up=None) -> SequentialPlan:
             except ValueError as error:
                 raise ValueError(f"step {number}: {error}") from None
         if not problem.has_action(name):
-            raise ValueError(f"step {number}: no action `{name}`")
+            raise ValueError(f"step {number}: no action `{name}`"
+                             + hint(name, (a.name for a in problem.actions)))
         action = problem.action(name)
         if len(args) != len(action.parameters):
             raise ValueError(f"step {number}: `{name}` takes {len(action.parameters)} "
                              f"arguments, given {len(args)}")
         unknown = [a for a in args if not problem.has_object(a)]
         if unknown:
-            raise ValueError(f"step {number}: no object `{unknown[0]}`")
+            raise ValueError(f"step {number}: no object `{unknown[0]}`"
+                             + hint(unknown[0], (o.name for o in problem.all_objects)))
         objects = [problem.object(a) for a in args]
         for parameter, obj in zip(action.parameters, objects):
             if not parameter.type.is_compatible(obj.type):
                 raise ValueError(f"step {number}: `{obj.name}` is not a {parameter.type}")
         actions.append(ActionInstance(action, objects))
     return SequentialPlan(actions, problem.environment)
+

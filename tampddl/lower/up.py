@@ -26,6 +26,7 @@ from tampddl.check import task as t
 from tampddl.check.checker import with_article
 from tampddl.check.types import TypeHierarchy
 from tampddl.diagnostics import DiagnosticSink
+from tampddl.suggestions import hint
 from tampddl.lower.up_temporal import DurativeMotionAction, add_timed_literals, lower_durative
 
 MOTION_MODELS = {
@@ -82,7 +83,7 @@ class UpLowering:
             raise ValueError(f"`{name}` takes {arity} arguments, given {len(args)}")
         unknown = [a for a in args if a not in self.objects]
         if unknown:
-            raise ValueError(f"no object `{unknown[0]}`")
+            raise ValueError(f"no object `{unknown[0]}`{hint(unknown[0], self.objects)}")
         raise ValueError(f"`{name}` does not take ({' '.join(args)}): an argument has the "
                          "wrong type")
 
