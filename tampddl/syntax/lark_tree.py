@@ -11,7 +11,8 @@ from importlib import resources
 import lark
 from lark import Lark, Token, Transformer, v_args
 
-from tampddl.diagnostics import DiagnosticSink, Span
+from tampddl.diagnostics import DiagnosticSink, Span, Suggestion
+from tampddl.suggestions import did_you_mean
 from tampddl.syntax import ast
 from tampddl.syntax.scan import enclosing_form
 
@@ -48,19 +49,71 @@ TERMINAL_NAMES = {
 }
 
 
+# Plain words the grammar reads as keywords; a `NAME_KW` terminal is the keyword `:name`.
+WORD_KEYWORDS = frozenset({"DEFINE", "DOMAIN", "PROBLEM", "AND", "OR", "NOT", "IMPLY",
+                           "EXISTS", "FORALL", "WHEN", "EITHER"})
+
+# What is listed first when several things may follow: sections in the order files write
+# them, then the openings of forms and words; `)` and the end of the file come last.
+LIKELY_ORDER = (
+    "DEFINE", "DOMAIN", "PROBLEM", "DOMAIN_KW", "REQUIREMENTS_KW", "TYPES_KW",
+    "CONSTANTS_KW", "PREDICATES_KW", "FUNCTIONS_KW", "ACTION_KW", "DURATIVE_ACTION_KW",
+    "DERIVED_KW", "PARAMETERS_KW", "DURATION_KW", "PRECONDITION_KW", "CONDITION_KW",
+    "EFFECT_KW", "MAP_KW", "OBJECTS_KW", "INIT_KW", "GOAL_KW", "METRIC_KW", "CARRY_KW",
+    "AVOID_KW", "REQUIREMENT", "LPAR", "NAME", "VARIABLE", "MINUS", "NUMBER", "STRING",
+)
+LAST = ("RPAR", "$END")
+MAX_LISTED = 8  # more than that is no guide: the list ends with `...`
+
+
+def keyword_spelling(name: str) -> str | None:
+    """How the keyword terminal `name` is written (`:durative-action`); None for others."""
+    if name.endswith("_KW"):
+        return ":" + name[:-3].lower().replace("_", "-")
+    return name.lower() if name in WORD_KEYWORDS else None
+
+
 def describe_terminal(name: str) -> str:
     if name in TERMINAL_NAMES:
         return TERMINAL_NAMES[name]
-    if name.endswith("_KW"):
-        return "`:" + name[:-3].lower() + "`"
-    return "`" + name.lower() + "`"
+    return f"`{keyword_spelling(name) or name.lower()}`"
 
 
-def describe_expected(expected: set[str]) -> str:
-    names = sorted({describe_terminal(e) for e in expected if not e.startswith("__")})
-    if len(names) > 6:
-        names = names[:6] + ["..."]
-    return ", ".join(names)
+def likeliness(name: str) -> tuple[int, str]:
+    if name in LAST:
+        return (len(LIKELY_ORDER) + 1 + LAST.index(name), name)
+    if name in LIKELY_ORDER:
+        return (LIKELY_ORDER.index(name), name)
+    return (len(LIKELY_ORDER), name)
+
+
+def expected_here(error: lark.exceptions.UnexpectedInput) -> list[str]:
+    """The terminals that can follow in this context, most likely first. lark's own
+    `expected` is the LALR state's lookahead set, which merges every context a rule is
+    used in (after an action's name it offers `-`, `:avoid`, `:duration`, ...);
+    `accepts()` tries each on a copy of the parser, so only what really shifts remains."""
+    parser = getattr(error, "interactive_parser", None)
+    names = parser.accepts() if parser is not None else set()
+    if not names:  # lark could not rebuild the parser: its own, wider, set
+        names = set(getattr(error, "expected", None) or getattr(error, "allowed", None) or ())
+    return sorted((n for n in names if not n.startswith("__")), key=likeliness)
+
+
+def describe_expected(names: list[str]) -> str:
+    described = list(dict.fromkeys(describe_terminal(n) for n in names))
+    if len(described) > MAX_LISTED:
+        return ", ".join(described[:MAX_LISTED]) + ", ..."
+    if len(described) > 1:
+        return ", ".join(described[:-1]) + " or " + described[-1]
+    return "".join(described)
+
+
+def keyword_suggestion(word: str, span: Span, names: list[str]
+                       ) -> tuple[str, tuple[Suggestion, ...]]:
+    """"did you mean `:precondition`?" for a misspelled keyword, from the keywords that
+    can stand here."""
+    keywords = [k for k in map(keyword_spelling, names) if k is not None]
+    return did_you_mean(word, span, keywords)
 
 
 def report_syntax_error(error: lark.exceptions.UnexpectedInput, text: str, file: str,
@@ -71,13 +124,17 @@ def report_syntax_error(error: lark.exceptions.UnexpectedInput, text: str, file:
         char = text[error.pos_in_stream]
         sink.add(file, Span.point(error.line, error.column), "S001",
                  f"unexpected character `{char}`{context}; expected "
-                 f"{describe_expected(set(error.allowed or ()))}")
+                 f"{describe_expected(expected_here(error))}")
     elif isinstance(error, lark.exceptions.UnexpectedToken) and error.token.type != "$END":
         token = error.token
         span = Span(token.line, token.column, token.end_line or token.line,
                     token.end_column or token.column + len(token))
-        sink.add(file, span, "S004",
-                 f"unexpected `{token}`{context}; expected {describe_expected(error.expected)}")
+        names = expected_here(error)
+        tail, suggestions = keyword_suggestion(str(token), span, names)
+        if len(names) == 1:  # "expected `define`" says it already
+            tail = ""
+        sink.add(file, span, "S004", f"unexpected `{token}`{context}; expected "
+                 f"{describe_expected(names)}{tail}", suggestions=suggestions)
     else:
         lines = text.rstrip().splitlines() or [""]
         sink.add(file, Span.point(len(lines), len(lines[-1]) + 1), "S005",
