@@ -11,7 +11,7 @@ from typing import Callable, Iterable
 
 from tampddl import __version__
 from tampddl.codes import CODES, Severity
-from tampddl.diagnostics import Diagnostic
+from tampddl.diagnostics import Diagnostic, Span, Suggestion
 
 
 class SourceCache:
@@ -82,7 +82,14 @@ def as_dict(d: Diagnostic) -> dict:
         "end_line": span.end_line if span else None,
         "end_column": span.end_column if span else None,
         "notes": [note.message for note in d.notes],
+        "suggestions": [{"replacement": s.replacement, "span": span_dict(s.span)}
+                        for s in d.suggestions],
     }
+
+
+def span_dict(span: Span) -> dict:
+    return {"line": span.line, "column": span.column, "end_line": span.end_line,
+            "end_column": span.end_column}
 
 
 def format_json(diagnostics: Iterable[Diagnostic], sources: SourceCache | None = None) -> str:
@@ -110,12 +117,28 @@ def format_sarif(diagnostics: Iterable[Diagnostic], sources: SourceCache | None 
 
 
 def sarif_result(d: Diagnostic) -> dict:
-    physical: dict = {"artifactLocation": {"uri": Path(d.file).as_posix()}}
+    artifact = {"uri": Path(d.file).as_posix()}
+    physical: dict = {"artifactLocation": artifact}
     if d.span is not None:
-        physical["region"] = {"startLine": d.span.line, "startColumn": d.span.column,
-                              "endLine": d.span.end_line, "endColumn": d.span.end_column}
-    return {"ruleId": d.code, "level": SARIF_LEVEL[d.severity],
-            "message": {"text": d.message}, "locations": [{"physicalLocation": physical}]}
+        physical["region"] = sarif_region(d.span)
+    result = {"ruleId": d.code, "level": SARIF_LEVEL[d.severity],
+              "message": {"text": d.message}, "locations": [{"physicalLocation": physical}]}
+    if d.suggestions:
+        result["fixes"] = [sarif_fix(s, artifact) for s in d.suggestions]
+    return result
+
+
+def sarif_region(span: Span) -> dict:
+    return {"startLine": span.line, "startColumn": span.column,
+            "endLine": span.end_line, "endColumn": span.end_column}
+
+
+def sarif_fix(suggestion: Suggestion, artifact: dict) -> dict:
+    """SARIF's `fix`: the misspelled name's region replaced by the suggested name."""
+    return {"description": {"text": f"replace with `{suggestion.replacement}`"},
+            "artifactChanges": [{"artifactLocation": artifact, "replacements": [{
+                "deletedRegion": sarif_region(suggestion.span),
+                "insertedContent": {"text": suggestion.replacement}}]}]}
 
 
 def format_github(diagnostics: Iterable[Diagnostic], sources: SourceCache | None = None) -> str:
