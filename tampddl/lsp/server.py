@@ -15,6 +15,7 @@ import logging
 from pathlib import Path
 
 from lsprotocol import types as lsp
+from lsprotocol.converters import get_converter
 from pygls.exceptions import JsonRpcException
 from pygls.lsp.server import LanguageServer
 from pygls.uris import from_fs_path, to_fs_path
@@ -29,6 +30,7 @@ from tampddl.lsp.occurrences import Index, Occurrence, build_index
 from tampddl.lsp.rename import RenameRefused, declarations, references, rename, renamable
 
 DEBOUNCE_SECONDS = 0.3
+SERVER_CONVERTER = get_converter()  # LSP types to JSON and back, for a diagnostic's `data`
 REFUSED = int(lsp.LSPErrorCodes.RequestFailed)  # the error code of a refused rename
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "diagnostics.md"
 SEVERITIES = {Severity.ERROR: lsp.DiagnosticSeverity.Error,
@@ -252,6 +254,33 @@ def document_symbols(ls: TampddlServer, params: lsp.DocumentSymbolParams
             for f in symbols(task, path)]
 
 
+@server.feature(lsp.TEXT_DOCUMENT_CODE_ACTION,
+                lsp.CodeActionOptions(code_action_kinds=[lsp.CodeActionKind.QuickFix]))
+def code_actions(ls: TampddlServer, params: lsp.CodeActionParams) -> list[lsp.CodeAction]:
+    """"Replace with `visited`" for each suggestion of the diagnostics in the request."""
+    uri = params.text_document.uri
+    return [action for found in params.context.diagnostics
+            for action in quick_fixes(uri, found)]
+
+
+def quick_fixes(uri: str, found: lsp.Diagnostic) -> list[lsp.CodeAction]:
+    """The diagnostic's suggestions as edits, the closest one preferred."""
+    data = found.data if isinstance(found.data, dict) else {}
+    fixes = []
+    for rank, suggestion in enumerate(data.get("suggestions") or ()):
+        replacement = suggestion.get("replacement")
+        place = suggestion.get("range")
+        if not isinstance(replacement, str) or not isinstance(place, dict):
+            continue  # not ours, or changed on the way
+        edit = lsp.TextEdit(range=SERVER_CONVERTER.structure(place, lsp.Range),
+                            new_text=replacement)
+        fixes.append(lsp.CodeAction(title=f"Replace with `{replacement}`",
+                                    kind=lsp.CodeActionKind.QuickFix, diagnostics=[found],
+                                    is_preferred=rank == 0,
+                                    edit=lsp.WorkspaceEdit(changes={uri: [edit]})))
+    return fixes
+
+
 @server.feature(lsp.TEXT_DOCUMENT_FORMATTING)
 def formatting(ls: TampddlServer, params: lsp.DocumentFormattingParams) -> list[lsp.TextEdit]:
     """The whole document in `tampddl fmt`'s layout; nothing when it has a syntax error."""
@@ -292,7 +321,17 @@ def to_lsp(diagnostic: Diagnostic) -> lsp.Diagnostic:
                           message="\n".join([diagnostic.message, *notes]),
                           severity=SEVERITIES[diagnostic.severity],
                           code=diagnostic.code or None, code_description=link,
-                          source="tampddl")
+                          source="tampddl", data=suggestion_data(diagnostic))
+
+
+def suggestion_data(diagnostic: Diagnostic) -> dict | None:
+    """The diagnostic's suggestions, carried in its `data`: the client hands the
+    diagnostic back with a code action request, so the quick fix needs no state here."""
+    if not diagnostic.suggestions:
+        return None
+    return {"suggestions": [{"replacement": s.replacement,
+                             "range": SERVER_CONVERTER.unstructure(to_range(s.span))}
+                            for s in diagnostic.suggestions]}
 
 
 class QuietRefusals(logging.Filter):
