@@ -149,6 +149,35 @@ def test_diagnostic_appears_and_goes_when_fixed(client, workspace) -> None:
     assert client.close() == 0
 
 
+def test_a_misspelled_name_has_a_quick_fix(client, workspace) -> None:
+    """`visitd` says "did you mean `visited`?"; the code action for that diagnostic
+    replaces the word, and the fixed text checks clean."""
+    ws = workspace.copy("doors")
+    text = ws.read("doors-1.pddl")
+    broken = text.replace("(:goal (visited g))", "(:goal (visitd g))")
+    uri = open_document(client, ws.path("doors-1.pddl"), broken)
+    (found,) = client.diagnostics(uri)
+    assert found["message"].endswith("did you mean `visited`?")
+    word = range_of(broken, "(«visitd» g)")
+    actions = client.request("textDocument/codeAction", {
+        "textDocument": {"uri": uri}, "range": word, "context": {"diagnostics": [found]}})
+    (action,) = actions
+    assert action["kind"] == "quickfix" and action["isPreferred"] is True
+    assert action["title"] == "Replace with `visited`"
+    assert action["diagnostics"] == [found]
+    (edit,) = action["edit"]["changes"][uri]
+    assert edit == {"range": word, "newText": "visited"}
+    assert apply(broken, [edit]) == text
+    client.notify("textDocument/didChange", {
+        "textDocument": {"uri": uri, "version": 2},
+        "contentChanges": [{"text": apply(broken, [edit])}]})
+    assert client.diagnostics(uri) == []
+    clean = client.request("textDocument/codeAction", {
+        "textDocument": {"uri": uri}, "range": word, "context": {"diagnostics": []}})
+    assert clean == []
+    assert client.close() == 0
+
+
 def test_hover_and_definition_in_the_pddl_and_the_manifest(client, workspace) -> None:
     ws = workspace.copy("doors")
     problem, domain = ws.read("doors-1.pddl"), ws.read("domain.pddl")
