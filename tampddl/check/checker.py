@@ -15,6 +15,7 @@ from tampddl.check.temporal import DurativeChecker
 from tampddl.check.types import TypeHierarchy, describe
 from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.sources import resolved
+from tampddl.suggestions import did_you_mean
 from tampddl.syntax import ast
 
 MOTION = ":motion-constraints"
@@ -257,7 +258,9 @@ def requirements(items: tuple[ast.Requirement, ...], file: str,
     declared: set[str] = set()
     for item in items:
         if item.key not in KNOWN:
-            sink.add(file, item.span, "R002", f"unknown requirement `{item.text}`")
+            tail, suggestions = did_you_mean(item.text, item.span, sorted(KNOWN))
+            sink.add(file, item.span, "R002", f"unknown requirement `{item.text}`{tail}",
+                     suggestions=suggestions)
         declared.add(item.key)
     return declared
 
