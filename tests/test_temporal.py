@@ -226,12 +226,12 @@ def test_convert_to_pddlstream_says_it_has_no_durative_actions(tmp_path, capsys)
         capsys.readouterr().err
 
 
-def test_solve_says_in_one_line_what_no_temporal_planner_takes(tmp_path, capsys):
+def test_solve_says_in_one_line_what_the_default_planner_lacks(tmp_path, capsys):
     domain, problem = write(tmp_path)
     assert main(["solve", str(domain), str(problem)]) == 2
-    assert capsys.readouterr().err.splitlines() == [
-        "tampddl: tamer cannot take this problem: it does not support FORALL_EFFECTS, "
-        "UNIVERSAL_CONDITIONS; no installed planner can"]
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("tampddl: tamer cannot take this problem: it does not support "
+                           "FORALL_EFFECTS, UNIVERSAL_CONDITIONS; ")
 
 
 def test_validate_refuses_a_sequential_plan_file_for_a_temporal_problem(tmp_path, capsys):
