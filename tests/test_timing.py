@@ -104,3 +104,17 @@ def test_limits_must_be_positive(speed: float, turn) -> None:
 def test_poses_of_other_sizes_are_refused() -> None:
     with pytest.raises(ValueError, match="poses of 3"):
         path_time([(0, 0), (1, 1)], TURNING)
+
+
+def test_a_turn_that_takes_no_time_still_moves_the_clock() -> None:
+    """A car's path may start with a tiny turn on the spot (OMPL's interpolation): the
+    timed body must not see two poses at one time."""
+    from tampddl.motion.spacetime import TimedBody
+    from tampddl.motion.timing import TICK
+
+    car = SpeedLimits.for_model("reeds-shepp", 1.0)
+    path = [(143.1, 45.0, 0.0), (143.1, 45.0, 0.0071), (144.1, 45.0, 0.0071)]
+    times = pose_times(path, car)
+    assert times[1] == TICK and abs(times[2] - (TICK + 1.0)) < 1e-9
+    assert path_time(path, car) == times[-1]
+    TimedBody("r1", ((-1, -1), (1, -1), (1, 1), (-1, 1)), path, times)  # no ValueError

@@ -19,6 +19,9 @@ from tampddl.motion.types import Pose
 
 PLANAR, SPATIAL = 3, 7  # values in a 2D and a 3D pose
 TOLERANCE = 1e-9  # seconds: a duration this much shorter than the motion still fits it
+# seconds between two different poses that the limits would reach at once: a timed body
+# never jumps (motion/spacetime.py refuses that), and a path's time grows by a microsecond
+TICK = 1e-6
 
 
 @dataclass(frozen=True)
@@ -91,7 +94,10 @@ def pose_times(path: Sequence[Pose], limits: SpeedLimits) -> list[float]:
     (what the timed paths file stores, offset by the step's start)."""
     times = [0.0] if path else []
     for a, b in zip(path, path[1:]):
-        times.append(times[-1] + segment_time(a, b, limits))
+        step = segment_time(a, b, limits)
+        if step == 0.0 and tuple(a) != tuple(b):
+            step = TICK  # a turn that takes no time (a car's, or without max_turn_rate)
+        times.append(times[-1] + step)
     return times
 
 
