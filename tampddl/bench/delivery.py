@@ -53,6 +53,7 @@ COLUMNS = (93.1, 108.1, 128.1, 143.1)
 UNLOADS: dict[str, Pose] = {f"u{k + 1}": (x, 45, 0) for k, x in enumerate(COLUMNS)} | {
     f"u{k + 5}": (x, 30, 0) for k, x in enumerate(COLUMNS)}   # u5..u8 stand on q5..q8
 START: Pose = (13, 190, 0)
+SPOTS = [f"t{k}" for k in range(1, 9)] + [f"q{k}" for k in range(5, 13)]  # parcels' places
 SETUPS = sorted({(nr, ng, dr, dg)
                  for nr, ng in [(0, k) for k in range(1, 5)] + [(k, 0) for k in range(1, 5)]
                  + [(k, k) for k in range(1, 5)]
@@ -123,27 +124,41 @@ def static_facts(parcels: dict[str, str]) -> list[str]:
     return facts
 
 
-def instance(doors: int, setup: tuple[int, int, int, int], capacity: int,
-             seed: int, dim: str = "2d") -> Instance:
+def draw_choices(doors: int, setup: tuple[int, int, int, int], capacity: int, seed: int,
+                 dim: str = "2d") -> tuple[list[str], dict[str, str]]:
+    """The closed doors and each parcel's starting spot of one instance, from the seed."""
     three = dim == "3d"
     rng = random.Random(f"delivery{'3d' if three else ''}-{seed}-{doors}-{setup}-{capacity}")
     closed = sorted(rng.sample(sorted(DOORS_3D if three else DOORS), doors),
                     key=lambda d: int(d[1:]))
-    parcels = placement(setup, rng)
-    name = f"delivery{'3d' if three else ''}-{doors}-{''.join(map(str, setup))}-{capacity}"
-    spots = [f"t{k}" for k in range(1, 9)] + [f"q{k}" for k in range(5, 13)]
+    return closed, placement(setup, rng)
+
+
+def door_facts(closed: list[str]) -> list[str]:
+    return [f"(= (door-pose {d}) {d}-closed) (= (open-pose {d}) {d}-open)" for d in closed]
+
+
+def parcel_facts(parcels: dict[str, str]) -> list[str]:
+    """Where the parcels are, which spots are clear and blocked, and the static facts."""
     taken = set(parcels.values())
-    init = [f"(= (pose r1) c0) (= (carried r1) 0) (= (capacity r1) {capacity})"]
-    init += [f"(= (door-pose {d}) {d}-closed) (= (open-pose {d}) {d}-open)" for d in closed]
-    init += [f"(at {p} {s})" + (" (delivered " + p + ")" if s.startswith("q") else "")
-             for p, s in parcels.items()]
+    init = [f"(at {p} {s})" + (" (delivered " + p + ")" if s.startswith("q") else "")
+            for p, s in parcels.items()]
     init += [f"(blocked u{s[1:]})" for s in taken if s in {"q5", "q6", "q7", "q8"}]
-    init += [" ".join(f"(clear {s})" for s in spots if s not in taken)]
-    init += static_facts(parcels)
+    init += [" ".join(f"(clear {s})" for s in SPOTS if s not in taken)]
+    return init + static_facts(parcels)
+
+
+def instance(doors: int, setup: tuple[int, int, int, int], capacity: int,
+             seed: int, dim: str = "2d") -> Instance:
+    three = dim == "3d"
+    closed, parcels = draw_choices(doors, setup, capacity, seed, dim)
+    name = f"delivery{'3d' if three else ''}-{doors}-{''.join(map(str, setup))}-{capacity}"
+    init = [f"(= (pose r1) c0) (= (carried r1) 0) (= (capacity r1) {capacity})"]
+    init += door_facts(closed) + parcel_facts(parcels)
     confs = ["c0", *PICKUPS, *UNLOADS]
     problem = (f"(define (problem {name}) (:domain delivery)\n  (:map \"{name}.yaml\")\n"
                f"  (:objects r1 - robot {' '.join(closed)} - door {' '.join(parcels)} - parcel"
-               f"\n            {' '.join(spots)} - spot\n            {' '.join(confs)} - robot-conf"
+               f"\n            {' '.join(SPOTS)} - spot\n            {' '.join(confs)} - robot-conf"
                f" {' '.join(f'{d}-closed {d}-open' for d in closed)} - door-conf)\n"
                "  (:init " + "\n         ".join(init) + ")\n"
                f"  (:goal (and {' '.join(f'(delivered {p})' for p in parcels)})))\n")
@@ -154,10 +169,14 @@ def instance(doors: int, setup: tuple[int, int, int, int], capacity: int,
                                                                       parcels.items())})
 
 
+def door_poses(closed: list[str]) -> dict[str, Pose]:
+    """The closed and open pose of each closed door (2D)."""
+    return {f"{d}-{state}": DOORS[d][i] for d in closed
+            for i, state in enumerate(("closed", "open"))}
+
+
 def manifest_2d(closed: list[str]) -> str:
-    poses = {"c0": START} | PICKUPS | UNLOADS
-    for d in closed:
-        poses |= {f"{d}-closed": DOORS[d][0], f"{d}-open": DOORS[d][1]}
+    poses = {"c0": START} | PICKUPS | UNLOADS | door_poses(closed)
     return ("version: 1\nworkspace:\n  map: delivery.map.yaml\n" + TYPES
             + "configurations:\n" + "\n".join(pose_lines(poses)) + "\n")
 
