@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import ast
 import filecmp
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -64,6 +65,16 @@ def test_same_seed_same_bytes_other_seed_other_choices(small_grid, tmp_path: Pat
     if domain == "doors":
         assert (tmp_path / "seed1" / "doors-1-5-5.yaml").read_text() != \
             (folder / "doors-1-5-5.yaml").read_text()
+
+
+def test_delivery_facts_do_not_depend_on_the_hash_seed() -> None:
+    """Two parcels on front spots: their `blocked` facts in one order in every process."""
+    code = ("from tampddl.bench.delivery import parcel_facts; "
+            "print(parcel_facts({'red0': 'q7', 'red1': 'q5', 'red2': 'q6'}))")
+    outputs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              check=True, env={**os.environ, "PYTHONHASHSEED": str(seed)}).stdout
+               for seed in range(4)}
+    assert len(outputs) == 1, outputs
 
 
 def test_nothing_is_replaced_without_force(tmp_path: Path, capsys) -> None:

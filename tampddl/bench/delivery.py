@@ -143,7 +143,8 @@ def parcel_facts(parcels: dict[str, str]) -> list[str]:
     taken = set(parcels.values())
     init = [f"(at {p} {s})" + (" (delivered " + p + ")" if s.startswith("q") else "")
             for p, s in parcels.items()]
-    init += [f"(blocked u{s[1:]})" for s in taken if s in {"q5", "q6", "q7", "q8"}]
+    # in the parcels' order: a set's order changes with the process's hash seed
+    init += [f"(blocked u{s[1:]})" for s in parcels.values() if s in {"q5", "q6", "q7", "q8"}]
     init += [" ".join(f"(clear {s})" for s in SPOTS if s not in taken)]
     return init + static_facts(parcels)
 
