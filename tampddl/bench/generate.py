@@ -15,7 +15,8 @@ from tampddl.bench.world3d import World3D
 
 World = np.ndarray | World3D      # a 2D occupancy grid or a 3D world's meshes
 DIMENSIONS = {"doors": ("2d",), "maze": ("2d", "3d"), "delivery": ("2d", "3d"),
-              "rovers": ("2d", "3d"), "fetch": ("2d",), "timed-doors": ("2d",)}
+              "rovers": ("2d", "3d"), "fetch": ("2d",), "timed-doors": ("2d",),
+              "timed-delivery": ("2d",)}
 
 
 def generators() -> dict[str, Callable[..., list[tuple[Instance, World]]]]:
@@ -23,7 +24,7 @@ def generators() -> dict[str, Callable[..., list[tuple[Instance, World]]]]:
 
     return {"doors": doors.generate, "maze": maze.generate, "rovers": rovers.generate,
             "delivery": delivery.generate, "fetch": fetch.generate,
-            "timed-doors": timed.generate}
+            "timed-doors": timed.generate, "timed-delivery": timed.generate_delivery}
 
 
 def generate_grid(domain: str, grid: str, seed: int, dim: str = "2d") -> list[
