@@ -29,7 +29,10 @@ corridor; every robot is the paper's (reeds-shepp, turning radius 2 m) with a to
 1 m/s, and each door slides at 1 m/s. `move` and the door's `open` last their paths' time;
 load, load-covering, park and unload last DELIVERY_STEP_TIME seconds, the robot standing still.
 The capacity stays numeric (`carried` < `capacity`, each robot its own): Tamer and Kairos both
-take numeric fluents in temporal problems. A configuration is `occupied` from the moment a robot
+take numeric fluents in temporal problems. Tamer finds no first plan here (not in 60 s on the
+1-robot instance, with the capacity or without it: the numbers are not the cause), so
+benchmarks/temporal.py solves timed Delivery with Kairos. A robot does one thing at a time
+(`idle`). A configuration is `occupied` from the moment a robot
 sets off for it until it has left, which with several robots keeps two from heading for one
 place and a parcel from being put down where a robot stands (the sequential domain's one robot
 needs only to keep off it itself).
