@@ -121,7 +121,7 @@ def test_two_robots_through_one_door_solve_move_at_once_and_validate(tmp_path: P
 
 @pytest.mark.slow
 @pytest.mark.xfail(reason="the temporal engine learns the moves' durations a few per task "
-                   "planner call and has not finished within 420 s on this instance", strict=False)
+                   "planner call and has not finished within 420 s on this instance", strict=True)
 def test_two_robots_deliver_two_parcels_and_validate(tmp_path: Path) -> None:
     """Minutes: Kairos (Tamer finds no first plan here), and every duration learned."""
     domain, problem = timed.write_delivery_instance(tmp_path, (1, 1, 0, 0), 2)
