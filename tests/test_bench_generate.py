@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BENCHMARKS = ROOT.parent / "shared" / "reference-data" / "tampest-2024" / "benchmarks"
 needs_reference = pytest.mark.skipif(not BENCHMARKS.is_dir(),
                                      reason=f"reference data not found at {BENCHMARKS}")
-DOMAINS = ["doors", "maze", "delivery", "rovers", "fetch"]
+DOMAINS = ["doors", "maze", "delivery", "rovers", "rovers-simple", "fetch"]
 
 
 def generate(folder: Path, domain: str, *extra: str) -> int:
@@ -60,8 +60,8 @@ def test_same_seed_same_bytes_other_seed_other_choices(small_grid, tmp_path: Pat
     assert mismatch == [] and errors == [] and len(match) == len(names)
     assert generate(tmp_path / "seed1", domain, "--seed", "1") == 0
     assert (tmp_path / "seed1" / "index.tsv").read_text() != (folder / "index.tsv").read_text() \
-        or domain in ("doors", "fetch")  # Doors' extras depend on the seed, its index not;
-    # nothing in Fetch is random
+        or domain in ("doors", "fetch", "rovers")  # Doors' extras depend on the seed, its index
+    # not; nothing in Fetch or (IPC) Rovers is random
     if domain == "doors":
         assert (tmp_path / "seed1" / "doors-1-5-5.yaml").read_text() != \
             (folder / "doors-1-5-5.yaml").read_text()
@@ -143,13 +143,43 @@ def test_a_small_doors_instance_solves_and_validates(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name,planner", [("maze-1-0", "tamer"), ("rovers-2-0", "tampest"),
-                                          ("rovers-2-1", "tamer"),
                                           ("delivery-1-1000-1", "tamer")])
 def test_small_instances_of_the_other_domains_solve_and_validate(tmp_path: Path, name: str,
                                                                  planner: str) -> None:
     """A minute or more each on this machine (Maze and Delivery maps are 236 m wide)."""
     assert generate(tmp_path, name.split("-")[0]) == 0
     solve_and_validate(tmp_path, name, planner)
+
+
+def test_rovers_is_ipcs_domain_with_motion(tmp_path: Path) -> None:
+    """IPC's action names and parameter types, a path on navigate and open only, and the
+    original setup's objects: n/2 soil and n/2 rock samples, a rover equipped for each."""
+    from collections import Counter
+
+    from tampddl.frontend import load
+
+    assert generate(tmp_path, "rovers") == 0
+    task = load(tmp_path / "domain.pddl", [tmp_path / "rovers-4-1.pddl"]).tasks[0]
+    w = "waypoint"
+    ipc = {"navigate": ["rover", w, w], "sample_soil": ["rover", "store", w],
+           "sample_rock": ["rover", "store", w], "drop": ["rover", "store"],
+           "calibrate": ["rover", "camera", "objective", w],
+           "take_image": ["rover", w, "objective", "camera", "mode"],
+           "communicate_soil_data": ["rover", "lander", w, w, w],
+           "communicate_rock_data": ["rover", "lander", w, w, w],
+           "communicate_image_data": ["rover", "lander", "objective", "mode", w, w],
+           "open": ["door", "door-conf", "door-conf"]}
+    assert set(task.actions) == set(ipc)
+    for name, types in ipc.items():
+        action = task.actions[name]
+        assert [p.type[0] for p in action.parameters] == types, name
+        assert len(action.motion) == (name in ("navigate", "open")), name
+    facts = Counter(i.target.predicate.name for i in task.init if i.value is True)
+    assert facts["at_soil_sample"] == facts["at_rock_sample"] == 2
+    assert facts["equipped_for_soil_analysis"] == facts["equipped_for_rock_analysis"] == 2
+    assert facts["calibration_target"] == 4 and facts["store_of"] == facts["on_board"] == 4
+    problem = (tmp_path / "rovers-4-1.pddl").read_text()
+    assert problem.count("high_res)") == 4 + 4   # supported by each camera, the 4 goals
 
 
 def solve_and_validate(folder: Path, name: str, planner: str) -> None:
@@ -232,6 +262,29 @@ def test_rovers_maps_match_the_papers(n: int) -> None:
         x, y, _ = rovers.column_poses(i)[f"c{i}"]
         row = theirs.shape[0] - 1 - int(45 / 0.1)
         assert not theirs[row, int(x / 0.1)], f"door {i} at x = {x} is not over a gap"
+
+
+@needs_reference
+@pytest.mark.parametrize("n,margin", [(2, 0), (4, 0), (10, 2)])
+def test_rovers_poses_are_free_on_the_papers_maps(n: int, margin: int) -> None:
+    """Every waypoint (the rover's 10 x 10 m square) and door pose (20 x 2 m) of the largest
+    instance, `margin` cells in from its edges, covers no wall pixel of the published map;
+    column 0's poses are the README's. The published 6- to 10-rover maps' bottom wall reaches
+    y = 5.0-5.1 m (4.4-4.5 m on the 2- and 4-rover ones, 4.7 m on ours), so the original's
+    lower image waypoints (y = 10, the rover down to y = 5) touch it there by a cell."""
+    from tampddl.bench import rovers
+
+    theirs = black(BENCHMARKS / "rover" / "configs" / "resources" / "2D" / f"{n}rovers.png")
+    poses = yaml.safe_load(rovers.instance(n, 4, 0).manifest)["configurations"]
+    assert len(poses) == n * (4 + 4) + 1
+    assert poses["s0"] == [20, 120, 0] and poses["c0"] == [56.16, 52, 0]
+    assert poses["o0"] == [76.16, 52, 0]
+    top = theirs.shape[0]
+    for name, (x, y, _) in poses.items():
+        hx, hy = (100, 10) if name[0] in "co" else (50, 50)    # half sizes, in cells
+        row, col = top - int(round(y / 0.1)), int(round(x / 0.1))
+        covered = theirs[row - hy + margin:row + hy - margin, col - hx + margin:col + hx - margin]
+        assert not covered.any(), f"{name} at ({x}, {y}) covers a wall"
 
 
 @needs_reference

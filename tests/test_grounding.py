@@ -114,7 +114,7 @@ def explanations(abstraction: Abstraction) -> list[GroundExplanation]:
     """Sampled and proven explanations for each rover from each of its first confs."""
     problem = abstraction.problem
     rovers = [o for o in problem.all_objects if o.type.name == "rover"]
-    confs = [o for o in problem.all_objects if o.type.name == "rover-conf"]
+    confs = [o for o in problem.all_objects if o.type.name == "waypoint"]
     doors = [o for o in problem.all_objects if o.type.name == "door"]
     door_confs = [o for o in problem.all_objects if o.type.name == "door-conf"]
     omega = frozenset({(doors[0], door_confs[0])})

@@ -15,14 +15,15 @@ from tampddl.bench.world3d import World3D
 
 World = np.ndarray | World3D      # a 2D occupancy grid or a 3D world's meshes
 DIMENSIONS = {"doors": ("2d",), "maze": ("2d", "3d"), "delivery": ("2d", "3d"),
-              "rovers": ("2d", "3d"), "fetch": ("2d",), "timed-doors": ("2d",),
-              "timed-delivery": ("2d",)}
+              "rovers": ("2d", "3d"), "rovers-simple": ("2d", "3d"), "fetch": ("2d",),
+              "timed-doors": ("2d",), "timed-delivery": ("2d",)}
 
 
 def generators() -> dict[str, Callable[..., list[tuple[Instance, World]]]]:
     from tampddl.bench import delivery, doors, fetch, maze, rovers, timed
 
     return {"doors": doors.generate, "maze": maze.generate, "rovers": rovers.generate,
+            "rovers-simple": rovers.generate_simple,
             "delivery": delivery.generate, "fetch": fetch.generate,
             "timed-doors": timed.generate, "timed-delivery": timed.generate_delivery}
 
