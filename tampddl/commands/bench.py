@@ -44,8 +44,10 @@ def add_parser(commands, help_line: str) -> None:
     actions = bench.add_subparsers(dest="bench_command", required=True, metavar="ACTION")
     gen = actions.add_parser("generate", help="write a grid of instances to a folder")
     gen.add_argument("domain", choices=list(DIMENSIONS),
-                     help="the benchmark domain to generate (fetch: carrying; timed-doors, "
-                     "timed-delivery: durative moves of 1-3 robots; none of them in the paper)")
+                     help="the benchmark domain to generate (rovers: IPC's Rover with motion, "
+                     "as in the paper; rovers-simple: a simplified Rovers example; fetch: "
+                     "carrying; timed-doors, timed-delivery: durative moves of 1-3 robots; "
+                     "rovers-simple and the last three not in the paper)")
     gen.add_argument("--dim", choices=["2d", "3d"], default="2d",
                      help="2d: PNG maps; 3d: STL meshes and SE(3) poses (not for doors)")
     gen.add_argument("--grid", choices=["paper", "small"], default="paper",
