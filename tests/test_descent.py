@@ -133,9 +133,13 @@ def example_files() -> list[Path]:
 
 @pytest.mark.parametrize("path", example_files(), ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_examples_parse_as_with_lark(path: Path) -> None:
+    """The fast path reads every example but the temporal ones, which it leaves to lark
+    (durative actions and timed initial literals: tests/test_temporal.py)."""
     text = path.read_text(encoding="utf-8")
-    assert descent.parse(text, FILE) is not None
-    assert_same(text)
+    parsed = descent.parse(text, FILE)
+    assert parsed is not None or path.parent.name == "timed"
+    if parsed is not None:
+        assert_same(text)
 
 
 def test_a_small_window_of_tokens_reads_the_same(monkeypatch) -> None:
