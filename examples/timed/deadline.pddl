@@ -4,6 +4,10 @@
   (:domain timed)
   (:map "deadline.yaml")
   (:objects r1 - robot d0 - door s1 g1 b0 - robot-conf c0 - door-conf)
-  (:init (= (pose r1) s1) (= (door-pose d0) c0) (= (button d0) b0) (open d0)
-         (at 25 (not (open d0))))
+  (:init
+    (= (pose r1) s1)
+    (= (door-pose d0) c0)
+    (= (button d0) b0)
+    (open d0)
+    (at 25 (not (open d0))))
   (:goal (= (pose r1) g1)))

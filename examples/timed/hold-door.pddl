@@ -4,5 +4,9 @@
   (:domain timed)
   (:map "hold-door.yaml")
   (:objects r1 r2 - robot d0 - door s1 b0 s2 g2 - robot-conf c0 - door-conf)
-  (:init (= (pose r1) s1) (= (pose r2) s2) (= (door-pose d0) c0) (= (button d0) b0))
+  (:init
+    (= (pose r1) s1)
+    (= (pose r2) s2)
+    (= (door-pose d0) c0)
+    (= (button d0) b0))
   (:goal (= (pose r2) g2)))

@@ -4,5 +4,7 @@
   (:domain timed)
   (:map "two-robots.yaml")
   (:objects r1 r2 - robot w e bay - robot-conf)
-  (:init (= (pose r1) w) (= (pose r2) e))
+  (:init
+    (= (pose r1) w)
+    (= (pose r2) e))
   (:goal (and (= (pose r1) e) (= (pose r2) w))))
