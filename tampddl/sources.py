@@ -25,6 +25,17 @@ from tampddl.input_size import exceeded_input_limit, mb
 _BUFFERS: ContextVar[Mapping[str, str]] = ContextVar("editor_buffers", default={})
 
 
+MISSING = (FileNotFoundError, NotADirectoryError)
+
+
+def unreadable(error: OSError, what: str, path) -> tuple[str, str]:
+    """(code, message) of a manifest file that cannot be read as input: M003 when it is
+    missing, the refusal's own code (X001, X003) otherwise."""
+    if isinstance(error, InputRefused):
+        return error.code, f"{what}: {error}"
+    return "M003", f"{what} '{path}' not found"
+
+
 class InputRefused(OSError):
     """A path tampddl will not read, with the diagnostic code that says why: X001 (not a
     regular file) or X003 (too large). ``str()`` is one line naming the path."""

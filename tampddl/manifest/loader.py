@@ -46,7 +46,7 @@ from tampddl.manifest.yaml_nodes import (
     read_yaml_file,
     where_in,
 )
-from tampddl.sources import InputRefused, check_input_file
+from tampddl.sources import MISSING, InputRefused, check_input_file, unreadable
 
 QUATERNION_TOLERANCE = 1e-3
 
@@ -471,11 +471,8 @@ def _checked_mesh(path: Path, file: str, span: Span | None, sink: DiagnosticSink
     """
     try:
         check_input_file(path)  # trimesh opens the file itself (and any it names)
-    except (FileNotFoundError, NotADirectoryError):
-        sink.add(file, span, "M003", f"mesh '{path}' not found")
-        return False
-    except InputRefused as refused:
-        sink.add(file, span, refused.code, f"mesh: {refused}")
+    except (*MISSING, InputRefused) as error:
+        sink.add(file, span, *unreadable(error, "mesh", path))
         return False
     try:
         importlib.import_module("trimesh")

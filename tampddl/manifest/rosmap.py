@@ -36,7 +36,7 @@ from PIL import Image
 
 from tampddl.diagnostics import DiagnosticSink, Span
 from tampddl.manifest.yaml_nodes import NodePath, YamlDocument, read_yaml_file
-from tampddl.sources import InputRefused, read_input_bytes
+from tampddl.sources import MISSING, InputRefused, read_input_bytes, unreadable
 
 MODES = ("trinary", "scale", "raw")
 REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
@@ -355,11 +355,8 @@ def load_occupancy_grid(
     than MIN_MAP_SIDE pixels across."""
     try:
         shade, alpha = read_image(meta.image, max_map_pixels())
-    except (FileNotFoundError, NotADirectoryError):
-        sink.add(file, image_span, "M003", f"map image '{meta.image}' not found")
-        return None
-    except InputRefused as refused:
-        sink.add(file, image_span, refused.code, f"map image: {refused}")
+    except (*MISSING, InputRefused) as error:
+        sink.add(file, image_span, *unreadable(error, "map image", meta.image))
         return None
     except ImageTooSmall as small:
         sink.add(file, image_span, "M004", f"map image '{meta.image}' is {small}: give an "

@@ -20,7 +20,8 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from tampddl.diagnostics import DiagnosticSink, Note, Span
-from tampddl.sources import InputRefused, buffered_text, read_input_bytes
+from tampddl.sources import (MISSING, InputRefused, buffered_text, read_input_bytes,
+                             unreadable)
 
 NodePath = tuple[Union[str, int], ...]
 
@@ -118,11 +119,8 @@ def read_yaml_file(
         return parse_yaml(buffered, str(path), sink)
     try:
         data = read_input_bytes(path)
-    except (FileNotFoundError, NotADirectoryError):
-        sink.add(where_file, where_span, "M003", f"{what} '{path}' not found")
-        return None
-    except InputRefused as refused:
-        sink.add(where_file, where_span, refused.code, f"{what}: {refused}")
+    except (*MISSING, InputRefused) as error:
+        sink.add(where_file, where_span, *unreadable(error, what, path))
         return None
     except OSError as error:
         sink.add(where_file, where_span, "X001", f"cannot read {what} '{path}': {error.strerror}")
